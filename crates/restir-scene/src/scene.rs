@@ -1,0 +1,143 @@
+//! The flat, world-space scene every later stage consumes.
+
+use glam::{Mat4, Vec2, Vec3, Vec4};
+
+/// One world-space triangle. Front face = counter-clockwise `positions` seen from the side
+/// the geometric normal `(p1 - p0) x (p2 - p0)` points to (the loader has already swapped
+/// vertices for mirrored nodes, so this always holds).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triangle {
+    pub positions: [Vec3; 3],
+    /// Per-vertex shading normals (world space, normalised). The geometric normal when the
+    /// primitive has no NORMAL attribute.
+    pub normals: [Vec3; 3],
+    /// TEXCOORD_0, zero when absent.
+    pub uvs: [Vec2; 3],
+    /// Index into [`Scene::materials`].
+    pub material: u32,
+}
+
+impl Triangle {
+    /// Unnormalised geometric normal; its length is twice the area.
+    pub fn cross(&self) -> Vec3 {
+        (self.positions[1] - self.positions[0]).cross(self.positions[2] - self.positions[0])
+    }
+    pub fn area(&self) -> f32 {
+        0.5 * self.cross().length()
+    }
+    pub fn geometric_normal(&self) -> Vec3 {
+        self.cross().normalize_or_zero()
+    }
+}
+
+/// glTF metallic-roughness material, colours linear.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub name: Option<String>,
+    /// baseColorFactor (linear RGBA).
+    pub base_color: Vec4,
+    /// Index into [`Scene::textures`] (sRGB-encoded), multiplied with `base_color`.
+    pub base_color_texture: Option<u32>,
+    pub metallic: f32,
+    pub roughness: f32,
+    /// emissiveFactor x KHR_materials_emissive_strength (linear radiance).
+    pub emission: Vec3,
+    /// Index into [`Scene::textures`] (sRGB-encoded), multiplied with `emission`.
+    pub emissive_texture: Option<u32>,
+    /// KHR_materials_specular specularFactor (1 when absent). 0 means pure Lambert.
+    pub specular_factor: f32,
+    pub double_sided: bool,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        // The glTF default material.
+        Self {
+            name: None,
+            base_color: Vec4::ONE,
+            base_color_texture: None,
+            metallic: 1.0,
+            roughness: 1.0,
+            emission: Vec3::ZERO,
+            emissive_texture: None,
+            specular_factor: 1.0,
+            double_sided: false,
+        }
+    }
+}
+
+/// An 8-bit RGBA texture as stored in the file (sRGB-encoded colour); the shader decodes it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    pub width: u32,
+    pub height: u32,
+    /// Row-major, top row first, `width * height` texels.
+    pub texels: Vec<[u8; 4]>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PunctualKind {
+    Point,
+    /// Cosines of the inner and outer cone angles.
+    Spot { cos_inner: f32, cos_outer: f32 },
+    Directional,
+}
+
+/// A KHR_lights_punctual light in world space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PunctualLight {
+    pub kind: PunctualKind,
+    /// World position (unused for directional lights).
+    pub position: Vec3,
+    /// Unit direction the light shines towards (the node's -Z); unused for point lights.
+    pub direction: Vec3,
+    /// color x intensity: radiant intensity [W/sr] for point and spot lights, irradiance on a
+    /// surface facing it for directional lights.
+    pub intensity: Vec3,
+}
+
+/// A pinhole camera. -Z forward, +Y up in camera space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Rigid camera-to-world transform (scale removed).
+    pub world_from_camera: Mat4,
+    /// Vertical field of view in radians.
+    pub yfov: f32,
+}
+
+impl Camera {
+    pub fn position(&self) -> Vec3 {
+        self.world_from_camera.w_axis.truncate()
+    }
+    pub fn forward(&self) -> Vec3 {
+        -self.world_from_camera.z_axis.truncate().normalize()
+    }
+    pub fn up(&self) -> Vec3 {
+        self.world_from_camera.y_axis.truncate().normalize()
+    }
+    pub fn right(&self) -> Vec3 {
+        self.world_from_camera.x_axis.truncate().normalize()
+    }
+}
+
+/// Axis-aligned bounds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    pub triangles: Vec<Triangle>,
+    pub materials: Vec<Material>,
+    pub textures: Vec<Texture>,
+    pub punctual_lights: Vec<PunctualLight>,
+    /// The first perspective camera of the default scene, or [`Camera::looking_at`] the
+    /// scene's bounds when the file has none (`camera_is_default` then says so).
+    pub camera: Camera,
+    pub camera_is_default: bool,
+    /// What the loader skipped or approximated, one sentence each (non-triangle primitives,
+    /// unsupported extensions, ...). The CLI prints them.
+    pub warnings: Vec<String>,
+}
