@@ -4,7 +4,12 @@
 //! use it as their reference.
 
 pub mod alias;
+pub mod experiments;
+pub mod gris;
+pub mod reservoir;
 pub mod rng;
 
 pub use alias::{AliasError, AliasTable};
+pub use gris::{combine, mis_weight, BiasMode, GrisInput, ParseBiasModeError};
+pub use reservoir::Reservoir;
 pub use rng::{pcg_hash, Pcg32};
