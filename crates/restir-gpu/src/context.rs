@@ -1,0 +1,155 @@
+//! The headless wgpu device: Vulkan only, a real GPU where there is one, else Mesa's software
+//! Vulkan (lavapipe). The device gets the adapter's own limits (the defaults allow only 8
+//! storage buffers per stage) and timestamp queries where the adapter has them.
+
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum GpuError {
+    #[error(
+        "no Vulkan adapter found. Install a Vulkan driver: on Debian/Ubuntu \
+         `sudo apt-get install mesa-vulkan-drivers` gives the software one (lavapipe); \
+         VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json forces it ({0})"
+    )]
+    NoAdapter(String),
+    #[error("the Vulkan adapter `{adapter}` refused a device: {source}")]
+    Device {
+        adapter: String,
+        source: wgpu::RequestDeviceError,
+    },
+    #[error("GPU work failed: {0}")]
+    Poll(#[from] wgpu::PollError),
+    #[error("reading back a GPU buffer failed: {0}")]
+    Map(String),
+    #[error("{what} needs {needed} bytes in one storage buffer, but `{adapter}` allows at most {limit}: render a smaller scene or image")]
+    BufferTooLarge {
+        what: &'static str,
+        needed: u64,
+        limit: u64,
+        adapter: String,
+    },
+    #[error("the BVH is {depth} levels deep, beyond the GPU traversal stack of {limit}: the scene's geometry is too degenerate for the BVH builder")]
+    BvhTooDeep { depth: usize, limit: usize },
+    #[error("{0} BVH traversals overflowed the GPU stack; the image would be wrong")]
+    StackOverflow(u32),
+    #[error(transparent)]
+    Shader(#[from] crate::shaders::ShaderError),
+    #[error("wgpu validation error in {context}: {message}")]
+    Validation { context: String, message: String },
+}
+
+/// An open device and what the renderer needs to know about it.
+pub struct GpuContext {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub adapter_info: wgpu::AdapterInfo,
+    pub limits: wgpu::Limits,
+    /// Timestamp queries inside and between passes are available.
+    pub timestamps: bool,
+}
+
+impl GpuContext {
+    /// Opens the first Vulkan adapter, preferring a discrete GPU.
+    pub fn new() -> Result<Self, GpuError> {
+        pollster::block_on(Self::new_async())
+    }
+
+    async fn new_async() -> Result<Self, GpuError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        desc.backends = wgpu::Backends::VULKAN;
+        let instance = wgpu::Instance::new(desc);
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: None,
+                apply_limit_buckets: false,
+            })
+            .await
+            .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        let adapter_info = adapter.get_info();
+        let wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS;
+        let features = adapter.features() & wanted;
+        let limits = adapter.limits();
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("restir"),
+                required_features: features,
+                required_limits: limits.clone(),
+                experimental_features: wgpu::ExperimentalFeatures::disabled(),
+                memory_hints: wgpu::MemoryHints::Performance,
+                trace: wgpu::Trace::Off,
+            })
+            .await
+            .map_err(|source| GpuError::Device {
+                adapter: adapter_info.name.clone(),
+                source,
+            })?;
+        Ok(Self {
+            device,
+            queue,
+            limits,
+            timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY),
+            adapter_info,
+        })
+    }
+
+    /// "name (backend, device type, driver)" for reports.
+    pub fn adapter_description(&self) -> String {
+        let i = &self.adapter_info;
+        format!(
+            "{} ({:?}, {:?}, {} {})",
+            i.name, i.backend, i.device_type, i.driver, i.driver_info
+        )
+    }
+
+    /// Errors when `bytes` exceed what one storage binding may hold.
+    pub fn check_storage_size(&self, what: &'static str, bytes: u64) -> Result<(), GpuError> {
+        let limit = (self.limits.max_storage_buffer_binding_size as u64).min(self.limits.max_buffer_size);
+        if bytes > limit {
+            return Err(GpuError::BufferTooLarge {
+                what,
+                needed: bytes,
+                limit,
+                adapter: self.adapter_info.name.clone(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Blocks until all submitted work is done.
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.device.poll(wgpu::PollType::wait_indefinitely())?;
+        Ok(())
+    }
+
+    /// Copies a buffer to the host (the buffer needs COPY_SRC).
+    pub fn read_buffer<T: bytemuck::Pod>(&self, buffer: &wgpu::Buffer) -> Result<Vec<T>, GpuError> {
+        let size = buffer.size();
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+        self.queue.submit([encoder.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        staging.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait()?;
+        rx.recv()
+            .map_err(|e| GpuError::Map(e.to_string()))?
+            .map_err(|e| GpuError::Map(e.to_string()))?;
+        let data = {
+            let view = staging
+                .get_mapped_range(..)
+                .map_err(|e| GpuError::Map(e.to_string()))?;
+            bytemuck::pod_collect_to_vec(&view)
+        };
+        staging.unmap();
+        Ok(data)
+    }
+}

@@ -1,0 +1,257 @@
+//! `#[repr(C)]` Pod twins of the WGSL structs in `shaders/lib/types.wgsl`.
+//!
+//! Sizes are asserted at compile time; member offsets are checked against naga's reflection of
+//! the composed WGSL in this module's tests, so a layout never lives in a comment.
+
+use bytemuck::{Pod, Zeroable};
+
+pub use restir_bvh::GpuBvhNode as BvhNode;
+
+macro_rules! assert_size {
+    ($t:ty, $n:expr) => {
+        const _: () = assert!(std::mem::size_of::<$t>() == $n);
+    };
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Triangle {
+    pub p0: [f32; 3],
+    /// Material index (bit pattern of `p0.w` in WGSL).
+    pub material: u32,
+    pub p1: [f32; 4],
+    pub p2: [f32; 4],
+}
+assert_size!(Triangle, 48);
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TriangleAttributes {
+    pub n0: [f32; 4],
+    pub n1: [f32; 4],
+    pub n2: [f32; 4],
+    pub uv01: [f32; 4],
+    pub uv2: [f32; 4],
+}
+assert_size!(TriangleAttributes, 80);
+
+pub const NO_TEXTURE: u32 = u32::MAX;
+pub const MATERIAL_DOUBLE_SIDED: u32 = 1;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Material {
+    pub base_color: [f32; 4],
+    pub emission: [f32; 4],
+    pub base_color_texture: u32,
+    pub emissive_texture: u32,
+    pub flags: u32,
+    pub metallic: f32,
+    pub roughness: f32,
+    pub specular: f32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+}
+assert_size!(Material, 64);
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TextureInfo {
+    pub offset: u32,
+    pub width: u32,
+    pub height: u32,
+    pub _pad: u32,
+}
+assert_size!(TextureInfo, 16);
+
+pub const LIGHT_TRIANGLE: u32 = 0;
+pub const LIGHT_POINT: u32 = 1;
+pub const LIGHT_SPOT: u32 = 2;
+pub const LIGHT_DIRECTIONAL: u32 = 3;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Light {
+    pub kind: u32,
+    pub triangle: u32,
+    pub pmf: f32,
+    pub _pad: u32,
+    /// xyz position, w = cos(inner cone).
+    pub position: [f32; 4],
+    /// xyz direction of travel, w = cos(outer cone).
+    pub direction: [f32; 4],
+    pub intensity: [f32; 4],
+}
+assert_size!(Light, 64);
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct AliasEntry {
+    pub prob: f32,
+    pub alias_index: u32,
+}
+assert_size!(AliasEntry, 8);
+
+pub const FLAG_PLANT_UNIFORM_WEIGHTS: u32 = 1;
+pub const FLAG_PLANT_NO_WEIGHT_VISIBILITY: u32 = 2;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct FrameUniforms {
+    /// xyz, w = tan(yfov / 2).
+    pub camera_position: [f32; 4],
+    /// xyz, w = width / height.
+    pub camera_right: [f32; 4],
+    pub camera_up: [f32; 4],
+    pub camera_forward: [f32; 4],
+    pub width: u32,
+    pub height: u32,
+    pub iteration: u32,
+    pub seed: u32,
+    pub light_count: u32,
+    pub candidates: u32,
+    pub neighbors: u32,
+    pub bias_mode: u32,
+    pub radius: f32,
+    pub m_cap: f32,
+    pub flags: u32,
+    pub scene_scale: f32,
+}
+assert_size!(FrameUniforms, 112);
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Surface {
+    pub position: [f32; 3],
+    pub hit: u32,
+    pub normal: [f32; 3],
+    pub depth: f32,
+    pub geometric_normal: [f32; 3],
+    pub material: u32,
+    pub albedo: [f32; 3],
+    pub _pad0: u32,
+    pub emission: [f32; 3],
+    pub _pad1: u32,
+}
+assert_size!(Surface, 80);
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Accumulator {
+    pub mean: [f32; 4],
+    pub m2: [f32; 4],
+    pub albedo_depth: [f32; 4],
+    pub normal: [f32; 4],
+}
+assert_size!(Accumulator, 64);
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Status {
+    pub stack_overflows: u32,
+    pub _pad: [u32; 3],
+}
+assert_size!(Status, 16);
+
+pub const NO_LIGHT: u32 = u32::MAX;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct Reservoir {
+    pub light: u32,
+    pub u: f32,
+    pub v: f32,
+    pub w_sum: f32,
+    pub m: f32,
+    pub big_w: f32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+}
+assert_size!(Reservoir, 32);
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct PassUniforms {
+    pub pass_index: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
+}
+assert_size!(PassUniforms, 16);
+
+#[cfg(test)]
+mod tests {
+    use std::mem::offset_of;
+
+    use super::*;
+    use crate::shaders;
+
+    /// Member offsets of WGSL struct `name` in the composed `types` module.
+    fn wgsl_offsets(module: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
+        let (_, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no WGSL struct {name}"));
+        match &ty.inner {
+            naga::TypeInner::Struct { members, span } => (
+                members
+                    .iter()
+                    .map(|m| (m.name.clone().unwrap(), m.offset))
+                    .collect(),
+                *span,
+            ),
+            _ => panic!("{name} is not a struct"),
+        }
+    }
+
+    macro_rules! check_layout {
+        ($module:expr, $wgsl:literal, $rust:ty, [$($member:literal => $field:ident),* $(,)?]) => {{
+            let (offsets, span) = wgsl_offsets($module, $wgsl);
+            assert_eq!(span as usize, std::mem::size_of::<$rust>(), "size of {}", $wgsl);
+            let expected: Vec<(String, u32)> = vec![$(($member.to_string(), offset_of!($rust, $field) as u32)),*];
+            assert_eq!(offsets, expected, "member offsets of {}", $wgsl);
+        }};
+    }
+
+    #[test]
+    fn rust_structs_match_wgsl_layout() {
+        let wgsl = shaders::compose_source("types", "#import types\n").unwrap();
+        let module = shaders::validate("types", &wgsl).unwrap();
+        let m = &module;
+        check_layout!(m, "Triangle", Triangle, ["p0" => p0, "p1" => p1, "p2" => p2]);
+        check_layout!(m, "TriangleAttributes", TriangleAttributes,
+            ["n0" => n0, "n1" => n1, "n2" => n2, "uv01" => uv01, "uv2" => uv2]);
+        check_layout!(m, "BvhNode", BvhNode,
+            ["aabb_min" => aabb_min, "first" => first, "aabb_max" => aabb_max, "count" => count]);
+        check_layout!(m, "Material", Material, [
+            "base_color" => base_color, "emission" => emission,
+            "base_color_texture" => base_color_texture, "emissive_texture" => emissive_texture,
+            "flags" => flags, "metallic" => metallic, "roughness" => roughness,
+            "specular" => specular, "_pad0" => _pad0, "_pad1" => _pad1]);
+        check_layout!(m, "TextureInfo", TextureInfo,
+            ["offset" => offset, "width" => width, "height" => height, "_pad" => _pad]);
+        check_layout!(m, "Light", Light, [
+            "kind" => kind, "triangle" => triangle, "pmf" => pmf, "_pad" => _pad,
+            "position" => position, "direction" => direction, "intensity" => intensity]);
+        check_layout!(m, "AliasEntry", AliasEntry, ["prob" => prob, "alias_index" => alias_index]);
+        check_layout!(m, "FrameUniforms", FrameUniforms, [
+            "camera_position" => camera_position, "camera_right" => camera_right,
+            "camera_up" => camera_up, "camera_forward" => camera_forward,
+            "width" => width, "height" => height, "iteration" => iteration, "seed" => seed,
+            "light_count" => light_count, "candidates" => candidates, "neighbors" => neighbors,
+            "bias_mode" => bias_mode, "radius" => radius, "m_cap" => m_cap, "flags" => flags,
+            "scene_scale" => scene_scale]);
+        check_layout!(m, "Surface", Surface, [
+            "position" => position, "hit" => hit, "normal" => normal, "depth" => depth,
+            "geometric_normal" => geometric_normal, "material" => material,
+            "albedo" => albedo, "_pad0" => _pad0, "emission" => emission, "_pad1" => _pad1]);
+        check_layout!(m, "Accumulator", Accumulator,
+            ["mean" => mean, "m2" => m2, "albedo_depth" => albedo_depth, "normal" => normal]);
+        check_layout!(m, "Reservoir", Reservoir, [
+            "light" => light, "u" => u, "v" => v, "w_sum" => w_sum, "m" => m, "big_w" => big_w,
+            "_pad0" => _pad0, "_pad1" => _pad1]);
+        check_layout!(m, "PassUniforms", PassUniforms,
+            ["pass_index" => pass_index, "_pad0" => _pad0, "_pad1" => _pad1, "_pad2" => _pad2]);
+    }
+}

@@ -1,0 +1,257 @@
+//! The scene on the GPU: group 0 of every pass, uploaded once.
+//!
+//! Triangles go up in BVH order (leaves index them directly); light records refer to the GPU
+//! triangle index. Empty lists get one zeroed element, since a storage binding cannot be empty;
+//! the counts in [`FrameUniforms`](crate::layout::FrameUniforms) keep them unread.
+
+use glam::Vec3;
+use restir_bvh::{BuildQuality, GpuBvh, GPU_STACK_SIZE};
+use restir_scene::{lights::LightSource, lights::LightTable, PunctualKind, Scene};
+use wgpu::util::DeviceExt;
+
+use crate::{
+    context::{GpuContext, GpuError},
+    layout,
+};
+
+/// The scene's buffers and their bind group.
+pub struct SceneBuffers {
+    pub bind_group: wgpu::BindGroup,
+    pub triangle_count: u32,
+    pub light_count: u32,
+    /// Largest absolute coordinate of the geometry.
+    pub scene_scale: f32,
+    /// Seconds spent building the BVH.
+    pub bvh_build_seconds: f64,
+    pub bvh: GpuBvh,
+    /// Triangles in GPU (BVH) order, positions only: for CPU reference traversal.
+    pub gpu_triangles: Vec<[Vec3; 3]>,
+}
+
+/// Host-side arrays, ready to upload. Separate from the upload so it can be tested on the CPU.
+pub struct SceneArrays {
+    pub triangles: Vec<layout::Triangle>,
+    pub attributes: Vec<layout::TriangleAttributes>,
+    pub nodes: Vec<layout::BvhNode>,
+    pub materials: Vec<layout::Material>,
+    pub lights: Vec<layout::Light>,
+    pub alias: Vec<layout::AliasEntry>,
+    pub texels: Vec<u32>,
+    pub texture_infos: Vec<layout::TextureInfo>,
+    pub scene_scale: f32,
+    pub bvh: GpuBvh,
+    pub bvh_build_seconds: f64,
+}
+
+fn v4(v: Vec3, w: f32) -> [f32; 4] {
+    [v.x, v.y, v.z, w]
+}
+
+impl SceneArrays {
+    pub fn build(scene: &Scene, lights: &LightTable) -> Self {
+        let positions: Vec<[Vec3; 3]> = scene.triangles.iter().map(|t| t.positions).collect();
+        let start = std::time::Instant::now();
+        let bvh = GpuBvh::build(&positions, BuildQuality::Medium);
+        let bvh_build_seconds = start.elapsed().as_secs_f64();
+
+        // original triangle index -> GPU index
+        let mut gpu_index = vec![0u32; scene.triangles.len()];
+        for (g, &o) in bvh.order.iter().enumerate() {
+            gpu_index[o as usize] = g as u32;
+        }
+        let mut triangles = Vec::with_capacity(bvh.order.len());
+        let mut attributes = Vec::with_capacity(bvh.order.len());
+        let mut scene_scale = 0.0f32;
+        for &o in &bvh.order {
+            let t = &scene.triangles[o as usize];
+            for p in t.positions {
+                scene_scale = scene_scale.max(p.abs().max_element());
+            }
+            triangles.push(layout::Triangle {
+                p0: t.positions[0].to_array(),
+                material: t.material,
+                p1: v4(t.positions[1], 0.0),
+                p2: v4(t.positions[2], 0.0),
+            });
+            attributes.push(layout::TriangleAttributes {
+                n0: v4(t.normals[0], 0.0),
+                n1: v4(t.normals[1], 0.0),
+                n2: v4(t.normals[2], 0.0),
+                uv01: [t.uvs[0].x, t.uvs[0].y, t.uvs[1].x, t.uvs[1].y],
+                uv2: [t.uvs[2].x, t.uvs[2].y, 0.0, 0.0],
+            });
+        }
+
+        let materials = scene
+            .materials
+            .iter()
+            .map(|m| layout::Material {
+                base_color: m.base_color.to_array(),
+                emission: v4(m.emission, 0.0),
+                base_color_texture: m.base_color_texture.unwrap_or(layout::NO_TEXTURE),
+                emissive_texture: m.emissive_texture.unwrap_or(layout::NO_TEXTURE),
+                flags: if m.double_sided { layout::MATERIAL_DOUBLE_SIDED } else { 0 },
+                metallic: m.metallic,
+                roughness: m.roughness,
+                specular: m.specular_factor,
+                ..Default::default()
+            })
+            .collect();
+
+        let pmf = |i: usize| lights.alias.as_ref().map_or(0.0, |a| a.pmf[i]);
+        let gpu_lights = lights
+            .sources
+            .iter()
+            .enumerate()
+            .map(|(i, source)| match *source {
+                LightSource::Triangle { triangle } => layout::Light {
+                    kind: layout::LIGHT_TRIANGLE,
+                    triangle: gpu_index[triangle as usize],
+                    pmf: pmf(i),
+                    ..Default::default()
+                },
+                LightSource::Punctual { index } => {
+                    let l = &scene.punctual_lights[index as usize];
+                    let (kind, cos_inner, cos_outer) = match l.kind {
+                        PunctualKind::Point => (layout::LIGHT_POINT, 1.0, -1.0),
+                        PunctualKind::Spot {
+                            cos_inner,
+                            cos_outer,
+                        } => (layout::LIGHT_SPOT, cos_inner, cos_outer),
+                        PunctualKind::Directional => (layout::LIGHT_DIRECTIONAL, 1.0, -1.0),
+                    };
+                    layout::Light {
+                        kind,
+                        triangle: 0,
+                        pmf: pmf(i),
+                        _pad: 0,
+                        position: v4(l.position, cos_inner),
+                        direction: v4(l.direction.normalize_or_zero(), cos_outer),
+                        intensity: v4(l.intensity, 0.0),
+                    }
+                }
+            })
+            .collect();
+        let alias = lights
+            .alias
+            .as_ref()
+            .map(|a| {
+                a.prob
+                    .iter()
+                    .zip(&a.alias)
+                    .map(|(&prob, &alias)| layout::AliasEntry { prob, alias_index: alias })
+                    .collect()
+            })
+            .unwrap_or_default();
+
+        let mut texels = Vec::new();
+        let mut texture_infos = Vec::new();
+        for t in &scene.textures {
+            texture_infos.push(layout::TextureInfo {
+                offset: texels.len() as u32,
+                width: t.width,
+                height: t.height,
+                _pad: 0,
+            });
+            texels.extend(t.texels.iter().map(|&c| u32::from_le_bytes(c)));
+        }
+
+        Self {
+            triangles,
+            attributes,
+            nodes: bvh.nodes.clone(),
+            materials,
+            lights: gpu_lights,
+            alias,
+            texels,
+            texture_infos,
+            scene_scale,
+            bvh,
+            bvh_build_seconds,
+        }
+    }
+}
+
+/// Bind group layout of group 0 (all read-only storage).
+pub fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = (0..8)
+        .map(|binding| crate::bindings::storage_entry(binding, true))
+        .collect();
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("scene"),
+        entries: &entries,
+    })
+}
+
+fn upload<T: bytemuck::Pod + Default>(
+    ctx: &GpuContext,
+    label: &'static str,
+    data: &[T],
+) -> Result<wgpu::Buffer, GpuError> {
+    let fallback = [T::default()];
+    let data = if data.is_empty() { &fallback[..] } else { data };
+    let bytes: &[u8] = bytemuck::cast_slice(data);
+    ctx.check_storage_size(label, bytes.len() as u64)?;
+    Ok(ctx
+        .device
+        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: bytes,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        }))
+}
+
+impl SceneBuffers {
+    pub fn new(
+        ctx: &GpuContext,
+        layout: &wgpu::BindGroupLayout,
+        scene: &Scene,
+        lights: &LightTable,
+    ) -> Result<Self, GpuError> {
+        let arrays = SceneArrays::build(scene, lights);
+        if !arrays.bvh.fits_gpu_stack() {
+            return Err(GpuError::BvhTooDeep {
+                depth: arrays.bvh.max_depth,
+                limit: GPU_STACK_SIZE,
+            });
+        }
+        let buffers = [
+            upload(ctx, "triangles", &arrays.triangles)?,
+            upload(ctx, "triangle_attributes", &arrays.attributes)?,
+            upload(ctx, "bvh_nodes", &arrays.nodes)?,
+            upload(ctx, "materials", &arrays.materials)?,
+            upload(ctx, "lights", &arrays.lights)?,
+            upload(ctx, "alias_table", &arrays.alias)?,
+            upload(ctx, "texels", &arrays.texels)?,
+            upload(ctx, "texture_infos", &arrays.texture_infos)?,
+        ];
+        let entries: Vec<wgpu::BindGroupEntry> = buffers
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: b.as_entire_binding(),
+            })
+            .collect();
+        let bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("scene"),
+            layout,
+            entries: &entries,
+        });
+        let gpu_triangles = arrays
+            .bvh
+            .order
+            .iter()
+            .map(|&o| scene.triangles[o as usize].positions)
+            .collect();
+        Ok(Self {
+            bind_group,
+            triangle_count: arrays.triangles.len() as u32,
+            light_count: arrays.lights.len() as u32,
+            scene_scale: arrays.scene_scale,
+            bvh_build_seconds: arrays.bvh_build_seconds,
+            bvh: arrays.bvh,
+            gpu_triangles,
+        })
+    }
+}

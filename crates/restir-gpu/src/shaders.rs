@@ -1,0 +1,140 @@
+//! WGSL composition and validation.
+//!
+//! Every shader is embedded in the binary at compile time. A pass file pulls shared modules in
+//! with `#import NAME` lines (`shaders/lib/NAME.wgsl`); each module is included once, at its
+//! first import, dependencies first. This is the small textual preprocessor vello uses: the
+//! modules share one namespace, so names stay readable in naga's errors and in reflection
+//! (naga_oil would mangle them). [`compose`] + [`validate`] run in a CPU-only test for every
+//! pass, so a broken shader fails `cargo test` on a machine without a GPU.
+
+use std::collections::HashSet;
+
+use thiserror::Error;
+
+macro_rules! wgsl_table {
+    ($dir:literal: $($name:literal),* $(,)?) => {
+        &[$(($name, include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shaders/", $dir, "/", $name, ".wgsl")))),*]
+    };
+}
+
+/// Shared modules, `shaders/lib/*.wgsl`.
+pub const LIBRARY: &[(&str, &str)] = wgsl_table!("lib":
+    "types", "math", "rng", "bindings_scene", "bindings_frame", "bindings_reservoirs", "bvh",
+    "texture", "brdf", "lights", "shading", "camera", "reservoir", "resampling",
+);
+
+/// One file per pass, `shaders/passes/*.wgsl`, each with one `main`.
+pub const PASSES: &[(&str, &str)] = wgsl_table!("passes":
+    "primary_rays", "nee", "initial_ris", "visibility", "iteration_reuse", "spatial_reuse",
+    "shade", "accumulate",
+);
+
+/// Test kernels, `shaders/tests/*.wgsl`: the GPU side of the GPU-vs-CPU kernel tests.
+pub const TEST_KERNELS: &[(&str, &str)] = wgsl_table!("tests": "traverse", "kernels");
+
+#[derive(Debug, Error)]
+pub enum ShaderError {
+    #[error("no shader named `{0}`")]
+    Unknown(String),
+    #[error("{file}: `#import {module}`: no module shaders/lib/{module}.wgsl")]
+    UnknownImport { file: String, module: String },
+    #[error("shader `{name}` does not parse:\n{message}")]
+    Parse { name: String, message: String },
+    #[error("shader `{name}` does not validate:\n{message}")]
+    Validate { name: String, message: String },
+}
+
+fn library_module(name: &str) -> Option<&'static str> {
+    LIBRARY.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)
+}
+
+fn find_source(name: &str) -> Option<&'static str> {
+    PASSES
+        .iter()
+        .chain(TEST_KERNELS)
+        .find(|(n, _)| *n == name)
+        .map(|(_, s)| *s)
+}
+
+/// The composed WGSL of pass (or test kernel) `name`, imports resolved.
+pub fn compose(name: &str) -> Result<String, ShaderError> {
+    let source = find_source(name).ok_or_else(|| ShaderError::Unknown(name.to_string()))?;
+    compose_source(name, source)
+}
+
+/// Resolves the imports of an arbitrary WGSL source.
+pub fn compose_source(name: &str, source: &str) -> Result<String, ShaderError> {
+    let mut out = String::new();
+    let mut included = HashSet::new();
+    append(name, source, &mut included, &mut out)?;
+    Ok(out)
+}
+
+fn append(
+    file: &str,
+    source: &str,
+    included: &mut HashSet<String>,
+    out: &mut String,
+) -> Result<(), ShaderError> {
+    for line in source.lines() {
+        if let Some(module) = line.trim().strip_prefix("#import ") {
+            let module = module.trim();
+            if included.insert(module.to_string()) {
+                let text = library_module(module).ok_or_else(|| ShaderError::UnknownImport {
+                    file: file.to_string(),
+                    module: module.to_string(),
+                })?;
+                append(module, text, included, out)?;
+            }
+        } else {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    Ok(())
+}
+
+/// Parses and validates composed WGSL with naga (the naga wgpu 30 uses).
+pub fn validate(name: &str, wgsl: &str) -> Result<naga::Module, ShaderError> {
+    let module = naga::front::wgsl::parse_str(wgsl).map_err(|e| ShaderError::Parse {
+        name: name.to_string(),
+        message: e.emit_to_string(wgsl),
+    })?;
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(&module)
+    .map_err(|e| ShaderError::Validate {
+        name: name.to_string(),
+        message: e.emit_to_string(wgsl),
+    })?;
+    Ok(module)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_pass_and_test_kernel_composes_and_validates() {
+        for (name, _) in PASSES.iter().chain(TEST_KERNELS) {
+            let wgsl = compose(name).unwrap();
+            if let Err(e) = validate(name, &wgsl) {
+                panic!("{e}");
+            }
+        }
+    }
+
+    #[test]
+    fn unknown_import_is_an_error() {
+        let err = compose_source("x", "#import no_such_module\n").unwrap_err();
+        assert!(err.to_string().contains("no_such_module"), "{err}");
+    }
+
+    #[test]
+    fn a_broken_shader_fails_validation() {
+        let wgsl = compose_source("broken", "#import types\nfn f() -> u32 { return 1.0; }\n").unwrap();
+        assert!(validate("broken", &wgsl).is_err());
+    }
+}

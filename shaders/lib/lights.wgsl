@@ -1,0 +1,121 @@
+// Light sampling: the alias table over emitted power picks a light, a point on an emissive
+// triangle is uniform in area. A light sample is (light index, u, v); `light_point`
+// rebuilds the point from it deterministically, so reservoirs store only those three numbers.
+#import types
+#import math
+#import bindings_scene
+#import texture
+
+// Picks a light from two uniforms (the arithmetic of restir_math::AliasTable::sample).
+fn sample_light_index(u_column: f32, u_accept: f32) -> u32 {
+    let n = arrayLength(&alias_table);
+    let column = min(u32(u_column * f32(n)), n - 1u);
+    let entry = alias_table[column];
+    if u_accept < entry.prob {
+        return column;
+    }
+    return entry.alias_index;
+}
+
+// Uniform point on a triangle from two uniforms: barycentric weights of (p0, p1, p2).
+fn uniform_triangle_barycentrics(u: f32, v: f32) -> vec3<f32> {
+    let su = sqrt(u);
+    let b0 = 1.0 - su;
+    let b1 = v * su;
+    return vec3<f32>(b0, b1, 1.0 - b0 - b1);
+}
+
+// A point on a light, as the shading code needs it.
+struct LightPoint {
+    position: vec3<f32>,    // point on the light (point/spot/triangle)
+    is_delta: bool,         // punctual: no area measure
+    normal: vec3<f32>,      // emissive triangle: front-facing geometric normal
+    is_directional: bool,
+    emission: vec3<f32>,    // triangle: Le at the point; point/spot: intensity; directional: irradiance
+    area_pdf: f32,          // 1/area for a triangle, 1 for punctual lights (measure of the sample)
+}
+
+fn triangle_emission(tri_index: u32, bary: vec3<f32>) -> vec3<f32> {
+    let tri = triangles[tri_index];
+    let material = materials[bitcast<u32>(tri.p0.w)];
+    var le = material.emission.rgb;
+    if material.emissive_texture != NO_TEXTURE {
+        let a = triangle_attributes[tri_index];
+        let uv = bary.x * a.uv01.xy + bary.y * a.uv01.zw + bary.z * a.uv2.xy;
+        le *= sample_texture(material.emissive_texture, uv).rgb;
+    }
+    return le;
+}
+
+fn light_point(light_index: u32, u: f32, v: f32) -> LightPoint {
+    let light = lights[light_index];
+    var lp: LightPoint;
+    lp.is_delta = light.kind != LIGHT_TRIANGLE;
+    lp.is_directional = light.kind == LIGHT_DIRECTIONAL;
+    lp.area_pdf = 1.0;
+    lp.emission = light.intensity.rgb;
+    lp.position = light.position.xyz;
+    lp.normal = light.direction.xyz;
+    if light.kind == LIGHT_TRIANGLE {
+        let tri = triangles[light.triangle];
+        let b = uniform_triangle_barycentrics(u, v);
+        lp.position = b.x * tri.p0.xyz + b.y * tri.p1.xyz + b.z * tri.p2.xyz;
+        let c = cross(tri.p1.xyz - tri.p0.xyz, tri.p2.xyz - tri.p0.xyz);
+        let len = length(c);
+        lp.normal = c / len;
+        lp.area_pdf = 2.0 / len;
+        lp.emission = triangle_emission(light.triangle, b);
+    }
+    return lp;
+}
+
+// Source pdf of a light sample in its measure: pmf x (1/area or 1).
+fn light_source_pdf(light_index: u32, lp: LightPoint) -> f32 {
+    return lights[light_index].pmf * lp.area_pdf;
+}
+
+// Spot falloff of KHR_lights_punctual: t = clamp((cos - cos_outer) / (cos_inner - cos_outer)), t^2.
+fn spot_falloff(light: Light, dir_from_light: vec3<f32>) -> f32 {
+    let cos_theta = dot(light.direction.xyz, dir_from_light);
+    let cos_inner = light.position.w;
+    let cos_outer = light.direction.w;
+    let t = clamp((cos_theta - cos_outer) / max(cos_inner - cos_outer, 1e-4), 0.0, 1.0);
+    return t * t;
+}
+
+// What arrives at `x` from a light point, unshadowed, before the surface's BRDF and cosine:
+// the direction to the light, its distance (F32_MAX for directional lights) and
+// Le * G / cos_x (area), I * falloff / d^2 (point/spot) or E (directional).
+struct Incident {
+    wi: vec3<f32>,
+    distance: f32,
+    radiance: vec3<f32>,
+}
+
+fn incident_from(light_index: u32, lp: LightPoint, x: vec3<f32>) -> Incident {
+    var inc: Incident;
+    if lp.is_directional {
+        inc.wi = -lp.normal;
+        inc.distance = F32_MAX;
+        inc.radiance = lp.emission;
+        return inc;
+    }
+    let d = lp.position - x;
+    let dist2 = max(dot(d, d), 1e-12);
+    let dist = sqrt(dist2);
+    inc.wi = d / dist;
+    inc.distance = dist;
+    if lp.is_delta {
+        var intensity = lp.emission;
+        let light = lights[light_index];
+        if light.kind == LIGHT_SPOT {
+            intensity *= spot_falloff(light, -inc.wi);
+        }
+        inc.radiance = intensity / dist2;
+    } else {
+        // One-sided emitter: only its front face emits.
+        let cos_light = dot(lp.normal, -inc.wi);
+        inc.radiance = select(vec3<f32>(0.0), lp.emission * (cos_light / dist2), cos_light > 0.0);
+    }
+    return inc;
+}

@@ -1,0 +1,56 @@
+// The integrand of direct lighting at a G-buffer surface: f * Le * G, its luminance (the
+// target function p_hat of every resampling pass) and the visibility term V.
+#import types
+#import math
+#import brdf
+#import lights
+#import bvh
+
+struct Contribution {
+    value: vec3<f32>,   // f * Le * G (unshadowed), 0 where the light is below either normal
+    wi: vec3<f32>,
+    distance: f32,
+}
+
+// f * Le * G at surface `s` for light `light_index` sampled with (u, v).
+fn unshadowed_contribution(s: Surface, light_index: u32, u: f32, v: f32) -> Contribution {
+    var c: Contribution;
+    c.value = vec3<f32>(0.0);
+    if s.hit == 0u || light_index == NO_LIGHT {
+        return c;
+    }
+    let lp = light_point(light_index, u, v);
+    let inc = incident_from(light_index, lp, s.position);
+    c.wi = inc.wi;
+    c.distance = inc.distance;
+    let cos_s = dot(s.normal, inc.wi);
+    let cos_g = dot(s.geometric_normal, inc.wi);
+    if cos_s > 0.0 && cos_g > 0.0 {
+        c.value = brdf_lambert(s.albedo) * inc.radiance * cos_s;
+    }
+    return c;
+}
+
+// The unshadowed target function p_hat_s(y) = luminance(f * Le * G).
+fn target_pdf(s: Surface, light_index: u32, u: f32, v: f32) -> f32 {
+    return luminance(unshadowed_contribution(s, light_index, u, v).value);
+}
+
+// V: true when nothing lies between the surface and the light point.
+fn visible(s: Surface, wi: vec3<f32>, distance: f32) -> bool {
+    let origin = offset_ray_origin(s.position, s.geometric_normal);
+    // The shadow ray ends just short of the light's surface so that it cannot hit the light.
+    let tmax = select(distance * (1.0 - 1e-4), F32_MAX, distance >= F32_MAX);
+    return !trace_occluded(Ray(origin, wi, 0.0, tmax));
+}
+
+// The target function including visibility, p_hat_s(y) V_s(y): what the unbiased reuse modes
+// weigh with. Traces a shadow ray only when the unshadowed target is positive.
+fn target_pdf_visible(s: Surface, light_index: u32, u: f32, v: f32) -> f32 {
+    let c = unshadowed_contribution(s, light_index, u, v);
+    let p = luminance(c.value);
+    if p > 0.0 && visible(s, c.wi, c.distance) {
+        return p;
+    }
+    return 0.0;
+}

@@ -1,0 +1,149 @@
+// Storage and uniform structs shared by the passes. Each has a `#[repr(C)]` Pod twin in
+// crates/restir-gpu/src/layout.rs; a CPU test reflects this file with naga and checks every
+// member offset against `offset_of!`, so the two cannot drift apart.
+
+// One world-space triangle, front face counter-clockwise. p0.w holds the material index.
+struct Triangle {
+    p0: vec4<f32>,
+    p1: vec4<f32>,
+    p2: vec4<f32>,
+}
+
+// Shading attributes of a triangle: vertex normals and TEXCOORD_0.
+struct TriangleAttributes {
+    n0: vec4<f32>,
+    n1: vec4<f32>,
+    n2: vec4<f32>,
+    uv01: vec4<f32>,   // (u0, v0, u1, v1)
+    uv2: vec4<f32>,    // (u2, v2, -, -)
+}
+
+// BVH2 node: inner when count == 0 (children at first and first + 1), else a leaf of `count`
+// triangles starting at `first`.
+struct BvhNode {
+    aabb_min: vec3<f32>,
+    first: u32,
+    aabb_max: vec3<f32>,
+    count: u32,
+}
+
+const NO_TEXTURE: u32 = 0xffffffffu;
+const MATERIAL_DOUBLE_SIDED: u32 = 1u;
+
+struct Material {
+    base_color: vec4<f32>,      // linear RGBA
+    emission: vec4<f32>,        // linear radiance (emissiveFactor x strength), w unused
+    base_color_texture: u32,    // NO_TEXTURE or an index into texture_infos
+    emissive_texture: u32,
+    flags: u32,                 // MATERIAL_DOUBLE_SIDED
+    metallic: f32,
+    roughness: f32,
+    specular: f32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+// An RGBA8 sRGB-encoded texture inside the `texels` array.
+struct TextureInfo {
+    offset: u32,
+    width: u32,
+    height: u32,
+    _pad: u32,
+}
+
+const LIGHT_TRIANGLE: u32 = 0u;
+const LIGHT_POINT: u32 = 1u;
+const LIGHT_SPOT: u32 = 2u;
+const LIGHT_DIRECTIONAL: u32 = 3u;
+
+struct Light {
+    kind: u32,
+    triangle: u32,              // LIGHT_TRIANGLE: index into triangles
+    pmf: f32,                   // probability the alias table picks this light
+    _pad: u32,
+    position: vec4<f32>,        // point/spot position; w = cos(inner cone)
+    direction: vec4<f32>,       // spot/directional: direction the light travels; w = cos(outer cone)
+    intensity: vec4<f32>,       // point/spot: radiant intensity; directional: irradiance
+}
+
+struct AliasEntry {
+    prob: f32,
+    alias_index: u32,
+}
+
+// Per-iteration constants. Written by the host before each iteration's submission.
+struct FrameUniforms {
+    camera_position: vec4<f32>,     // w = tan(yfov / 2)
+    camera_right: vec4<f32>,        // w = width / height
+    camera_up: vec4<f32>,
+    camera_forward: vec4<f32>,
+    width: u32,
+    height: u32,
+    iteration: u32,
+    seed: u32,
+    light_count: u32,
+    candidates: u32,
+    neighbors: u32,
+    bias_mode: u32,
+    radius: f32,
+    m_cap: f32,
+    flags: u32,
+    scene_scale: f32,               // largest absolute coordinate, for ray offsets
+}
+
+// FrameUniforms.flags
+const FLAG_PLANT_UNIFORM_WEIGHTS: u32 = 1u;     // test only: m_i = M_i / sum M whatever the mode
+const FLAG_PLANT_NO_WEIGHT_VISIBILITY: u32 = 2u; // test only: p_hat_j in m_i without visibility
+
+// The visible surface of a pixel for this iteration (the G-buffer).
+struct Surface {
+    position: vec3<f32>,
+    hit: u32,                   // 0: the camera ray escaped
+    normal: vec3<f32>,          // shading normal, on the side the camera sees
+    depth: f32,                 // distance from the camera
+    geometric_normal: vec3<f32>,// on the side the camera sees
+    material: u32,
+    albedo: vec3<f32>,          // Lambert albedo (black on the back of a one-sided surface)
+    _pad0: u32,
+    emission: vec3<f32>,        // radiance the camera sees emitted by this surface
+    _pad1: u32,
+}
+
+// Running statistics of a pixel over iterations (Welford).
+struct Accumulator {
+    mean: vec4<f32>,
+    m2: vec4<f32>,              // sum of squared deviations, per channel
+    albedo_depth: vec4<f32>,    // running mean of the albedo AOV (rgb) and depth (w)
+    normal: vec4<f32>,          // running mean of the normal AOV
+}
+
+// Error counters the host checks after each iteration.
+struct Status {
+    stack_overflows: atomic<u32>,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+// A light sample: which light, and the two uniforms that place the point on it.
+// Weighted-reservoir state as in restir-math's Reservoir (w_sum, M, W).
+struct Reservoir {
+    light: u32,                 // NO_LIGHT when empty
+    u: f32,
+    v: f32,
+    w_sum: f32,
+    m: f32,
+    big_w: f32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+const NO_LIGHT: u32 = 0xffffffffu;
+
+// Per-pass constants of the reuse passes (one small uniform per prebuilt bind group).
+struct PassUniforms {
+    pass_index: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}

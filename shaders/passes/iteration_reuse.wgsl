@@ -1,0 +1,62 @@
+// iteration_reuse: reuse across iterations, as in the founding document (section 4.3):
+// iteration s > 0 combines the pixel's fresh canonical reservoir with the previous
+// iteration's final reservoirs of this pixel and of frame.neighbors - 1 random pixels in a
+// disk of frame.radius. A previous reservoir's M is capped at frame.m_cap x candidates so
+// that old samples cannot dominate. Its target is evaluated on the previous iteration's
+// surfaces (previous_surfaces), since that is where its sample was resampled.
+//
+// Reads: reservoirs_canonical (this iteration), reservoirs_neighbors (the history),
+// surfaces, previous_surfaces. Writes: reservoirs_out[pixel].
+// Dispatch: ceil(width / 8) x ceil(height / 8) workgroups of 8 x 8.
+#import types
+#import rng
+#import bindings_scene
+#import bindings_frame
+#import bindings_reservoirs
+#import resampling
+
+const STREAM_ITERATION_REUSE: u32 = 3u;
+
+fn history_input(index: u32) -> Reservoir {
+    var r = reservoirs_neighbors[index];
+    r.m = min(r.m, frame.m_cap * f32(frame.candidates));
+    return r;
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let p = gid.xy;
+    if !in_image(p) {
+        return;
+    }
+    let index = pixel_index(p);
+    let q = surfaces[index];
+    let canonical = reservoirs_canonical[index];
+    if q.hit == 0u {
+        reservoirs_out[index] = canonical;
+        return;
+    }
+    var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_ITERATION_REUSE);
+    input_reservoirs[0] = canonical;
+    input_surfaces[0] = q;
+    input_count = 1u;
+    let k = clamp(frame.neighbors, 1u, MAX_NEIGHBORS);
+    for (var n = 0u; n < k; n++) {
+        var np = vec2<i32>(p);
+        if n > 0u {
+            np = disk_neighbor(p, &rng, frame.radius);
+        }
+        if !inside_image(np) {
+            continue;
+        }
+        let ni = pixel_index(vec2<u32>(np));
+        let r = history_input(ni);
+        let s = previous_surfaces[ni];
+        if admit_neighbor(q, s, r) {
+            input_reservoirs[input_count] = r;
+            input_surfaces[input_count] = s;
+            input_count += 1u;
+        }
+    }
+    reservoirs_out[index] = resample_inputs(&rng);
+}

@@ -1,0 +1,30 @@
+// shade: the ReSTIR estimate of a pixel from its final reservoir,
+//     radiance = Le_seen + f(y) Le(y) G(y) V(y) W,
+// with a shadow ray for V (the biased mode `none` can select occluded samples).
+//
+// Reads: reservoirs_canonical[pixel] (the final reservoir), surfaces. Writes: radiance[pixel].
+// Dispatch: ceil(width / 8) x ceil(height / 8) workgroups of 8 x 8.
+#import types
+#import bindings_scene
+#import bindings_frame
+#import bindings_reservoirs
+#import shading
+
+@compute @workgroup_size(8, 8, 1)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let p = gid.xy;
+    if !in_image(p) {
+        return;
+    }
+    let index = pixel_index(p);
+    let s = surfaces[index];
+    let r = reservoirs_canonical[index];
+    var result = s.emission;
+    if s.hit != 0u && r.light != NO_LIGHT && r.big_w > 0.0 {
+        let c = unshadowed_contribution(s, r.light, r.u, r.v);
+        if any(c.value > vec3<f32>(0.0)) && visible(s, c.wi, c.distance) {
+            result += c.value * r.big_w;
+        }
+    }
+    radiance[index] = vec4<f32>(result, 1.0);
+}

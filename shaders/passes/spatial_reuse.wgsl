@@ -1,0 +1,51 @@
+// spatial_reuse: one pass of spatial reuse. Each pixel combines its own (canonical) reservoir
+// with those of frame.neighbors random pixels in a disk of frame.radius pixels, by
+// generalised RIS with the bias-correction mode frame.bias_mode (see lib/resampling.wgsl;
+// Bitterli et al. 2020 section 4, Lin et al. 2022; the founding document 2.3.1 and 2.4).
+// N passes ping-pong between two reservoir buffers.
+//
+// Reads: reservoirs_canonical (this pixel), reservoirs_neighbors (the same buffer), surfaces.
+// Writes: reservoirs_out[pixel]. Dispatch: ceil(width / 8) x ceil(height / 8) of 8 x 8.
+#import types
+#import rng
+#import bindings_scene
+#import bindings_frame
+#import bindings_reservoirs
+#import resampling
+
+const STREAM_SPATIAL_REUSE: u32 = 16u;
+
+@compute @workgroup_size(8, 8, 1)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let p = gid.xy;
+    if !in_image(p) {
+        return;
+    }
+    let index = pixel_index(p);
+    let q = surfaces[index];
+    let canonical = reservoirs_canonical[index];
+    if q.hit == 0u {
+        reservoirs_out[index] = canonical;
+        return;
+    }
+    var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_SPATIAL_REUSE + pass_uniforms.pass_index);
+    input_reservoirs[0] = canonical;
+    input_surfaces[0] = q;
+    input_count = 1u;
+    let k = min(frame.neighbors, MAX_NEIGHBORS);
+    for (var n = 0u; n < k; n++) {
+        let np = disk_neighbor(p, &rng, frame.radius);
+        if !inside_image(np) {
+            continue;
+        }
+        let ni = pixel_index(vec2<u32>(np));
+        let r = reservoirs_neighbors[ni];
+        let s = surfaces[ni];
+        if admit_neighbor(q, s, r) {
+            input_reservoirs[input_count] = r;
+            input_surfaces[input_count] = s;
+            input_count += 1u;
+        }
+    }
+    reservoirs_out[index] = resample_inputs(&rng);
+}

@@ -1,0 +1,29 @@
+// visibility: one shadow ray for each pixel's selected sample; an occluded sample keeps its M
+// but gets W = 0 (visibility reuse, Bitterli et al. 2020 section 4; the founding document 2.3.2).
+//
+// Reads and writes: reservoirs_out[pixel] in place; reads surfaces.
+// Dispatch: ceil(width / 8) x ceil(height / 8) workgroups of 8 x 8.
+#import types
+#import bindings_scene
+#import bindings_frame
+#import bindings_reservoirs
+#import shading
+
+@compute @workgroup_size(8, 8, 1)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let p = gid.xy;
+    if !in_image(p) {
+        return;
+    }
+    let index = pixel_index(p);
+    var r = reservoirs_out[index];
+    if r.light == NO_LIGHT || r.big_w <= 0.0 {
+        return;
+    }
+    let s = surfaces[index];
+    let c = unshadowed_contribution(s, r.light, r.u, r.v);
+    if !visible(s, c.wi, c.distance) {
+        r.big_w = 0.0;
+        reservoirs_out[index] = r;
+    }
+}

@@ -1,0 +1,79 @@
+// Test kernels: the sampling building blocks run over inputs the CPU crate (restir-math) runs
+// too, so tests/kernels.rs can demand the same bits. Words in `test_input`/`test_output` are
+// u32; floats travel as their bit patterns.
+#import types
+#import rng
+#import bindings_scene
+#import bindings_frame
+#import lights
+#import reservoir
+
+@group(3) @binding(0) var<storage, read> test_input: array<u32>;
+@group(3) @binding(1) var<storage, read_write> test_output: array<u32>;
+
+const RNG_DRAWS: u32 = 8u;
+
+// Thread i: Rng::for_pixel(i, input[0], input[1], input[2]), 8 draws of next_u32, then
+// 8 of next_f32 (bit patterns).
+@compute @workgroup_size(64, 1, 1)
+fn rng_sequence(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    let threads = test_input[3];
+    if i >= threads {
+        return;
+    }
+    var rng = rng_for_pixel(i, test_input[0], test_input[1], test_input[2]);
+    for (var d = 0u; d < RNG_DRAWS; d++) {
+        test_output[i * 2u * RNG_DRAWS + d] = rng_next_u32(&rng);
+    }
+    for (var d = 0u; d < RNG_DRAWS; d++) {
+        test_output[i * 2u * RNG_DRAWS + RNG_DRAWS + d] = bitcast<u32>(rng_next_f32(&rng));
+    }
+}
+
+// Thread i: the scene's alias table sampled with uniforms (input[2i], input[2i+1]).
+@compute @workgroup_size(64, 1, 1)
+fn alias_sample(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if 2u * i + 1u >= arrayLength(&test_input) {
+        return;
+    }
+    let u1 = bitcast<f32>(test_input[2u * i]);
+    let u2 = bitcast<f32>(test_input[2u * i + 1u]);
+    test_output[i] = sample_light_index(u1, u2);
+}
+
+// Thread i: streams test_input[0] candidates (weight, selection uniform) from
+// test_input[1 + 2 (i n + c)] through reservoir_update, candidate c as "light" c, then merges
+// it with a second reservoir built the same way from the next n candidates using
+// reservoir_merge (weight = w_sum of the second, M = its M). Output per thread:
+// (selected, w_sum, m, big_w with p_hat(y) = 1 + selected).
+@compute @workgroup_size(64, 1, 1)
+fn reservoir_stream(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    let n = test_input[0];
+    let threads = test_input[1];
+    if i >= threads {
+        return;
+    }
+    var a = reservoir_empty();
+    var b = reservoir_empty();
+    let base = 2u + 2u * (2u * i * n);
+    for (var c = 0u; c < n; c++) {
+        let w = bitcast<f32>(test_input[base + 2u * c]);
+        let xi = bitcast<f32>(test_input[base + 2u * c + 1u]);
+        reservoir_update(&a, c, 0.0, 0.0, w, xi);
+    }
+    for (var c = 0u; c < n; c++) {
+        let w = bitcast<f32>(test_input[base + 2u * (n + c)]);
+        let xi = bitcast<f32>(test_input[base + 2u * (n + c) + 1u]);
+        reservoir_update(&b, n + c, 0.0, 0.0, w, xi);
+    }
+    let merge_xi = bitcast<f32>(test_input[base + 4u * n - 1u]);
+    reservoir_merge(&a, b, b.w_sum, b.m, merge_xi);
+    reservoir_finalize_ris(&a, 1.0 + f32(a.light));
+    test_output[4u * i] = a.light;
+    test_output[4u * i + 1u] = bitcast<u32>(a.w_sum);
+    test_output[4u * i + 2u] = bitcast<u32>(a.m);
+    test_output[4u * i + 3u] = bitcast<u32>(a.big_w);
+}
