@@ -2,6 +2,12 @@
 //! transforms, metallic-roughness materials, textures, KHR_lights_punctual lights, a camera;
 //! plus the power-proportional light table and the generator of the bundled assets.
 
+pub mod error;
+pub mod generate;
+pub mod lights;
+pub mod load;
 pub mod scene;
 
+pub use error::SceneError;
+pub use load::{load_path, load_slice, SUPPORTED_EXTENSIONS};
 pub use scene::*;

@@ -79,7 +79,10 @@ pub struct Texture {
 pub enum PunctualKind {
     Point,
     /// Cosines of the inner and outer cone angles.
-    Spot { cos_inner: f32, cos_outer: f32 },
+    Spot {
+        cos_inner: f32,
+        cos_outer: f32,
+    },
     Directional,
 }
 
@@ -118,6 +121,37 @@ impl Camera {
     pub fn right(&self) -> Vec3 {
         self.world_from_camera.x_axis.truncate().normalize()
     }
+
+    /// Vertical field of view of the default camera, 45 degrees (DESIGN.md, "Camera").
+    pub const DEFAULT_YFOV: f32 = std::f32::consts::FRAC_PI_4;
+
+    /// The default camera for a file without one: it looks at the centre of `bounds` along
+    /// -Z from the +Z side, +Y up, with a 45 degree vertical field of view.
+    ///
+    /// "Far enough that the box fits": the box's bounding sphere (centre, half the diagonal
+    /// `r`) must lie inside the vertical view cone, which holds at the distance
+    /// `d = r / sin(yfov / 2)` from the centre (the cone's side is then tangent to the
+    /// sphere). Any output at least as wide as tall therefore shows the whole box; a portrait
+    /// output crops it horizontally. An empty or point-like box gets `r = 1` so the camera
+    /// still has a valid position.
+    pub fn looking_at(bounds: Bounds) -> Camera {
+        let (center, radius) = bounds.bounding_sphere();
+        let radius = if radius.is_finite() && radius > 0.0 {
+            radius
+        } else {
+            1.0
+        };
+        let center = if center.is_finite() {
+            center
+        } else {
+            Vec3::ZERO
+        };
+        let distance = radius / (0.5 * Self::DEFAULT_YFOV).sin();
+        Camera {
+            world_from_camera: Mat4::from_translation(center + Vec3::Z * distance),
+            yfov: Self::DEFAULT_YFOV,
+        }
+    }
 }
 
 /// Axis-aligned bounds.
@@ -125,6 +159,45 @@ impl Camera {
 pub struct Bounds {
     pub min: Vec3,
     pub max: Vec3,
+}
+
+impl Bounds {
+    /// The empty box (min = +inf, max = -inf): the identity of [`Bounds::union_point`].
+    pub const EMPTY: Bounds = Bounds {
+        min: Vec3::INFINITY,
+        max: Vec3::NEG_INFINITY,
+    };
+
+    /// The smallest box holding `points` ([`Bounds::EMPTY`] for none).
+    pub fn from_points(points: impl IntoIterator<Item = Vec3>) -> Bounds {
+        points
+            .into_iter()
+            .fold(Bounds::EMPTY, |bounds, p| bounds.union_point(p))
+    }
+
+    pub fn union_point(self, p: Vec3) -> Bounds {
+        Bounds {
+            min: self.min.min(p),
+            max: self.max.max(p),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        !(self.min.cmple(self.max).all())
+    }
+
+    pub fn center(&self) -> Vec3 {
+        0.5 * (self.min + self.max)
+    }
+
+    /// The box's bounding sphere: its centre and half its diagonal. The radius is what the
+    /// light table uses for a directional light's power (pi r^2 Y(E)). Zero for an empty box.
+    pub fn bounding_sphere(&self) -> (Vec3, f32) {
+        if self.is_empty() {
+            return (Vec3::ZERO, 0.0);
+        }
+        (self.center(), 0.5 * (self.max - self.min).length())
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -140,4 +213,11 @@ pub struct Scene {
     /// What the loader skipped or approximated, one sentence each (non-triangle primitives,
     /// unsupported extensions, ...). The CLI prints them.
     pub warnings: Vec<String>,
+}
+
+impl Scene {
+    /// World-space bounds of all triangles.
+    pub fn bounds(&self) -> Bounds {
+        Bounds::from_points(self.triangles.iter().flat_map(|t| t.positions))
+    }
 }
