@@ -171,6 +171,8 @@ pub struct GltfBuilder {
     lights: Vec<Value>,
     cameras: Vec<Value>,
     has_parent: Vec<bool>,
+    /// The unit-cube mesh of each material, shared by every [`GltfBuilder::cuboid`].
+    cube_meshes: HashMap<u32, u32>,
     uses_emissive_strength: bool,
     uses_specular: bool,
 }
@@ -406,9 +408,17 @@ impl GltfBuilder {
     }
 
     /// An axis-aligned unit cube [-0.5, 0.5]^3 with outward faces (8 shared vertices, flat
-    /// shading), placed by `transform`. Returns the node.
+    /// shading), placed by `transform`; cuboids of one material share one mesh. Returns the
+    /// node.
     pub fn cuboid(&mut self, name: &str, transform: Mat4, material: u32) -> u32 {
-        let mesh = self.mesh(&CUBE_POSITIONS, None, &CUBE_INDICES, material);
+        let mesh = match self.cube_meshes.get(&material) {
+            Some(&mesh) => mesh,
+            None => {
+                let mesh = self.mesh(&CUBE_POSITIONS, None, &CUBE_INDICES, material);
+                self.cube_meshes.insert(material, mesh);
+                mesh
+            }
+        };
         self.node(Some(name), Some(mesh), transform)
     }
 
@@ -476,9 +486,12 @@ impl GltfBuilder {
             let Some(data) = self.sections.get(&section).filter(|d| !d.is_empty()) else {
                 continue;
             };
-            let target = match section {
-                Section::Vec3F32 | Section::Vec2F32 => 34962,
-                Section::IndicesU16 | Section::IndicesU32 => 34963,
+            // glTF wants byteStride on a vertex bufferView that several accessors share
+            // (and none on index views).
+            let (target, stride) = match section {
+                Section::Vec3F32 => (34962, Some(12)),
+                Section::Vec2F32 => (34962, Some(8)),
+                Section::IndicesU16 | Section::IndicesU32 => (34963, None),
                 Section::Images => {
                     // Images get one bufferView each, below.
                     images_start = bin.len();
@@ -487,10 +500,12 @@ impl GltfBuilder {
                 }
             };
             view_of.insert(section, views.len());
-            views.push(
-                json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": data.len(),
-                              "target": target}),
-            );
+            let mut view = json!({"buffer": 0, "byteOffset": bin.len(),
+                                  "byteLength": data.len(), "target": target});
+            if let Some(stride) = stride {
+                view["byteStride"] = json!(stride);
+            }
+            views.push(view);
             bin.extend_from_slice(data);
         }
         let accessors: Vec<Value> = self
