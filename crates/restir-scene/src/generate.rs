@@ -614,9 +614,10 @@ impl GltfBuilder {
         to_json_text(&self.document(Some(uri)).0)
     }
 
-    /// A .gltf referring to the external buffer file `bin_name`, and that file's bytes.
+    /// A .gltf referring to the external buffer file `bin_name` (percent-encoded into the
+    /// uri, so any file name works), and that file's bytes.
     pub fn to_gltf_with_bin(&self, bin_name: &str) -> (String, Vec<u8>) {
-        let (json, bin) = self.document(Some(bin_name.to_string()));
+        let (json, bin) = self.document(Some(percent_encode(bin_name)));
         (to_json_text(&json), bin)
     }
 
@@ -646,6 +647,19 @@ impl GltfBuilder {
         }
         out
     }
+}
+
+/// RFC 3986 percent-encoding of everything but unreserved characters and '/'.
+fn percent_encode(name: &str) -> String {
+    let mut out = String::with_capacity(name.len());
+    for b in name.bytes() {
+        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) {
+            out.push(b as char);
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
 }
 
 /// Compact JSON with a trailing newline (files are one line: small and diff-stable).

@@ -74,6 +74,8 @@ pub fn load_slice(bytes: &[u8], base_dir: Option<&Path>) -> Result<Scene, SceneE
     if bytes.is_empty() {
         return Err(SceneError::Empty);
     }
+    // A UTF-8 byte-order mark (some exporters write one) is not JSON.
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     let (json_bytes, blob) = if bytes.starts_with(b"glTF") {
         parse_glb(bytes)?
     } else {

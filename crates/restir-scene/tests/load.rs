@@ -56,6 +56,13 @@ fn embedded_external_bin_and_glb_load_identically() {
         a,
         load_slice(b.to_gltf_embedded().as_bytes(), None).unwrap()
     );
+    // The external buffer's uri is percent-encoded ("scene%20data.bin").
+    let json: Value = serde_json::from_str(&b.to_gltf_with_bin("scene data.bin").0).unwrap();
+    assert_eq!(json["buffers"][0]["uri"], "scene%20data.bin");
+    // A UTF-8 byte-order mark is tolerated.
+    let mut bom = b"\xEF\xBB\xBF".to_vec();
+    bom.extend_from_slice(b.to_gltf_embedded().as_bytes());
+    assert_eq!(a, load_slice(&bom, None).unwrap());
 }
 
 #[test]
