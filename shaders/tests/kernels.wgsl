@@ -43,11 +43,12 @@ fn alias_sample(@builtin(global_invocation_id) gid: vec3<u32>) {
     test_output[i] = sample_light_index(u1, u2);
 }
 
-// Thread i: streams test_input[0] candidates (weight, selection uniform) from
-// test_input[1 + 2 (i n + c)] through reservoir_update, candidate c as "light" c, then merges
-// it with a second reservoir built the same way from the next n candidates using
-// reservoir_merge (weight = w_sum of the second, M = its M). Output per thread:
-// (selected, w_sum, m, big_w with p_hat(y) = 1 + selected).
+// Thread i: input[0] = n candidates per reservoir, input[1] = thread count; thread i's words
+// start at base = 2 + i (4n + 1): 2n (weight, selection uniform) pairs, then one merge uniform.
+// Candidates 0..n stream through reservoir_update into reservoir a, n..2n into b, candidate c
+// as "light" c; then a merges b with reservoir_merge (weight = b's w_sum, M = b's M, the merge
+// uniform) and is finalised with reservoir_finalize_ris, p_hat(y) = 1 + y.
+// Output per thread: (selected light or NO_LIGHT, w_sum, m, big_w).
 @compute @workgroup_size(64, 1, 1)
 fn reservoir_stream(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -58,7 +59,7 @@ fn reservoir_stream(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     var a = reservoir_empty();
     var b = reservoir_empty();
-    let base = 2u + 2u * (2u * i * n);
+    let base = 2u + i * (4u * n + 1u);
     for (var c = 0u; c < n; c++) {
         let w = bitcast<f32>(test_input[base + 2u * c]);
         let xi = bitcast<f32>(test_input[base + 2u * c + 1u]);
@@ -69,7 +70,7 @@ fn reservoir_stream(@builtin(global_invocation_id) gid: vec3<u32>) {
         let xi = bitcast<f32>(test_input[base + 2u * (n + c) + 1u]);
         reservoir_update(&b, n + c, 0.0, 0.0, w, xi);
     }
-    let merge_xi = bitcast<f32>(test_input[base + 4u * n - 1u]);
+    let merge_xi = bitcast<f32>(test_input[base + 4u * n]);
     reservoir_merge(&a, b, b.w_sum, b.m, merge_xi);
     reservoir_finalize_ris(&a, 1.0 + f32(a.light));
     test_output[4u * i] = a.light;

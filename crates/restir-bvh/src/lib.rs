@@ -66,7 +66,8 @@ pub struct GpuBvh {
     /// GPU triangle index -> index of the triangle in the input slice. Upload the triangles in
     /// this order.
     pub order: Vec<u32>,
-    /// Traversal stack depth the tree needs (obvhs' `max_depth`).
+    /// Depth of the tree in nodes (a root-only tree has depth 1). The traversal stack holds at
+    /// most `max_depth - 1` deferred nodes.
     pub max_depth: usize,
     /// The obvhs tree itself, kept for CPU traversal (tests, validation).
     pub bvh2: obvhs::bvh2::Bvh2,
@@ -86,7 +87,7 @@ impl GpuBvh {
         }
         let mut build_time = Duration::ZERO;
         let bvh2 = build_bvh2_from_tris(&tris, quality.params(), &mut build_time);
-        let nodes = bvh2
+        let nodes: Vec<GpuBvhNode> = bvh2
             .nodes
             .iter()
             .map(|n| GpuBvhNode {
@@ -97,16 +98,16 @@ impl GpuBvh {
             })
             .collect();
         Self {
+            max_depth: tree_depth(&nodes),
             nodes,
             order: bvh2.primitive_indices.clone(),
-            max_depth: bvh2.max_depth,
             bvh2,
         }
     }
 
     /// Whether the GPU's fixed-size stack is deep enough for this tree.
     pub fn fits_gpu_stack(&self) -> bool {
-        self.max_depth <= GPU_STACK_SIZE
+        self.max_depth <= GPU_STACK_SIZE + 1
     }
 
     /// CPU closest hit with obvhs' traversal over the triangles in GPU order (`gpu_tris`
@@ -120,14 +121,20 @@ impl GpuBvh {
     ) -> Option<(u32, f32)> {
         let ray = Ray::new(origin.into(), direction.into(), 0.0, tmax);
         let mut hit = RayHit::none();
-        let found = self
-            .bvh2
-            .ray_traverse(ray, &mut hit, |ray, id| to_obvhs(&gpu_tris[id]).intersect(ray));
+        let found = self.bvh2.ray_traverse(ray, &mut hit, |ray, id| {
+            to_obvhs(&gpu_tris[id]).intersect(ray)
+        });
         found.then_some((hit.primitive_id, hit.t))
     }
 
     /// CPU any hit: whether anything lies on the ray within `(0, tmax)`.
-    pub fn any_hit(&self, gpu_tris: &[[Vec3; 3]], origin: Vec3, direction: Vec3, tmax: f32) -> bool {
+    pub fn any_hit(
+        &self,
+        gpu_tris: &[[Vec3; 3]],
+        origin: Vec3,
+        direction: Vec3,
+        tmax: f32,
+    ) -> bool {
         let ray = Ray::new(origin.into(), direction.into(), 0.0, tmax);
         !self
             .bvh2
@@ -135,10 +142,78 @@ impl GpuBvh {
     }
 }
 
+/// Depth of the tree below node 0 (obvhs' own `max_depth` is only a stack-size hint, at least
+/// 96).
+fn tree_depth(nodes: &[GpuBvhNode]) -> usize {
+    if nodes.is_empty() {
+        return 0;
+    }
+    let mut deepest = 0;
+    let mut pending = vec![(0usize, 1usize)];
+    while let Some((i, depth)) = pending.pop() {
+        deepest = deepest.max(depth);
+        let n = &nodes[i];
+        if n.count == 0 {
+            pending.push((n.first as usize, depth + 1));
+            pending.push((n.first as usize + 1, depth + 1));
+        }
+    }
+    deepest
+}
+
 fn to_obvhs(t: &[Vec3; 3]) -> BvhTriangle {
     BvhTriangle {
         v0: Vec3A::from(t[0]),
         v1: Vec3A::from(t[1]),
         v2: Vec3A::from(t[2]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(n: usize) -> Vec<[Vec3; 3]> {
+        (0..n)
+            .map(|i| {
+                let p = Vec3::new((i % 10) as f32, (i / 10 % 10) as f32, (i / 100) as f32);
+                [p, p + Vec3::X * 0.5, p + Vec3::Y * 0.5]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn leaves_cover_every_triangle_once_in_order() {
+        let tris = grid(1000);
+        let bvh = GpuBvh::build(&tris, BuildQuality::Medium);
+        let mut seen = vec![0u32; tris.len()];
+        for n in bvh.nodes.iter().filter(|n| n.count > 0) {
+            for g in n.first..n.first + n.count {
+                seen[g as usize] += 1;
+            }
+        }
+        assert!(
+            seen.iter().all(|&c| c == 1),
+            "every GPU triangle in exactly one leaf"
+        );
+        let mut order = bvh.order.clone();
+        order.sort_unstable();
+        assert_eq!(
+            order,
+            (0..1000).collect::<Vec<u32>>(),
+            "order is a permutation"
+        );
+        assert!(
+            bvh.max_depth >= 10 && bvh.fits_gpu_stack(),
+            "depth {}",
+            bvh.max_depth
+        );
+    }
+
+    #[test]
+    fn depth_of_a_single_leaf_is_one() {
+        let bvh = GpuBvh::build(&grid(1), BuildQuality::Medium);
+        assert_eq!(bvh.max_depth, 1);
+        assert_eq!(bvh.nodes.len(), 1);
     }
 }

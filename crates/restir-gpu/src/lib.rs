@@ -9,6 +9,7 @@ pub mod renderer;
 pub mod reservoirs;
 pub mod scene_buffers;
 pub mod shaders;
+pub mod testing;
 pub mod timing;
 
 pub use context::{GpuContext, GpuError};

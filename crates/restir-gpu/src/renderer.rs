@@ -200,7 +200,13 @@ struct Frame {
 }
 
 impl Frame {
-    fn new(ctx: &GpuContext, layouts: &Layouts, width: u32, height: u32, spatial_passes: u32) -> Result<Self, GpuError> {
+    fn new(
+        ctx: &GpuContext,
+        layouts: &Layouts,
+        width: u32,
+        height: u32,
+        spatial_passes: u32,
+    ) -> Result<Self, GpuError> {
         let pixels = width as u64 * height as u64;
         let device = &ctx.device;
         let storage = |label: &'static str, bytes: u64| -> Result<wgpu::Buffer, GpuError> {
@@ -208,7 +214,9 @@ impl Frame {
             Ok(device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
                 size: bytes,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }))
         };
@@ -219,34 +227,80 @@ impl Frame {
             mapped_at_creation: false,
         });
         let surfaces = [
-            storage("surfaces_even", pixels * std::mem::size_of::<Surface>() as u64)?,
-            storage("surfaces_odd", pixels * std::mem::size_of::<Surface>() as u64)?,
+            storage(
+                "surfaces_even",
+                pixels * std::mem::size_of::<Surface>() as u64,
+            )?,
+            storage(
+                "surfaces_odd",
+                pixels * std::mem::size_of::<Surface>() as u64,
+            )?,
         ];
         let radiance = storage("radiance", pixels * 16)?;
-        let accumulators = storage("accumulators", pixels * std::mem::size_of::<Accumulator>() as u64)?;
-        ctx.check_storage_size("reservoirs", pixels * std::mem::size_of::<layout::Reservoir>() as u64)?;
+        let accumulators = storage(
+            "accumulators",
+            pixels * std::mem::size_of::<Accumulator>() as u64,
+        )?;
+        ctx.check_storage_size(
+            "reservoirs",
+            pixels * std::mem::size_of::<layout::Reservoir>() as u64,
+        )?;
         let status = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("status"),
             contents: bytemuck::bytes_of(&Status::default()),
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST,
         });
         let group = |parity: usize| {
             device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(if parity == 0 { "frame: even" } else { "frame: odd" }),
+                label: Some(if parity == 0 {
+                    "frame: even"
+                } else {
+                    "frame: odd"
+                }),
                 layout: &layouts.frame,
                 entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: surfaces[parity].as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: surfaces[1 - parity].as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 3, resource: radiance.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 4, resource: accumulators.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 5, resource: status.as_entire_binding() },
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: uniforms.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: surfaces[parity].as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: surfaces[1 - parity].as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: radiance.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 4,
+                        resource: accumulators.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 5,
+                        resource: status.as_entire_binding(),
+                    },
                 ],
             })
         };
         let groups = [group(0), group(1)];
-        let reservoirs = ReservoirBuffers::new(device, &layouts.reservoirs, pixels as u32, spatial_passes);
-        Ok(Self { width, height, spatial_passes, uniforms, accumulators, status, groups, reservoirs })
+        let reservoirs =
+            ReservoirBuffers::new(device, &layouts.reservoirs, pixels as u32, spatial_passes);
+        Ok(Self {
+            width,
+            height,
+            spatial_passes,
+            uniforms,
+            accumulators,
+            status,
+            groups,
+            reservoirs,
+        })
     }
 }
 
@@ -314,17 +368,26 @@ impl Renderer {
     ) -> Result<RenderOutput, GpuError> {
         let s = settings;
         let rebuild = match &self.frame {
-            Some(f) => f.width != s.width || f.height != s.height || f.spatial_passes < s.spatial_passes,
+            Some(f) => {
+                f.width != s.width || f.height != s.height || f.spatial_passes < s.spatial_passes
+            }
             None => true,
         };
         if rebuild {
-            self.frame = Some(Frame::new(&self.ctx, &self.layouts, s.width, s.height, s.spatial_passes)?);
+            self.frame = Some(Frame::new(
+                &self.ctx,
+                &self.layouts,
+                s.width,
+                s.height,
+                s.spatial_passes,
+            )?);
         }
         let frame = self.frame.as_ref().expect("frame built above");
         let ctx = &self.ctx;
         let k = &self.kernels;
         let mut timer = GpuTimer::new(ctx);
-        ctx.queue.write_buffer(&frame.status, 0, bytemuck::bytes_of(&Status::default()));
+        ctx.queue
+            .write_buffer(&frame.status, 0, bytemuck::bytes_of(&Status::default()));
 
         let start = Instant::now();
         let mut iterations = 0;
@@ -335,38 +398,70 @@ impl Renderer {
                 }
             }
             let it = iterations;
-            ctx.queue.write_buffer(&frame.uniforms, 0, bytemuck::bytes_of(&self.frame_uniforms(s, it)));
-            let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("iteration") });
+            ctx.queue.write_buffer(
+                &frame.uniforms,
+                0,
+                bytemuck::bytes_of(&self.frame_uniforms(s, it)),
+            );
+            let mut enc = ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("iteration"),
+                });
             let scene = &self.scene.bind_group;
             let fg = &frame.groups[(it % 2) as usize];
             let res = &frame.reservoirs;
             let (w, h) = (s.width, s.height);
-            k.primary_rays.record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
+            k.primary_rays
+                .record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
             match s.method {
                 Method::Nee => {
-                    k.nee.record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
+                    k.nee
+                        .record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
                 }
                 Method::Ris | Method::Restir => {
-                    k.initial_ris.record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
-                    k.visibility.record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
+                    k.initial_ris
+                        .record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
+                    k.visibility
+                        .record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
                     let mut current = Slot::A;
                     if s.method == Method::Restir {
                         if s.reuse_iterations && it > 0 {
-                            k.iteration_reuse.record(&mut enc, &mut timer, &[scene, fg, res.history_into_b()], w, h);
+                            k.iteration_reuse.record(
+                                &mut enc,
+                                &mut timer,
+                                &[scene, fg, res.history_into_b()],
+                                w,
+                                h,
+                            );
                             current = Slot::B;
                         }
                         for pass in 0..s.spatial_passes {
-                            k.spatial_reuse.record(&mut enc, &mut timer, &[scene, fg, res.step(current, pass)], w, h);
+                            k.spatial_reuse.record(
+                                &mut enc,
+                                &mut timer,
+                                &[scene, fg, res.step(current, pass)],
+                                w,
+                                h,
+                            );
                             current = current.other();
                         }
                     }
-                    k.shade.record(&mut enc, &mut timer, &[scene, fg, res.read(current)], w, h);
+                    k.shade
+                        .record(&mut enc, &mut timer, &[scene, fg, res.read(current)], w, h);
                     if s.method == Method::Restir && s.reuse_iterations {
-                        enc.copy_buffer_to_buffer(res.buffer(current), 0, &res.history, 0, res.history.size());
+                        enc.copy_buffer_to_buffer(
+                            res.buffer(current),
+                            0,
+                            &res.history,
+                            0,
+                            res.history.size(),
+                        );
                     }
                 }
             }
-            k.accumulate.record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
+            k.accumulate
+                .record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
             timer.resolve(&mut enc);
             ctx.queue.submit([enc.finish()]);
             ctx.wait()?;
@@ -387,12 +482,28 @@ impl Renderer {
             width: s.width,
             height: s.height,
             iterations,
-            mean: acc.iter().map(|a| [a.mean[0], a.mean[1], a.mean[2], 1.0]).collect(),
-            variance: acc.iter().map(|a| [a.m2[0] / denom, a.m2[1] / denom, a.m2[2] / denom]).collect(),
-            albedo: acc.iter().map(|a| [a.albedo_depth[0], a.albedo_depth[1], a.albedo_depth[2]]).collect(),
-            normal: acc.iter().map(|a| [a.normal[0], a.normal[1], a.normal[2]]).collect(),
+            mean: acc
+                .iter()
+                .map(|a| [a.mean[0], a.mean[1], a.mean[2], 1.0])
+                .collect(),
+            variance: acc
+                .iter()
+                .map(|a| [a.m2[0] / denom, a.m2[1] / denom, a.m2[2] / denom])
+                .collect(),
+            albedo: acc
+                .iter()
+                .map(|a| [a.albedo_depth[0], a.albedo_depth[1], a.albedo_depth[2]])
+                .collect(),
+            normal: acc
+                .iter()
+                .map(|a| [a.normal[0], a.normal[1], a.normal[2]])
+                .collect(),
             depth: acc.iter().map(|a| a.albedo_depth[3]).collect(),
-            gpu_ms: timer.totals_ms.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+            gpu_ms: timer
+                .totals_ms
+                .iter()
+                .map(|(k, v)| (k.to_string(), *v))
+                .collect(),
             render_seconds,
         })
     }

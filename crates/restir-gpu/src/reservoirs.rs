@@ -55,7 +55,9 @@ impl ReservoirBuffers {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
                 size,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             })
         };
@@ -72,16 +74,32 @@ impl ReservoirBuffers {
                 usage: wgpu::BufferUsages::UNIFORM,
             })
         };
-        let group = |label, out: &wgpu::Buffer, canonical: &wgpu::Buffer, neighbors: &wgpu::Buffer, k: u32| {
+        let group = |label,
+                     out: &wgpu::Buffer,
+                     canonical: &wgpu::Buffer,
+                     neighbors: &wgpu::Buffer,
+                     k: u32| {
             let uniform = pass_uniform(k);
             device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some(label),
                 layout,
                 entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: out.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: canonical.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: neighbors.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 3, resource: uniform.as_entire_binding() },
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: out.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: canonical.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: neighbors.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: uniform.as_entire_binding(),
+                    },
                 ],
             })
         };
@@ -90,10 +108,21 @@ impl ReservoirBuffers {
         // At least one step per slot: `read` uses step 0 to bind the final buffer.
         let steps_needed = spatial_passes.max(1);
         let steps = [
-            (0..steps_needed).map(|k| group("reservoirs: a to b", &b, &a, &a, k)).collect(),
-            (0..steps_needed).map(|k| group("reservoirs: b to a", &a, &b, &b, k)).collect(),
+            (0..steps_needed)
+                .map(|k| group("reservoirs: a to b", &b, &a, &a, k))
+                .collect(),
+            (0..steps_needed)
+                .map(|k| group("reservoirs: b to a", &a, &b, &b, k))
+                .collect(),
         ];
-        Self { a, b, history, fill_a, history_into_b, steps }
+        Self {
+            a,
+            b,
+            history,
+            fill_a,
+            history_into_b,
+            steps,
+        }
     }
 
     pub fn fill_a(&self) -> &wgpu::BindGroup {

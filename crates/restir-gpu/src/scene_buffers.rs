@@ -90,7 +90,11 @@ impl SceneArrays {
                 emission: v4(m.emission, 0.0),
                 base_color_texture: m.base_color_texture.unwrap_or(layout::NO_TEXTURE),
                 emissive_texture: m.emissive_texture.unwrap_or(layout::NO_TEXTURE),
-                flags: if m.double_sided { layout::MATERIAL_DOUBLE_SIDED } else { 0 },
+                flags: if m.double_sided {
+                    layout::MATERIAL_DOUBLE_SIDED
+                } else {
+                    0
+                },
                 metallic: m.metallic,
                 roughness: m.roughness,
                 specular: m.specular_factor,
@@ -139,7 +143,10 @@ impl SceneArrays {
                 a.prob
                     .iter()
                     .zip(&a.alias)
-                    .map(|(&prob, &alias)| layout::AliasEntry { prob, alias_index: alias })
+                    .map(|(&prob, &alias)| layout::AliasEntry {
+                        prob,
+                        alias_index: alias,
+                    })
                     .collect()
             })
             .unwrap_or_default();
@@ -247,7 +254,12 @@ impl SceneBuffers {
         Ok(Self {
             bind_group,
             triangle_count: arrays.triangles.len() as u32,
-            light_count: arrays.lights.len() as u32,
+            // Nothing can be sampled without an alias table (no light has positive power).
+            light_count: if lights.alias.is_some() {
+                arrays.lights.len() as u32
+            } else {
+                0
+            },
             scene_scale: arrays.scene_scale,
             bvh_build_seconds: arrays.bvh_build_seconds,
             bvh: arrays.bvh,

@@ -134,7 +134,8 @@ mod tests {
 
     #[test]
     fn a_broken_shader_fails_validation() {
-        let wgsl = compose_source("broken", "#import types\nfn f() -> u32 { return 1.0; }\n").unwrap();
+        let wgsl =
+            compose_source("broken", "#import types\nfn f() -> u32 { return 1.0; }\n").unwrap();
         assert!(validate("broken", &wgsl).is_err());
     }
 }

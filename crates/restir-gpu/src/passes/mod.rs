@@ -23,8 +23,13 @@ pub struct Kernel {
 }
 
 impl Kernel {
-    pub fn new(device: &wgpu::Device, layouts: &Layouts, name: &'static str) -> Result<Self, GpuError> {
-        let pipeline = crate::bindings::compute_pipeline(device, &layouts.passes, name, "main", name)?;
+    pub fn new(
+        device: &wgpu::Device,
+        layouts: &Layouts,
+        name: &'static str,
+    ) -> Result<Self, GpuError> {
+        let pipeline =
+            crate::bindings::compute_pipeline(device, &layouts.passes, name, "main", name)?;
         Ok(Self { name, pipeline })
     }
 

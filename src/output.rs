@@ -1,0 +1,175 @@
+//! Image output: linear OpenEXR (RGBA radiance, plus albedo/normal/depth layers on request)
+//! and a tonemapped sRGB PNG preview. Both are written atomically: into a temporary file in the
+//! destination folder, then renamed, so a failed or interrupted write leaves no partial file.
+
+use std::{
+    fs,
+    io::{BufWriter, Write},
+    path::{Path, PathBuf},
+};
+
+use anyhow::{Context, Result};
+use exr::prelude::*;
+use restir_gpu::RenderOutput;
+
+/// Writes `path` via a temporary sibling that is renamed into place on success and removed on
+/// failure.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<fs::File>) -> Result<()>,
+) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        anyhow::bail!(
+            "cannot write {}: the folder {} does not exist",
+            path.display(),
+            dir.display()
+        );
+    }
+    let name = path
+        .file_name()
+        .with_context(|| format!("{} is not a file path", path.display()))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| -> Result<()> {
+        let file =
+            fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let mut w = BufWriter::new(file);
+        write(&mut w)?;
+        w.flush()?;
+        w.get_ref().sync_all()?;
+        fs::rename(&tmp, path)
+            .with_context(|| format!("cannot move the output into place at {}", path.display()))
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+fn channel(name: &str, values: Vec<f32>) -> AnyChannel<FlatSamples> {
+    AnyChannel::new(name, FlatSamples::F32(values))
+}
+
+fn layer(
+    name: Option<&str>,
+    size: (usize, usize),
+    channels: Vec<AnyChannel<FlatSamples>>,
+) -> Layer<AnyChannels<FlatSamples>> {
+    let attributes = match name {
+        Some(n) => LayerAttributes::named(n),
+        None => LayerAttributes::default(),
+    };
+    Layer::new(
+        size,
+        attributes,
+        Encoding::FAST_LOSSLESS,
+        AnyChannels::sort(channels.into()),
+    )
+}
+
+/// The linear radiance as RGBA f32 EXR; with `aovs`, layers `albedo` (RGB), `normal` (RGB =
+/// XYZ) and `depth` (Z, distance from the camera, 0 where the ray escaped).
+pub fn write_exr(path: &Path, image: &RenderOutput, aovs: bool) -> Result<()> {
+    let size = (image.width as usize, image.height as usize);
+    let plane = |f: &dyn Fn(usize) -> f32| (0..image.mean.len()).map(f).collect::<Vec<f32>>();
+    let mut layers = vec![layer(
+        None,
+        size,
+        vec![
+            channel("R", plane(&|i| image.mean[i][0])),
+            channel("G", plane(&|i| image.mean[i][1])),
+            channel("B", plane(&|i| image.mean[i][2])),
+            channel("A", plane(&|i| image.mean[i][3])),
+        ],
+    )];
+    if aovs {
+        let rgb = |v: &[[f32; 3]]| {
+            vec![
+                channel("R", v.iter().map(|c| c[0]).collect()),
+                channel("G", v.iter().map(|c| c[1]).collect()),
+                channel("B", v.iter().map(|c| c[2]).collect()),
+            ]
+        };
+        layers.push(layer(Some("albedo"), size, rgb(&image.albedo)));
+        layers.push(layer(Some("normal"), size, rgb(&image.normal)));
+        layers.push(layer(
+            Some("depth"),
+            size,
+            vec![channel("Z", image.depth.clone())],
+        ));
+    }
+    let exr_image = Image::from_layers(
+        ImageAttributes::new(IntegerBounds::from_dimensions(size)),
+        layers,
+    );
+    write_atomically(path, |w| {
+        exr_image.write().to_buffered(w)?;
+        Ok(())
+    })
+    .with_context(|| format!("writing {}", path.display()))
+}
+
+/// sRGB transfer of a linear value in [0, 1].
+fn linear_to_srgb(c: f32) -> f32 {
+    if c <= 0.0031308 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// A preview PNG: exposure 1, clamped, sRGB-encoded (no tone curve beyond the clamp, so the
+/// preview shows exactly what the EXR holds up to 1).
+pub fn write_png(path: &Path, image: &RenderOutput) -> Result<()> {
+    let mut rgb = Vec::with_capacity(image.mean.len() * 3);
+    for p in &image.mean {
+        for c in &p[..3] {
+            let v = linear_to_srgb(c.clamp(0.0, 1.0));
+            rgb.push((v * 255.0 + 0.5) as u8);
+        }
+    }
+    let buffer = image::RgbImage::from_raw(image.width, image.height, rgb).context("image size")?;
+    write_atomically(path, |w| {
+        buffer.write_to(w, image::ImageFormat::Png)?;
+        Ok(())
+    })
+    .with_context(|| format!("writing {}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_endpoints() {
+        assert_eq!(linear_to_srgb(0.0), 0.0);
+        assert!((linear_to_srgb(1.0) - 1.0).abs() < 1e-6);
+        assert!((linear_to_srgb(0.18) - 0.4613).abs() < 1e-3);
+    }
+
+    #[test]
+    fn failed_write_leaves_no_file() {
+        let dir = std::env::temp_dir().join(format!("restir-atomic-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("out.exr");
+        let err = write_atomically(&path, |w| {
+            w.write_all(b"partial")?;
+            anyhow::bail!("planned failure")
+        });
+        assert!(err.is_err());
+        assert!(!path.exists());
+        assert_eq!(
+            fs::read_dir(&dir).unwrap().count(),
+            0,
+            "temporary file left behind"
+        );
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,51 @@
+//! Shared helpers of the GPU integration tests. Every GPU test runs on whatever Vulkan adapter
+//! is present (lavapipe in CI); no adapter is a loud failure, never a skip.
+#![allow(dead_code)]
+
+use std::sync::{Arc, OnceLock};
+
+use glam::{Mat4, Vec2, Vec3};
+use restir_gpu::GpuContext;
+use restir_scene::{Camera, Material, Scene, Triangle};
+
+/// One device for all the tests of a test binary.
+pub fn gpu() -> Arc<GpuContext> {
+    static CTX: OnceLock<Arc<GpuContext>> = OnceLock::new();
+    CTX.get_or_init(|| {
+        Arc::new(GpuContext::new().unwrap_or_else(|e| {
+            panic!(
+                "GPU tests need a Vulkan adapter (install mesa-vulkan-drivers for lavapipe): {e}"
+            )
+        }))
+    })
+    .clone()
+}
+
+/// A scene of bare triangles with one diffuse material.
+pub fn scene_from_triangles(triangles: &[[Vec3; 3]]) -> Scene {
+    Scene {
+        triangles: triangles
+            .iter()
+            .map(|&positions| {
+                let n = (positions[1] - positions[0])
+                    .cross(positions[2] - positions[0])
+                    .normalize_or_zero();
+                Triangle {
+                    positions,
+                    normals: [n; 3],
+                    uvs: [Vec2::ZERO; 3],
+                    material: 0,
+                }
+            })
+            .collect(),
+        materials: vec![Material::default()],
+        textures: vec![],
+        punctual_lights: vec![],
+        camera: Camera {
+            world_from_camera: Mat4::IDENTITY,
+            yfov: 1.0,
+        },
+        camera_is_default: true,
+        warnings: vec![],
+    }
+}
