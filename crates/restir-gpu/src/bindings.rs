@@ -44,10 +44,22 @@ impl Layouts {
     pub fn new(device: &wgpu::Device) -> Self {
         let scene = crate::scene_buffers::bind_group_layout(device);
         // bindings_frame.wgsl: frame, surfaces, previous_surfaces, radiance, accumulators, status
+        // The frame uniforms take a dynamic offset: one slot per iteration of a submission.
         let frame = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("frame"),
             entries: &[
-                uniform_entry(0),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: true,
+                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<
+                            crate::layout::FrameUniforms,
+                        >() as u64),
+                    },
+                    count: None,
+                },
                 storage_entry(1, false),
                 storage_entry(2, true),
                 storage_entry(3, false),

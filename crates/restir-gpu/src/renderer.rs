@@ -71,6 +71,12 @@ pub struct PlantedBias {
     pub no_weight_visibility: bool,
 }
 
+/// Most iterations recorded into one submission.
+const MAX_BATCH: u32 = 16;
+
+/// Most spatial reuse passes per iteration.
+pub const MAX_SPATIAL_PASSES: u32 = 32;
+
 /// Largest number of neighbours a reuse pass takes (MAX_NEIGHBORS in resampling.wgsl).
 pub const MAX_NEIGHBORS: u32 = 16;
 
@@ -126,6 +132,8 @@ pub enum SettingsError {
     NoSamples,
     #[error("--candidates must be at least 1")]
     NoCandidates,
+    #[error("--spatial-passes must be at most {MAX_SPATIAL_PASSES} (got {0})")]
+    TooManyPasses(u32),
     #[error("--neighbors must be at most {MAX_NEIGHBORS} (got {0})")]
     TooManyNeighbors(u32),
     #[error("--radius must be at least 1 pixel (got {0})")]
@@ -145,16 +153,30 @@ impl RenderSettings {
         if self.candidates == 0 {
             return Err(SettingsError::NoCandidates);
         }
+        if self.spatial_passes > MAX_SPATIAL_PASSES {
+            return Err(SettingsError::TooManyPasses(self.spatial_passes));
+        }
         if self.neighbors > MAX_NEIGHBORS {
             return Err(SettingsError::TooManyNeighbors(self.neighbors));
         }
-        if !(self.radius >= 1.0) {
+        if self.radius.is_nan() || self.radius < 1.0 {
             return Err(SettingsError::BadRadius(self.radius));
         }
-        if !(self.m_cap > 0.0) {
+        if self.m_cap.is_nan() || self.m_cap <= 0.0 {
             return Err(SettingsError::BadMCap(self.m_cap));
         }
         Ok(())
+    }
+}
+
+impl RenderSettings {
+    /// Compute passes one iteration records (each is one timing span).
+    pub fn passes_per_iteration(&self) -> u32 {
+        match self.method {
+            Method::Nee => 3,
+            Method::Ris => 5,
+            Method::Restir => 6 + self.spatial_passes,
+        }
     }
 }
 
@@ -191,7 +213,9 @@ struct Frame {
     width: u32,
     height: u32,
     spatial_passes: u32,
+    /// One FrameUniforms per iteration of a submission, `uniform_stride` bytes apart.
     uniforms: wgpu::Buffer,
+    uniform_stride: u32,
     accumulators: wgpu::Buffer,
     status: wgpu::Buffer,
     /// groups[parity]: surfaces = G-buffer[parity], previous_surfaces = G-buffer[1 - parity].
@@ -220,9 +244,12 @@ impl Frame {
                 mapped_at_creation: false,
             }))
         };
+        let uniform_size = std::mem::size_of::<FrameUniforms>() as u32;
+        let align = ctx.limits.min_uniform_buffer_offset_alignment;
+        let uniform_stride = uniform_size.div_ceil(align) * align;
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("frame_uniforms"),
-            size: std::mem::size_of::<FrameUniforms>() as u64,
+            size: (uniform_stride * MAX_BATCH) as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -263,7 +290,11 @@ impl Frame {
                 entries: &[
                     wgpu::BindGroupEntry {
                         binding: 0,
-                        resource: uniforms.as_entire_binding(),
+                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                            buffer: &uniforms,
+                            offset: 0,
+                            size: wgpu::BufferSize::new(uniform_size as u64),
+                        }),
                     },
                     wgpu::BindGroupEntry {
                         binding: 1,
@@ -296,6 +327,7 @@ impl Frame {
             height,
             spatial_passes,
             uniforms,
+            uniform_stride,
             accumulators,
             status,
             groups,
@@ -359,6 +391,62 @@ impl Renderer {
         }
     }
 
+    /// Records the passes of one iteration of `s.method`.
+    fn record_iteration(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        timer: &mut GpuTimer,
+        frame: &Frame,
+        s: &RenderSettings,
+        it: u32,
+        uniform_offset: u32,
+    ) {
+        let k = &self.kernels;
+        let scene = &self.scene.bind_group;
+        let fg = (&frame.groups[(it % 2) as usize], uniform_offset);
+        let res = &frame.reservoirs;
+        let (w, h) = (s.width, s.height);
+        k.primary_rays
+            .record(enc, timer, scene, fg, res.fill_a(), w, h);
+        match s.method {
+            Method::Nee => k.nee.record(enc, timer, scene, fg, res.fill_a(), w, h),
+            Method::Ris | Method::Restir => {
+                k.initial_ris
+                    .record(enc, timer, scene, fg, res.fill_a(), w, h);
+                k.visibility
+                    .record(enc, timer, scene, fg, res.fill_a(), w, h);
+                let mut current = Slot::A;
+                if s.method == Method::Restir {
+                    if s.reuse_iterations && it > 0 {
+                        k.iteration_reuse
+                            .record(enc, timer, scene, fg, res.history_into_b(), w, h);
+                        current = Slot::B;
+                    }
+                    for pass in 0..s.spatial_passes {
+                        k.spatial_reuse.record(
+                            enc,
+                            timer,
+                            scene,
+                            fg,
+                            res.step(current, pass),
+                            w,
+                            h,
+                        );
+                        current = current.other();
+                    }
+                }
+                k.shade
+                    .record(enc, timer, scene, fg, res.read(current), w, h);
+                if s.method == Method::Restir && s.reuse_iterations {
+                    let history = &res.history;
+                    enc.copy_buffer_to_buffer(res.buffer(current), 0, history, 0, history.size());
+                }
+            }
+        }
+        k.accumulate
+            .record(enc, timer, scene, fg, res.fill_a(), w, h);
+    }
+
     /// Renders `settings.spp` iterations (or until the time budget is spent), calling
     /// `progress(iterations_done)` after each.
     pub fn render(
@@ -384,7 +472,6 @@ impl Renderer {
         }
         let frame = self.frame.as_ref().expect("frame built above");
         let ctx = &self.ctx;
-        let k = &self.kernels;
         let mut timer = GpuTimer::new(ctx);
         ctx.queue
             .write_buffer(&frame.status, 0, bytemuck::bytes_of(&Status::default()));
@@ -397,76 +484,36 @@ impl Renderer {
                     break;
                 }
             }
-            let it = iterations;
-            ctx.queue.write_buffer(
-                &frame.uniforms,
-                0,
-                bytemuck::bytes_of(&self.frame_uniforms(s, it)),
-            );
+            // Several iterations per submission (each with its uniforms at its own dynamic
+            // offset) keep the host-GPU round trips off the critical path; a time budget is
+            // checked after every iteration, so it renders one per submission.
+            let batch = if s.time_budget.is_some() {
+                1
+            } else {
+                (s.spp - iterations)
+                    .min(MAX_BATCH)
+                    .min(timer.iterations_per_submission(s.passes_per_iteration()))
+            };
             let mut enc = ctx
                 .device
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("iteration"),
+                    label: Some("iterations"),
                 });
-            let scene = &self.scene.bind_group;
-            let fg = &frame.groups[(it % 2) as usize];
-            let res = &frame.reservoirs;
-            let (w, h) = (s.width, s.height);
-            k.primary_rays
-                .record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
-            match s.method {
-                Method::Nee => {
-                    k.nee
-                        .record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
-                }
-                Method::Ris | Method::Restir => {
-                    k.initial_ris
-                        .record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
-                    k.visibility
-                        .record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
-                    let mut current = Slot::A;
-                    if s.method == Method::Restir {
-                        if s.reuse_iterations && it > 0 {
-                            k.iteration_reuse.record(
-                                &mut enc,
-                                &mut timer,
-                                &[scene, fg, res.history_into_b()],
-                                w,
-                                h,
-                            );
-                            current = Slot::B;
-                        }
-                        for pass in 0..s.spatial_passes {
-                            k.spatial_reuse.record(
-                                &mut enc,
-                                &mut timer,
-                                &[scene, fg, res.step(current, pass)],
-                                w,
-                                h,
-                            );
-                            current = current.other();
-                        }
-                    }
-                    k.shade
-                        .record(&mut enc, &mut timer, &[scene, fg, res.read(current)], w, h);
-                    if s.method == Method::Restir && s.reuse_iterations {
-                        enc.copy_buffer_to_buffer(
-                            res.buffer(current),
-                            0,
-                            &res.history,
-                            0,
-                            res.history.size(),
-                        );
-                    }
-                }
+            for slot in 0..batch {
+                let it = iterations + slot;
+                let offset = slot * frame.uniform_stride;
+                ctx.queue.write_buffer(
+                    &frame.uniforms,
+                    offset as u64,
+                    bytemuck::bytes_of(&self.frame_uniforms(s, it)),
+                );
+                self.record_iteration(&mut enc, &mut timer, frame, s, it, offset);
             }
-            k.accumulate
-                .record(&mut enc, &mut timer, &[scene, fg, res.fill_a()], w, h);
             timer.resolve(&mut enc);
             ctx.queue.submit([enc.finish()]);
             ctx.wait()?;
             timer.collect(ctx)?;
-            iterations += 1;
+            iterations += batch;
             progress(iterations);
         }
         let render_seconds = start.elapsed().as_secs_f64();

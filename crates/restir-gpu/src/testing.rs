@@ -137,7 +137,7 @@ impl KernelRunner {
             });
             pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &self.scene.bind_group, &[]);
-            pass.set_bind_group(1, &self.frame_group, &[]);
+            pass.set_bind_group(1, &self.frame_group, &[0]);
             pass.set_bind_group(3, &io, &[]);
             pass.dispatch_workgroups(workgroups, 1, 1);
         }

@@ -6,7 +6,8 @@ use std::collections::BTreeMap;
 
 use crate::context::{GpuContext, GpuError};
 
-const MAX_SPANS: u32 = 64;
+/// Timed passes per submission (16 iterations of up to 16 passes).
+const MAX_SPANS: u32 = 256;
 
 pub struct GpuTimer {
     query_set: Option<wgpu::QuerySet>,
@@ -43,6 +44,11 @@ impl GpuTimer {
             period_ns: ctx.queue.get_timestamp_period() as f64,
             totals_ms: BTreeMap::new(),
         }
+    }
+
+    /// How many iterations of `passes` timed passes fit one submission's queries.
+    pub fn iterations_per_submission(&self, passes: u32) -> u32 {
+        (MAX_SPANS / passes.max(1)).max(1)
     }
 
     pub fn enabled(&self) -> bool {

@@ -33,12 +33,16 @@ impl Kernel {
         Ok(Self { name, pipeline })
     }
 
-    /// Records one per-pixel dispatch with bind groups 0..n, timed as `self.name`.
+    /// Records one per-pixel dispatch, timed as `self.name`: group 0 the scene, group 1 the
+    /// frame (with the dynamic offset of this iteration's uniforms), group 2 reservoir I/O.
+    #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         timer: &mut GpuTimer,
-        groups: &[&wgpu::BindGroup],
+        scene: &wgpu::BindGroup,
+        frame: (&wgpu::BindGroup, u32),
+        reservoirs: &wgpu::BindGroup,
         width: u32,
         height: u32,
     ) {
@@ -47,9 +51,9 @@ impl Kernel {
             timestamp_writes: timer.span(self.name),
         });
         pass.set_pipeline(&self.pipeline);
-        for (i, g) in groups.iter().enumerate() {
-            pass.set_bind_group(i as u32, *g, &[]);
-        }
+        pass.set_bind_group(0, scene, &[]);
+        pass.set_bind_group(1, frame.0, &[frame.1]);
+        pass.set_bind_group(2, reservoirs, &[]);
         pass.dispatch_workgroups(width.div_ceil(TILE), height.div_ceil(TILE), 1);
     }
 }

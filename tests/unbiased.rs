@@ -1,0 +1,261 @@
+//! Unbiasedness of the resampling estimators on lavapipe. `ris` and `restir` with every
+//! unbiased bias-correction mode, with and without reuse across iterations, must converge to a
+//! high-spp `nee` render of the same scene (the 4-light Cornell box: occlusion by the blocks,
+//! normal discontinuities at every edge): the image mean within 0.5%, and at least 99% of the
+//! pixels within 3 combined standard errors. A configuration's standard error comes from the
+//! spread of independent runs (different seeds), since reuse across iterations correlates a
+//! run's iterations; the reference's from its own independent iterations.
+//!
+//! The same test must fail for the biased mode `none` (which darkens where neighbours'
+//! domains differ) and for two planted biases: MIS weights replaced by M_i / sum M, and the
+//! visibility dropped from p_hat_j in the weights.
+
+mod common;
+
+use std::sync::{Arc, Mutex, OnceLock};
+
+use restir_gpu::{BiasMode, Method, PlantedBias, RenderSettings, Renderer};
+use restir_scene::lights::{luminance, LightTable};
+
+const SIZE: u32 = 32;
+/// Independent runs per configuration, and iterations per run. 64 runs make the run-to-run
+/// standard error good enough for a 3-sigma test (Student t with 63 dof: 0.4% beyond 3).
+const RUNS: u32 = 64;
+const SPP_PER_RUN: u32 = 4;
+const REFERENCE_SPP: u32 = 16384;
+
+fn settings(method: Method) -> RenderSettings {
+    RenderSettings {
+        width: SIZE,
+        height: SIZE,
+        method,
+        candidates: 32,
+        spatial_passes: 2,
+        neighbors: 5,
+        radius: 8.0,
+        ..Default::default()
+    }
+}
+
+/// One renderer for the scene, shared by the tests (the GPU runs one render at a time).
+fn renderer() -> &'static Mutex<Renderer> {
+    static R: OnceLock<Mutex<Renderer>> = OnceLock::new();
+    R.get_or_init(|| {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/cornell-box-4.gltf");
+        let scene = restir_scene::load_path(std::path::Path::new(path)).unwrap();
+        let lights = LightTable::build(&scene);
+        Mutex::new(Renderer::new(common::gpu(), &scene, &lights).unwrap())
+    })
+}
+
+/// Per-pixel mean and standard error (RGB).
+struct Estimate {
+    mean: Vec<[f64; 3]>,
+    se: Vec<[f64; 3]>,
+}
+
+fn reference() -> &'static Estimate {
+    static REF: OnceLock<Estimate> = OnceLock::new();
+    REF.get_or_init(|| {
+        let s = RenderSettings {
+            spp: REFERENCE_SPP,
+            seed: 1_000_003,
+            ..settings(Method::Nee)
+        };
+        let out = renderer().lock().unwrap().render(&s, &mut |_| {}).unwrap();
+        let n = out.iterations as f64;
+        Estimate {
+            mean: out
+                .mean
+                .iter()
+                .map(|p| [p[0] as f64, p[1] as f64, p[2] as f64])
+                .collect(),
+            se: out
+                .variance
+                .iter()
+                .map(|v| {
+                    [
+                        (v[0] as f64 / n).sqrt(),
+                        (v[1] as f64 / n).sqrt(),
+                        (v[2] as f64 / n).sqrt(),
+                    ]
+                })
+                .collect(),
+        }
+    })
+}
+
+fn estimate(base: &RenderSettings) -> Estimate {
+    let pixels = (SIZE * SIZE) as usize;
+    let mut sum = vec![[0.0f64; 3]; pixels];
+    let mut sum2 = vec![[0.0f64; 3]; pixels];
+    for run in 0..RUNS {
+        let s = RenderSettings {
+            spp: SPP_PER_RUN,
+            seed: 17 + run,
+            ..base.clone()
+        };
+        let out = renderer().lock().unwrap().render(&s, &mut |_| {}).unwrap();
+        for (i, p) in out.mean.iter().enumerate() {
+            for c in 0..3 {
+                sum[i][c] += p[c] as f64;
+                sum2[i][c] += (p[c] as f64).powi(2);
+            }
+        }
+    }
+    let r = RUNS as f64;
+    let mean: Vec<[f64; 3]> = sum.iter().map(|s| [s[0] / r, s[1] / r, s[2] / r]).collect();
+    let se = (0..pixels)
+        .map(|i| {
+            let mut e = [0.0; 3];
+            for c in 0..3 {
+                let var = ((sum2[i][c] - r * mean[i][c].powi(2)) / (r - 1.0)).max(0.0);
+                e[c] = (var / r).sqrt();
+            }
+            e
+        })
+        .collect();
+    Estimate { mean, se }
+}
+
+/// An absolute error every pixel is allowed, as a fraction of the reference's mean: the faces
+/// the lights graze (radiance ~1e-5 against a mean of ~0.1) are rare events for a resampling
+/// estimator, whose few runs then mostly see nothing and report a near-zero standard error.
+/// 1e-3 of the mean is far below any bias that matters (a planted one moves pixels by 10%).
+const ABSOLUTE_FLOOR: f64 = 1e-3;
+
+/// (fraction of pixels within 3 combined standard errors, mean-luminance ratio).
+fn compare(test: &Estimate, reference: &Estimate) -> (f64, f64) {
+    let pixels = test.mean.len() as f64;
+    let floor = ABSOLUTE_FLOOR
+        * reference
+            .mean
+            .iter()
+            .map(|m| (m[0] + m[1] + m[2]) / 3.0)
+            .sum::<f64>()
+        / pixels;
+    let (mut inside, mut lum_test, mut lum_ref) = (0usize, 0.0f64, 0.0f64);
+    for i in 0..test.mean.len() {
+        let ok = (0..3).all(|c| {
+            let se = (test.se[i][c].powi(2) + reference.se[i][c].powi(2) + floor.powi(2)).sqrt();
+            let diff = (test.mean[i][c] - reference.mean[i][c]).abs();
+            diff <= 3.0 * se
+        });
+        inside += ok as usize;
+        let lum =
+            |v: [f64; 3]| luminance(glam::Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32)) as f64;
+        lum_test += lum(test.mean[i]);
+        lum_ref += lum(reference.mean[i]);
+    }
+    (inside as f64 / test.mean.len() as f64, lum_test / lum_ref)
+}
+
+/// Renders `s` and returns whether it passes both criteria, printing the figures.
+fn passes(name: &str, s: &RenderSettings) -> bool {
+    let reference = reference();
+    let (fraction, ratio) = compare(&estimate(s), reference);
+    let ok = fraction >= 0.99 && (ratio - 1.0).abs() <= 0.005;
+    eprintln!(
+        "{name}: {:.2}% of pixels within 3 SE, mean ratio {ratio:.4} -> {}",
+        100.0 * fraction,
+        if ok { "unbiased" } else { "BIASED" }
+    );
+    ok
+}
+
+fn restir(bias: BiasMode, reuse_iterations: bool) -> RenderSettings {
+    RenderSettings {
+        bias,
+        reuse_iterations,
+        ..settings(Method::Restir)
+    }
+}
+
+#[test]
+fn the_reference_is_sharp_enough() {
+    // The test can only see biases larger than the reference's own error: keep it small.
+    let r = reference();
+    let (mut se, mut mean) = (0.0, 0.0);
+    for i in 0..r.mean.len() {
+        se += r.se[i][1];
+        mean += r.mean[i][1];
+    }
+    assert!(
+        se / mean < 0.05,
+        "mean relative SE of the reference {}",
+        se / mean
+    );
+}
+
+#[test]
+fn ris_is_unbiased() {
+    assert!(passes("ris", &settings(Method::Ris)));
+}
+
+#[test]
+fn restir_naive_is_unbiased() {
+    assert!(passes("restir naive", &restir(BiasMode::Naive, false)));
+    assert!(passes(
+        "restir naive + iterations",
+        &restir(BiasMode::Naive, true)
+    ));
+}
+
+#[test]
+fn restir_mis_is_unbiased() {
+    assert!(passes("restir mis", &restir(BiasMode::Mis, false)));
+    assert!(passes(
+        "restir mis + iterations",
+        &restir(BiasMode::Mis, true)
+    ));
+}
+
+#[test]
+fn restir_hmis_is_unbiased() {
+    assert!(passes("restir hmis", &restir(BiasMode::Hmis, false)));
+    assert!(passes(
+        "restir hmis + iterations",
+        &restir(BiasMode::Hmis, true)
+    ));
+}
+
+#[test]
+fn restir_pairwise_is_unbiased() {
+    assert!(passes(
+        "restir pairwise",
+        &restir(BiasMode::Pairwise, false)
+    ));
+    assert!(passes(
+        "restir pairwise + iterations",
+        &restir(BiasMode::Pairwise, true)
+    ));
+}
+
+#[test]
+fn restir_none_is_biased() {
+    assert!(!passes("restir none", &restir(BiasMode::None, false)));
+}
+
+#[test]
+fn planted_uniform_weights_are_caught() {
+    let s = RenderSettings {
+        planted: PlantedBias {
+            uniform_weights: true,
+            ..Default::default()
+        },
+        ..restir(BiasMode::Mis, false)
+    };
+    assert!(!passes("planted 1/M weights", &s));
+}
+
+#[test]
+fn planted_weights_without_visibility_are_caught() {
+    let s = RenderSettings {
+        planted: PlantedBias {
+            no_weight_visibility: true,
+            ..Default::default()
+        },
+        ..restir(BiasMode::Mis, false)
+    };
+    assert!(!passes("planted weights without visibility", &s));
+}
