@@ -57,58 +57,31 @@ fn channel(name: &str, values: Vec<f32>) -> AnyChannel<FlatSamples> {
     AnyChannel::new(name, FlatSamples::F32(values))
 }
 
-fn layer(
-    name: Option<&str>,
-    size: (usize, usize),
-    channels: Vec<AnyChannel<FlatSamples>>,
-) -> Layer<AnyChannels<FlatSamples>> {
-    let attributes = match name {
-        Some(n) => LayerAttributes::named(n),
-        None => LayerAttributes::default(),
-    };
-    Layer::new(
-        size,
-        attributes,
-        Encoding::FAST_LOSSLESS,
-        AnyChannels::sort(channels.into()),
-    )
-}
-
-/// The linear radiance as RGBA f32 EXR; with `aovs`, layers `albedo` (RGB), `normal` (RGB =
-/// XYZ) and `depth` (Z, distance from the camera, 0 where the ray escaped).
+/// The linear radiance as RGBA f32 EXR; with `aovs`, the same part also holds the channels
+/// `albedo.{R,G,B}`, `normal.{X,Y,Z}` and `depth.Z` (distance from the camera, 0 where the ray
+/// escaped): the single-part layer naming every EXR viewer understands.
 pub fn write_exr(path: &Path, image: &RenderOutput, aovs: bool) -> Result<()> {
     let size = (image.width as usize, image.height as usize);
-    let plane = |f: &dyn Fn(usize) -> f32| (0..image.mean.len()).map(f).collect::<Vec<f32>>();
-    let mut layers = vec![layer(
-        None,
-        size,
-        vec![
-            channel("R", plane(&|i| image.mean[i][0])),
-            channel("G", plane(&|i| image.mean[i][1])),
-            channel("B", plane(&|i| image.mean[i][2])),
-            channel("A", plane(&|i| image.mean[i][3])),
-        ],
-    )];
-    if aovs {
-        let rgb = |v: &[[f32; 3]]| {
-            vec![
-                channel("R", v.iter().map(|c| c[0]).collect()),
-                channel("G", v.iter().map(|c| c[1]).collect()),
-                channel("B", v.iter().map(|c| c[2]).collect()),
-            ]
-        };
-        layers.push(layer(Some("albedo"), size, rgb(&image.albedo)));
-        layers.push(layer(Some("normal"), size, rgb(&image.normal)));
-        layers.push(layer(
-            Some("depth"),
-            size,
-            vec![channel("Z", image.depth.clone())],
-        ));
+    let mut channels = Vec::new();
+    for (c, name) in ["R", "G", "B", "A"].iter().enumerate() {
+        channels.push(channel(name, image.mean.iter().map(|p| p[c]).collect()));
     }
-    let exr_image = Image::from_layers(
-        ImageAttributes::new(IntegerBounds::from_dimensions(size)),
-        layers,
+    if aovs {
+        for (c, name) in ["albedo.R", "albedo.G", "albedo.B"].iter().enumerate() {
+            channels.push(channel(name, image.albedo.iter().map(|p| p[c]).collect()));
+        }
+        for (c, name) in ["normal.X", "normal.Y", "normal.Z"].iter().enumerate() {
+            channels.push(channel(name, image.normal.iter().map(|p| p[c]).collect()));
+        }
+        channels.push(channel("depth.Z", image.depth.clone()));
+    }
+    let layer = Layer::new(
+        size,
+        LayerAttributes::default(),
+        Encoding::FAST_LOSSLESS,
+        AnyChannels::sort(channels.into()),
     );
+    let exr_image = Image::from_layer(layer);
     write_atomically(path, |w| {
         exr_image.write().to_buffered(w)?;
         Ok(())
