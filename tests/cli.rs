@@ -140,7 +140,10 @@ fn bad_settings_are_clear_errors() {
     }
 }
 
-fn read_exr_layers(path: &Path) -> Vec<(Option<String>, Vec<String>, Vec<Vec<f32>>)> {
+/// (layer name, channel names, channel values) of every layer.
+type ExrLayers = Vec<(Option<String>, Vec<String>, Vec<Vec<f32>>)>;
+
+fn read_exr_layers(path: &Path) -> ExrLayers {
     use exr::prelude::*;
     let image = read_all_flat_layers_from_file(path).unwrap();
     image

@@ -12,7 +12,7 @@
 
 mod common;
 
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Mutex, OnceLock};
 
 use restir_gpu::{BiasMode, Method, PlantedBias, RenderSettings, Renderer};
 use restir_scene::lights::{luminance, LightTable};
