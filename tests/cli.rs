@@ -297,3 +297,29 @@ fn time_budget_stops_before_spp() {
     assert!((1..100_000).contains(&n), "{n} iterations");
     assert!(v["seconds"]["render"].as_f64().unwrap() < 5.0);
 }
+
+#[test]
+fn experiments_print_the_documents_tables_and_json() {
+    let out = restir().args(["experiments", "--runs", "2000", "--seed", "5"]).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for needle in ["Experiment 1", "Experiment 2", "Experiment 3", "ground truth", "Monte Carlo", "RIS(reuse, mis)", "40.592"] {
+        assert!(text.contains(needle), "{needle} missing from:\n{text}");
+    }
+    let out = restir().args(["experiments", "--runs", "2000", "--seed", "5", "--json"]).output().unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let experiments = v["experiments"].as_array().unwrap();
+    assert_eq!(experiments.len(), 3);
+    let truth = experiments[0]["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["method"] == "ground truth")
+        .unwrap()["value"]
+        .as_f64()
+        .unwrap();
+    assert!((truth - (41.0 - 20f64.cos())).abs() < 1e-6, "{truth}");
+    let bad = restir().args(["experiments", "--runs", "1"]).output().unwrap();
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("--runs"));
+}
