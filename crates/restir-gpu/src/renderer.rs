@@ -279,45 +279,29 @@ impl Frame {
                 | wgpu::BufferUsages::COPY_SRC
                 | wgpu::BufferUsages::COPY_DST,
         });
+        let uniform_binding = wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+            buffer: &uniforms,
+            offset: 0,
+            size: wgpu::BufferSize::new(uniform_size as u64),
+        });
         let group = |parity: usize| {
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(if parity == 0 {
+            crate::bindings::bind_group(
+                device,
+                if parity == 0 {
                     "frame: even"
                 } else {
                     "frame: odd"
-                }),
-                layout: &layouts.frame,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                            buffer: &uniforms,
-                            offset: 0,
-                            size: wgpu::BufferSize::new(uniform_size as u64),
-                        }),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: surfaces[parity].as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: surfaces[1 - parity].as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: radiance.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 4,
-                        resource: accumulators.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 5,
-                        resource: status.as_entire_binding(),
-                    },
+                },
+                &layouts.frame,
+                &[
+                    uniform_binding.clone(),
+                    surfaces[parity].as_entire_binding(),
+                    surfaces[1 - parity].as_entire_binding(),
+                    radiance.as_entire_binding(),
+                    accumulators.as_entire_binding(),
+                    status.as_entire_binding(),
                 ],
-            })
+            )
         };
         let groups = [group(0), group(1)];
         let reservoirs =

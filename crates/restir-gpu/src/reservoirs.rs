@@ -80,28 +80,17 @@ impl ReservoirBuffers {
                      neighbors: &wgpu::Buffer,
                      k: u32| {
             let uniform = pass_uniform(k);
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(label),
+            crate::bindings::bind_group(
+                device,
+                label,
                 layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: out.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: canonical.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: neighbors.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: uniform.as_entire_binding(),
-                    },
+                &[
+                    out.as_entire_binding(),
+                    canonical.as_entire_binding(),
+                    neighbors.as_entire_binding(),
+                    uniform.as_entire_binding(),
                 ],
-            })
+            )
         };
         let fill_a = group("reservoirs: fill a", &a, &b, &b, 0);
         let history_into_b = group("reservoirs: history into b", &b, &a, &history, 0);

@@ -232,19 +232,9 @@ impl SceneBuffers {
             upload(ctx, "texels", &arrays.texels)?,
             upload(ctx, "texture_infos", &arrays.texture_infos)?,
         ];
-        let entries: Vec<wgpu::BindGroupEntry> = buffers
-            .iter()
-            .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource: b.as_entire_binding(),
-            })
-            .collect();
-        let bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("scene"),
-            layout,
-            entries: &entries,
-        });
+        let resources: Vec<wgpu::BindingResource> =
+            buffers.iter().map(|b| b.as_entire_binding()).collect();
+        let bind_group = crate::bindings::bind_group(&ctx.device, "scene", layout, &resources);
         let gpu_triangles = arrays
             .bvh
             .order

@@ -8,7 +8,7 @@ use restir_scene::{lights::LightTable, Scene};
 use wgpu::util::DeviceExt;
 
 use crate::{
-    bindings::{compute_pipeline, Layouts},
+    bindings::{bind_group, compute_pipeline, Layouts},
     context::{GpuContext, GpuError},
     layout::{FrameUniforms, Status},
     scene_buffers::SceneBuffers,
@@ -53,36 +53,19 @@ impl KernelRunner {
                 | wgpu::BufferUsages::COPY_SRC
                 | wgpu::BufferUsages::COPY_DST,
         });
-        let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("test frame"),
-            layout: &layouts.frame,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniforms.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: surfaces.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: previous.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: radiance.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: accumulators.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 5,
-                    resource: status.as_entire_binding(),
-                },
+        let frame_group = bind_group(
+            device,
+            "test frame",
+            &layouts.frame,
+            &[
+                uniforms.as_entire_binding(),
+                surfaces.as_entire_binding(),
+                previous.as_entire_binding(),
+                radiance.as_entire_binding(),
+                accumulators.as_entire_binding(),
+                status.as_entire_binding(),
             ],
-        });
+        );
         Ok(Self {
             ctx,
             layouts,
@@ -115,20 +98,12 @@ impl KernelRunner {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        let io = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("test_io"),
-            layout: &self.layouts.test_io,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: input.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: output.as_entire_binding(),
-                },
-            ],
-        });
+        let io = bind_group(
+            device,
+            "test_io",
+            &self.layouts.test_io,
+            &[input.as_entire_binding(), output.as_entire_binding()],
+        );
         let mut enc = device.create_command_encoder(&Default::default());
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
