@@ -20,6 +20,7 @@
 #import math
 #import rng
 #import bindings_frame
+#import bindings_reservoirs
 #import reservoir
 #import shading
 
@@ -32,10 +33,40 @@ const BIAS_PAIRWISE: u32 = 4u;
 const MAX_NEIGHBORS: u32 = 16u;
 const MAX_INPUTS: u32 = 17u;
 
-// The inputs of one resampling step, filled by the pass.
-var<private> input_reservoirs: array<Reservoir, MAX_INPUTS>;
-var<private> input_surfaces: array<Surface, MAX_INPUTS>;
+// The inputs of one resampling step, filled by the pass with `add_input`. Only the pixel index
+// and the (possibly capped) M of each input live in registers; its reservoir and surface are
+// read back from the buffers when needed, which keeps the per-thread state small on GPUs.
+// Input 0 is the canonical one: reservoirs_canonical and surfaces at the pixel itself.
+var<private> input_pixels: array<u32, MAX_INPUTS>;
+var<private> input_m: array<f32, MAX_INPUTS>;
 var<private> input_count: u32;
+// The neighbours' reservoirs and surfaces are the previous iteration's (iteration_reuse).
+var<private> neighbors_are_history: bool;
+
+fn add_input(pixel: u32, m: f32) {
+    input_pixels[input_count] = pixel;
+    input_m[input_count] = m;
+    input_count += 1u;
+}
+
+fn input_surface(i: u32) -> Surface {
+    if i != 0u && neighbors_are_history {
+        return previous_surfaces[input_pixels[i]];
+    }
+    return surfaces[input_pixels[i]];
+}
+
+// The input's reservoir, with its M as the pass admitted it.
+fn input_reservoir(i: u32) -> Reservoir {
+    var r: Reservoir;
+    if i == 0u {
+        r = reservoirs_canonical[input_pixels[0]];
+    } else {
+        r = reservoirs_neighbors[input_pixels[i]];
+    }
+    r.m = input_m[i];
+    return r;
+}
 
 // hmis similarity heuristic (Bitterli et al. 2020): relative depth difference < 0.1 and
 // normals within 25 degrees.
@@ -61,17 +92,17 @@ fn weights_use_visibility() -> bool {
 // p_hat_j(x) as the MIS weights see it: with visibility in the unbiased modes.
 fn weight_target(j: u32, x: Reservoir) -> f32 {
     if weights_use_visibility() {
-        return target_pdf_visible(input_surfaces[j], x.light, x.u, x.v);
+        return target_pdf_visible(input_surface(j), x.light, x.u, x.v);
     }
-    return target_pdf(input_surfaces[j], x.light, x.u, x.v);
+    return target_pdf(input_surface(j), x.light, x.u, x.v);
 }
 
 // The resampling target at the canonical surface.
 fn canonical_target(x: Reservoir) -> f32 {
     if frame.bias_mode == BIAS_NONE {
-        return target_pdf(input_surfaces[0], x.light, x.u, x.v);
+        return target_pdf(input_surface(0u), x.light, x.u, x.v);
     }
-    return target_pdf_visible(input_surfaces[0], x.light, x.u, x.v);
+    return target_pdf_visible(input_surface(0u), x.light, x.u, x.v);
 }
 
 // p_hat_j(X_i) for the weights, reusing the values already known: the canonical target
@@ -81,7 +112,7 @@ fn known_weight_target(j: u32, i: u32, x: Reservoir, p_q: f32) -> f32 {
         return p_q;
     }
     if j == i {
-        return target_pdf(input_surfaces[j], x.light, x.u, x.v);
+        return target_pdf(input_surface(j), x.light, x.u, x.v);
     }
     return weight_target(j, x);
 }
@@ -92,9 +123,9 @@ fn mis_weight(i: u32, x: Reservoir, p_q: f32) -> f32 {
     if mode == BIAS_NONE || (frame.flags & FLAG_PLANT_UNIFORM_WEIGHTS) != 0u {
         var m_total = 0.0;
         for (var j = 0u; j < input_count; j++) {
-            m_total += input_reservoirs[j].m;
+            m_total += input_m[j];
         }
-        return input_reservoirs[i].m / m_total;
+        return input_m[i] / m_total;
     }
     if mode == BIAS_PAIRWISE {
         let k = input_count - 1u;
@@ -102,16 +133,16 @@ fn mis_weight(i: u32, x: Reservoir, p_q: f32) -> f32 {
             return 1.0;
         }
         let kf = f32(k);
-        let m0 = input_reservoirs[0].m / kf;
+        let m0 = input_m[0] / kf;
         if i != 0u {
-            let pi = known_weight_target(i, i, x, p_q) * input_reservoirs[i].m;
+            let pi = known_weight_target(i, i, x, p_q) * input_m[i];
             let p0 = known_weight_target(0u, i, x, p_q) * m0;
             return select(0.0, pi / (pi + p0), pi + p0 > 0.0) / kf;
         }
         let p0 = known_weight_target(0u, 0u, x, p_q) * m0;
         var sum = 0.0;
         for (var j = 1u; j <= k; j++) {
-            let pj = weight_target(j, x) * input_reservoirs[j].m;
+            let pj = weight_target(j, x) * input_m[j];
             sum += select(0.0, p0 / (pj + p0), pj + p0 > 0.0);
         }
         return sum / kf;
@@ -124,7 +155,7 @@ fn mis_weight(i: u32, x: Reservoir, p_q: f32) -> f32 {
         if mode == BIAS_NAIVE {
             p = select(0.0, 1.0, p > 0.0);
         }
-        let mp = input_reservoirs[j].m * p;
+        let mp = input_m[j] * p;
         denominator += mp;
         if j == i {
             numerator = mp;
@@ -133,12 +164,12 @@ fn mis_weight(i: u32, x: Reservoir, p_q: f32) -> f32 {
     return select(0.0, numerator / denominator, denominator > 0.0);
 }
 
-// Combines the inputs into one reservoir for the canonical surface input_surfaces[0].
+// Combines the inputs into one reservoir for the canonical surface (input 0).
 fn resample_inputs(rng: ptr<function, Rng>) -> Reservoir {
     var out = reservoir_empty();
     var p_selected = 0.0;
     for (var i = 0u; i < input_count; i++) {
-        let x = input_reservoirs[i];
+        let x = input_reservoir(i);
         var weight = 0.0;
         var p_q = 0.0;
         if x.light != NO_LIGHT && x.big_w > 0.0 {

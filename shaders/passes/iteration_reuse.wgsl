@@ -17,12 +17,6 @@
 
 const STREAM_ITERATION_REUSE: u32 = 3u;
 
-fn history_input(index: u32) -> Reservoir {
-    var r = reservoirs_neighbors[index];
-    r.m = min(r.m, frame.m_cap * f32(frame.candidates));
-    return r;
-}
-
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = gid.xy;
@@ -37,9 +31,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_ITERATION_REUSE);
-    input_reservoirs[0] = canonical;
-    input_surfaces[0] = q;
-    input_count = 1u;
+    neighbors_are_history = true;
+    input_count = 0u;
+    add_input(index, canonical.m);
+    let m_cap = frame.m_cap * f32(frame.candidates);
     let k = clamp(frame.neighbors, 1u, MAX_NEIGHBORS);
     for (var n = 0u; n < k; n++) {
         var np = vec2<i32>(p);
@@ -50,12 +45,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             continue;
         }
         let ni = pixel_index(vec2<u32>(np));
-        let r = history_input(ni);
-        let s = previous_surfaces[ni];
-        if admit_neighbor(q, s, r) {
-            input_reservoirs[input_count] = r;
-            input_surfaces[input_count] = s;
-            input_count += 1u;
+        let r = reservoirs_neighbors[ni];
+        if admit_neighbor(q, previous_surfaces[ni], r) {
+            add_input(ni, min(r.m, m_cap));
         }
     }
     reservoirs_out[index] = resample_inputs(&rng);

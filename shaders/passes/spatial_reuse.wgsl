@@ -29,9 +29,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_SPATIAL_REUSE + pass_uniforms.pass_index);
-    input_reservoirs[0] = canonical;
-    input_surfaces[0] = q;
-    input_count = 1u;
+    neighbors_are_history = false;
+    input_count = 0u;
+    add_input(index, canonical.m);
     let k = min(frame.neighbors, MAX_NEIGHBORS);
     for (var n = 0u; n < k; n++) {
         let np = disk_neighbor(p, &rng, frame.radius);
@@ -42,9 +42,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let r = reservoirs_neighbors[ni];
         let s = surfaces[ni];
         if admit_neighbor(q, s, r) {
-            input_reservoirs[input_count] = r;
-            input_surfaces[input_count] = s;
-            input_count += 1u;
+            add_input(ni, r.m);
         }
     }
     reservoirs_out[index] = resample_inputs(&rng);
