@@ -300,13 +300,27 @@ fn time_budget_stops_before_spp() {
 
 #[test]
 fn experiments_print_the_documents_tables_and_json() {
-    let out = restir().args(["experiments", "--runs", "2000", "--seed", "5"]).output().unwrap();
+    let out = restir()
+        .args(["experiments", "--runs", "2000", "--seed", "5"])
+        .output()
+        .unwrap();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    for needle in ["Experiment 1", "Experiment 2", "Experiment 3", "ground truth", "Monte Carlo", "RIS(reuse, mis)", "40.592"] {
+    for needle in [
+        "Experiment 1",
+        "Experiment 2",
+        "Experiment 3",
+        "ground truth",
+        "Monte Carlo",
+        "RIS(reuse, mis)",
+        "40.592",
+    ] {
         assert!(text.contains(needle), "{needle} missing from:\n{text}");
     }
-    let out = restir().args(["experiments", "--runs", "2000", "--seed", "5", "--json"]).output().unwrap();
+    let out = restir()
+        .args(["experiments", "--runs", "2000", "--seed", "5", "--json"])
+        .output()
+        .unwrap();
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let experiments = v["experiments"].as_array().unwrap();
@@ -320,6 +334,9 @@ fn experiments_print_the_documents_tables_and_json() {
         .as_f64()
         .unwrap();
     assert!((truth - (41.0 - 20f64.cos())).abs() < 1e-6, "{truth}");
-    let bad = restir().args(["experiments", "--runs", "1"]).output().unwrap();
+    let bad = restir()
+        .args(["experiments", "--runs", "1"])
+        .output()
+        .unwrap();
     assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("--runs"));
 }
