@@ -98,13 +98,20 @@ fn linear_to_srgb(c: f32) -> f32 {
     }
 }
 
-/// A preview PNG: exposure 1, clamped, sRGB-encoded (no tone curve beyond the clamp, so the
-/// preview shows exactly what the EXR holds up to 1).
+/// The ACES filmic curve fitted by Narkowicz (2015): maps [0, inf) to [0, 1), nearly linear
+/// in the shadows, rolling highlights off instead of clipping them.
+fn aces_filmic(x: f32) -> f32 {
+    let x = x.max(0.0);
+    ((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14)).clamp(0.0, 1.0)
+}
+
+/// A preview PNG: exposure 1, the ACES filmic tone curve per channel, sRGB-encoded. The EXR
+/// holds the radiance; the PNG is only for looking at.
 pub fn write_png(path: &Path, image: &RenderOutput) -> Result<()> {
     let mut rgb = Vec::with_capacity(image.mean.len() * 3);
     for p in &image.mean {
         for c in &p[..3] {
-            let v = linear_to_srgb(c.clamp(0.0, 1.0));
+            let v = linear_to_srgb(aces_filmic(*c));
             rgb.push((v * 255.0 + 0.5) as u8);
         }
     }
@@ -125,6 +132,19 @@ mod tests {
         assert_eq!(linear_to_srgb(0.0), 0.0);
         assert!((linear_to_srgb(1.0) - 1.0).abs() < 1e-6);
         assert!((linear_to_srgb(0.18) - 0.4613).abs() < 1e-3);
+    }
+
+    #[test]
+    fn tone_curve_is_monotone_and_bounded() {
+        assert_eq!(aces_filmic(0.0), 0.0);
+        assert_eq!(aces_filmic(-1.0), 0.0);
+        let mut last = 0.0;
+        for i in 1..1000 {
+            let v = aces_filmic(i as f32 * 0.05);
+            assert!(v > last && v <= 1.0);
+            last = v;
+        }
+        assert!(aces_filmic(1e6) > 0.99);
     }
 
     #[test]
