@@ -1,0 +1,328 @@
+//! GPU time per pass, from the renderer's timestamp queries, and wall time per frame.
+//!
+//! One criterion group per pass, named like the pass everywhere else (the WGSL file in
+//! `shaders/passes/`, the Rust module in `crates/restir-gpu/src/passes/`, the pipeline label and
+//! the timing span): primary_rays, nee, initial_ris, visibility, iteration_reuse,
+//! spatial_reuse, shade, accumulate. Each is measured with `iter_custom`: the routine renders N
+//! iterations and returns the GPU time that pass took over them (`RenderOutput::gpu_ms`), so
+//! the time criterion reports is **GPU time of that pass per frame iteration**, not wall time.
+//!
+//! Which frame each pass is timed in (`PASSES`): the cheapest method that records the pass with
+//! the same inputs, since a pass's cost depends only on what it reads.
+//! - primary_rays and accumulate do the same work under every method: timed under nee.
+//! - nee: under nee. initial_ris and visibility run before any reuse, identically under ris and
+//!   restir: timed under ris.
+//! - iteration_reuse, spatial_reuse and shade (which reads the reused reservoirs): under restir
+//!   with the renderer's defaults: MIS bias correction, 32 candidates, 2 spatial passes x 5
+//!   neighbours in a 30-pixel radius, reuse across iterations with M cap 20.
+//!
+//! What one unit (one criterion iteration) is: the GPU time of that pass in one frame
+//! iteration. Every pass but spatial_reuse is one dispatch per iteration; `spatial_reuse` runs
+//! `spatial_passes` times per iteration, so its unit is all **2 dispatches** of one iteration.
+//! `iteration_reuse` runs only from iteration 1 on (iteration 0 has no history): the routine
+//! renders N + 1 iterations and returns the time of the N reuse dispatches.
+//!
+//! The group `frame` measures the wall time of one whole iteration (recording, submission, GPU
+//! work, wait, timestamp readback) per method (nee, ris, restir) with the restir settings
+//! above, so their ratios come from one run; see `frame_wall_time` for how iteration 0 (restir
+//! without a history) is kept out of it.
+//!
+//! Scenes: the bundled Cornell box (1 emitter) and the 400-light stage (`many-lights.gltf`), at
+//! 128x128 by default so that a whole `cargo bench --bench passes` on lavapipe (2 CPU cores)
+//! takes a few minutes. `RESTIR_BENCH_SIZE=WxH` sets the size for a real GPU, e.g.
+//! `RESTIR_BENCH_SIZE=1920x1080 cargo bench --bench passes`. After criterion's own report the
+//! bench prints a summary table: the mean per unit over every sample it took (warm-up included).
+//!
+//! No Vulkan adapter, or an adapter without timestamp queries, is a loud failure, never a skip
+//! and never a table of zeros.
+
+use std::{
+    collections::BTreeMap,
+    path::{Path, PathBuf},
+    sync::Arc,
+    time::Duration,
+};
+
+use criterion::{BenchmarkId, Criterion, SamplingMode};
+use restir_gpu::{BiasMode, GpuContext, Method, RenderOutput, RenderSettings, Renderer};
+use restir_scene::lights::LightTable;
+
+/// The passes, in the order the restir method records them (nee in place of the RIS passes for
+/// the nee method), each with the method whose frame it is timed in (see the header).
+const PASSES: [(&str, Method); 8] = [
+    ("primary_rays", Method::Nee),
+    ("nee", Method::Nee),
+    ("initial_ris", Method::Ris),
+    ("visibility", Method::Ris),
+    ("iteration_reuse", Method::Restir),
+    ("spatial_reuse", Method::Restir),
+    ("shade", Method::Restir),
+    ("accumulate", Method::Nee),
+];
+
+const METHODS: [Method; 3] = [Method::Nee, Method::Ris, Method::Restir];
+
+const SCENES: [(&str, &str); 2] = [
+    ("cornell-box", "assets/cornell-box.gltf"),
+    ("many-lights", "assets/many-lights.gltf"),
+];
+
+const DEFAULT_SIZE: (u32, u32) = (128, 128);
+const SPATIAL_PASSES: u32 = 2;
+const NEIGHBORS: u32 = 5;
+
+/// Iterations rendered per scene and method before any measurement: llvmpipe compiles a shader
+/// at its first dispatch, not at pipeline creation, and criterion's `--quick` mode has no
+/// warm-up of its own.
+const PRE_WARM_ITERATIONS: u32 = 3;
+
+fn main() {
+    let mut criterion = Criterion::default()
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3))
+        .configure_from_args();
+
+    let (width, height) = bench_size();
+    let ctx = Arc::new(GpuContext::new().unwrap_or_else(|e| {
+        panic!(
+            "the benches need a Vulkan adapter (install mesa-vulkan-drivers for lavapipe, \
+             the software one): {e}"
+        )
+    }));
+    if !ctx.timestamps {
+        panic!(
+            "the adapter `{}` has no timestamp queries (wgpu::Features::TIMESTAMP_QUERY): the \
+             per-pass benches report GPU time and cannot run without them",
+            ctx.adapter_description()
+        );
+    }
+    eprintln!(
+        "adapter: {}\nsize: {width}x{height}, restir: {:?} bias, {SPATIAL_PASSES} spatial \
+         passes x {NEIGHBORS} neighbours, reuse across iterations",
+        ctx.adapter_description(),
+        BiasMode::Mis,
+    );
+
+    let mut scenes: Vec<(&'static str, Renderer)> = SCENES
+        .iter()
+        .map(|&(name, file)| {
+            let path = asset(file);
+            let scene = restir::cli::load_scene(Some(&path))
+                .unwrap_or_else(|e| panic!("loading {}: {e:#}", path.display()));
+            let lights = LightTable::build(&scene);
+            let mut renderer = Renderer::new(ctx.clone(), &scene, &lights)
+                .unwrap_or_else(|e| panic!("building the renderer for {name}: {e}"));
+            for method in METHODS {
+                render(&mut renderer, width, height, method, PRE_WARM_ITERATIONS);
+            }
+            (name, renderer)
+        })
+        .collect();
+
+    let size = format!("{width}x{height}");
+    // (bench, scene) -> (total time, total units), bench = a pass or `frame/<method>`: the
+    // summary printed at the end.
+    let mut summary: BTreeMap<(String, &str), (Duration, u64)> = BTreeMap::new();
+
+    for (pass, method) in PASSES {
+        let mut group = criterion.benchmark_group(pass);
+        group.sampling_mode(SamplingMode::Flat);
+        for &mut (scene, ref mut renderer) in scenes.iter_mut() {
+            let total = summary.entry((pass.to_string(), scene)).or_default();
+            group.bench_function(BenchmarkId::new(scene, &size), |b| {
+                b.iter_custom(|units| {
+                    let t = pass_gpu_time(renderer, width, height, pass, method, units);
+                    total.0 += t;
+                    total.1 += units;
+                    t
+                })
+            });
+        }
+        group.finish();
+    }
+
+    let mut group = criterion.benchmark_group("frame");
+    group.sampling_mode(SamplingMode::Flat);
+    for &mut (scene, ref mut renderer) in scenes.iter_mut() {
+        for method in METHODS {
+            let total = summary
+                .entry((format!("frame/{}", method.name()), scene))
+                .or_default();
+            group.bench_function(
+                BenchmarkId::new(method.name(), format!("{scene}/{size}")),
+                |b| {
+                    b.iter_custom(|units| {
+                        let t = frame_wall_time(renderer, width, height, method, units);
+                        total.0 += t;
+                        total.1 += units;
+                        t
+                    })
+                },
+            );
+        }
+    }
+    group.finish();
+
+    criterion.final_summary();
+    print_summary(&summary, &size);
+}
+
+/// `RESTIR_BENCH_SIZE=WxH`, else 128x128.
+fn bench_size() -> (u32, u32) {
+    let Ok(value) = std::env::var("RESTIR_BENCH_SIZE") else {
+        return DEFAULT_SIZE;
+    };
+    let parsed = value.split_once(['x', 'X']).and_then(|(w, h)| {
+        let (w, h) = (w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?);
+        (w > 0 && h > 0).then_some((w, h))
+    });
+    parsed.unwrap_or_else(|| {
+        panic!(
+            "RESTIR_BENCH_SIZE must be WIDTHxHEIGHT, both at least 1, e.g. 1920x1080 \
+             (got `{value}`)"
+        )
+    })
+}
+
+fn asset(file: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(file)
+}
+
+fn settings(width: u32, height: u32, method: Method, spp: u32) -> RenderSettings {
+    RenderSettings {
+        width,
+        height,
+        spp,
+        method,
+        spatial_passes: SPATIAL_PASSES,
+        neighbors: NEIGHBORS,
+        bias: BiasMode::Mis,
+        reuse_iterations: true,
+        ..RenderSettings::default()
+    }
+}
+
+/// Renders `spp` iterations; fails loudly on any error and on a render without GPU timings.
+fn render(
+    renderer: &mut Renderer,
+    width: u32,
+    height: u32,
+    method: Method,
+    spp: u32,
+) -> RenderOutput {
+    let s = settings(width, height, method, spp);
+    s.validate()
+        .unwrap_or_else(|e| panic!("bench settings are invalid: {e}"));
+    let out = renderer
+        .render(&s, &mut |_| {})
+        .unwrap_or_else(|e| panic!("rendering {spp} iterations of {}: {e}", method.name()));
+    assert_eq!(out.iterations, spp, "the render stopped early");
+    if out.gpu_ms.is_empty() {
+        panic!(
+            "the render returned no GPU timings although the adapter `{}` reports timestamp \
+             queries: the per-pass benches cannot report GPU time",
+            renderer.ctx.adapter_description()
+        );
+    }
+    out
+}
+
+/// GPU time of `pass` over `units` units (see the header for what a unit is).
+fn pass_gpu_time(
+    renderer: &mut Renderer,
+    width: u32,
+    height: u32,
+    pass: &str,
+    method: Method,
+    units: u64,
+) -> Duration {
+    if units == 0 {
+        return Duration::ZERO;
+    }
+    let units = u32::try_from(units).expect("criterion asked for over 2^32 iterations");
+    // iteration_reuse has no dispatch in iteration 0.
+    let spp = if pass == "iteration_reuse" {
+        units + 1
+    } else {
+        units
+    };
+    let gpu_ms = render(renderer, width, height, method, spp).gpu_ms;
+    let ms = *gpu_ms.get(pass).unwrap_or_else(|| {
+        panic!(
+            "{} recorded no timestamp span `{pass}` (spans: {:?})",
+            method.name(),
+            gpu_ms.keys().collect::<Vec<_>>()
+        )
+    });
+    Duration::from_secs_f64(ms / 1000.0)
+}
+
+/// Wall time of `units` whole iterations of `method`: a render of `units + 1` iterations minus
+/// a render of 1. The difference is `units` iterations that all follow iteration 0 (so restir's
+/// all reuse a history), with the renderer's per-submission cost shared out over them however
+/// it batches iterations into submissions; the one-off work of a render cancels.
+fn frame_wall_time(
+    renderer: &mut Renderer,
+    width: u32,
+    height: u32,
+    method: Method,
+    units: u64,
+) -> Duration {
+    if units == 0 {
+        return Duration::ZERO;
+    }
+    let units = u32::try_from(units).expect("criterion asked for over 2^32 iterations");
+    let first = render(renderer, width, height, method, 1).render_seconds;
+    let all = render(renderer, width, height, method, units + 1).render_seconds;
+    // Noise could make a difference of one cheap iteration negative; criterion needs >= 0.
+    Duration::from_secs_f64((all - first).max(0.0))
+}
+
+fn print_summary(summary: &BTreeMap<(String, &str), (Duration, u64)>, size: &str) {
+    let mean_ms = |bench: &str, scene: &str| -> Option<f64> {
+        let &(t, n) = summary.get(&(bench.to_string(), scene))?;
+        (n > 0).then(|| t.as_secs_f64() * 1000.0 / n as f64)
+    };
+    let scenes: Vec<&str> = SCENES.iter().map(|&(name, _)| name).collect();
+    let cell = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |ms| format!("{ms:.3}"));
+
+    println!("\nsummary at {size}: mean over every sample taken (warm-up included)");
+    print!("{:<34}", "GPU ms per unit");
+    for s in &scenes {
+        print!("{s:>18}");
+    }
+    println!();
+    for (pass, method) in PASSES {
+        let label = match pass {
+            "spatial_reuse" => format!(
+                "spatial_reuse ({SPATIAL_PASSES}x{NEIGHBORS}, {})",
+                method.name()
+            ),
+            _ => format!("{pass} ({})", method.name()),
+        };
+        print!("{label:<34}");
+        for s in &scenes {
+            print!("{:>18}", cell(mean_ms(pass, s)));
+        }
+        println!();
+    }
+    print!("{:<34}", "frame wall ms (ratio to nee)");
+    for s in &scenes {
+        print!("{s:>18}");
+    }
+    println!();
+    for method in METHODS {
+        print!("{:<34}", method.name());
+        for s in &scenes {
+            let ms = mean_ms(&format!("frame/{}", method.name()), s);
+            let nee = mean_ms("frame/nee", s);
+            let text = match (ms, nee) {
+                (Some(ms), Some(nee)) if nee > 0.0 => format!("{ms:.2} ({:.1}x)", ms / nee),
+                _ => cell(ms),
+            };
+            print!("{text:>18}");
+        }
+        println!();
+    }
+}
