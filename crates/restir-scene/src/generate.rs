@@ -862,10 +862,10 @@ fn hue(t: f32, s: f32) -> Vec3 {
 /// Number of emissive quads of [`many_lights_stage`].
 pub const STAGE_LIGHTS: usize = 400;
 
-/// A many-lights test scene: a 12 x 8 m floor and a 5 m high back wall (z = -4), boxes and
+/// A many-lights test scene: a 12 x 8 m floor and an 8 m high back wall (z = -4), boxes and
 /// pillars on the floor, and [`STAGE_LIGHTS`] one-sided emissive quads (10-30 cm) of varied
-/// hue and a power spread over 1.5 decades: 90% hang at 2.5-4.5 m facing down, 10% sit 1 cm
-/// in front of the back wall facing +z. All drawn deterministically from `Pcg32::new(2024)`.
+/// hue and a power spread over 1.5 decades: 90% hang at 6-7.5 m facing down, 10% sit 1 cm
+/// in front of the back wall at 6-7.5 m facing +z, all above the camera's view. All drawn deterministically from `Pcg32::new(2024)`.
 /// Camera at (0, 2.2, 9) looking at (0, 1, 0), yfov 45 degrees. Radiances are set so the
 /// floor's direct radiance is about 0.2-1 (tested).
 pub fn many_lights_stage() -> GltfBuilder {
@@ -875,7 +875,11 @@ pub fn many_lights_stage() -> GltfBuilder {
     let wall_m = b.material(&MaterialDesc::diffuse("wall", v(0.5, 0.55, 0.6)));
     let box_m = b.material(&MaterialDesc::diffuse("box", v(0.7, 0.45, 0.3)));
     let pillar_m = b.material(&MaterialDesc::diffuse("pillar", v(0.75, 0.75, 0.7)));
-    let (hx, depth, wall_h) = (6.0, 4.0, 5.0);
+    // The emitters hang above the camera's frustum (6 to 7.5 m; the frustum's top edge stays
+    // under 5.7 m over the whole stage), as in the founding document's many-lights scene: the
+    // image shows what they light, not the emitters themselves, whose pixel-edge noise no light
+    // sampler could reduce.
+    let (hx, depth, wall_h) = (6.0, 4.0, 8.0);
     b.quad(
         "floor",
         [
@@ -931,7 +935,7 @@ pub fn many_lights_stage() -> GltfBuilder {
             v(0.5, 0.5, 0.5),
         ));
         let corners = if k % 10 != 9 {
-            let (x, y, z) = (uniform(-5.5, 5.5), uniform(2.5, 4.5), uniform(-3.5, 3.5));
+            let (x, y, z) = (uniform(-5.5, 5.5), uniform(6.0, 7.5), uniform(-3.5, 3.5));
             let (a, c) = (0.5 * sx, 0.5 * sz);
             // Counter-clockwise seen from below: faces down.
             [
@@ -941,7 +945,7 @@ pub fn many_lights_stage() -> GltfBuilder {
                 v(x - a, y, z + c),
             ]
         } else {
-            let (x, y, z) = (uniform(-5.5, 5.5), uniform(0.5, 4.5), -depth + 0.01);
+            let (x, y, z) = (uniform(-5.5, 5.5), uniform(6.0, 7.5), -depth + 0.01);
             let (a, c) = (0.5 * sx, 0.5 * sz);
             // Counter-clockwise seen from +z: faces the stage.
             [
@@ -975,7 +979,7 @@ pub fn look_at(eye: Vec3, target: Vec3, up: Vec3) -> Mat4 {
 }
 
 /// Scale of the stage emitters' radiance (luminance in [1, 30] x this).
-const STAGE_RADIANCE_SCALE: f32 = 1.0;
+const STAGE_RADIANCE_SCALE: f32 = 2.0;
 
 /// The bundled assets: (file name, .gltf text with the buffer embedded).
 pub fn bundled_assets() -> Vec<(&'static str, String)> {

@@ -190,3 +190,30 @@ fn stage_floor_is_exposed_reasonably() {
         assert!((0.2..=1.0).contains(&l), "stage floor at {x}: {l}");
     }
 }
+
+/// The stage's emitters hang above the camera's view (as in the founding document): every
+/// emitter vertex projects above the top of the frustum, so the image measures light
+/// sampling, not the pixel-edge noise of emitters seen directly.
+#[test]
+fn stage_emitters_are_out_of_view() {
+    let scene = load_asset(&bundled_assets()[3].1);
+    let cam = scene.camera;
+    let camera_from_world = cam.world_from_camera.inverse();
+    let tan_half = (0.5 * cam.yfov).tan();
+    let mut emitters = 0;
+    for t in &scene.triangles {
+        if scene.materials[t.material as usize].emission == Vec3::ZERO {
+            continue;
+        }
+        emitters += 1;
+        for p in t.positions {
+            let c = camera_from_world.transform_point3(p);
+            // Camera space: -Z forward, +Y up; above the frustum when y / -z > tan(yfov / 2).
+            assert!(
+                -c.z > 0.0 && c.y / -c.z > tan_half,
+                "emitter vertex {p} is in view"
+            );
+        }
+    }
+    assert_eq!(emitters, 800);
+}
