@@ -33,6 +33,9 @@ pub struct Cli {
 pub enum Command {
     /// Render a glTF scene (.gltf or .glb) to a linear EXR.
     Render(RenderArgs),
+    /// Compare the estimators against a high-spp nee reference, at equal spp and equal time:
+    /// relMSE, its ratio to nee, mean-luminance ratio, wall and GPU time per pass.
+    Compare(crate::compare::CompareArgs),
     /// Print the founding document's 1-D RIS experiments (tables 1-3).
     Experiments(ExperimentsArgs),
     /// Write the bundled scenes (Cornell boxes, many-lights stage) to a folder.
@@ -270,6 +273,7 @@ fn experiments(args: ExperimentsArgs) -> Result<()> {
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Render(args) => render(args),
+        Command::Compare(args) => crate::compare::run(args),
         Command::Experiments(args) => experiments(args),
         Command::GenerateAssets { dir } => {
             std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;

@@ -2,5 +2,6 @@
 //! experiments, the estimator comparison, and the image writers.
 
 pub mod cli;
+pub mod compare;
 pub mod output;
 pub mod plots;

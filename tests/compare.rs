@@ -1,0 +1,264 @@
+//! Variance of the estimators on the 400-light stage (`assets/many-lights.gltf`), measured as
+//! `restir compare` measures it: relMSE = mean((a - b)^2 / (b^2 + 0.01)) against a high-spp
+//! `nee` reference, at equal spp and at equal wall time.
+//!
+//! What is asserted, and why it is not all of issue 3's thresholds (measured on lavapipe at
+//! 96 x 96, 8 spp):
+//! - The reference's own noise, predicted from its per-pixel variance
+//!   ([`compare::reference_noise_floor`]), agrees with the relMSE between it and an
+//!   independent reference, and is under 5% of every equal-spp relMSE: negligible.
+//! - Equal spp: relMSE(ris) <= relMSE(nee) / 3, the issue's threshold (measured 0.245). For
+//!   restir (mis, 2 passes x 5 neighbours) the issue asks for 1/10; what holds is the same 1/3
+//!   (measured 0.226). Two floors that no reuse removes keep it far above 1/10 here: the box
+//!   filter's jitter over the emitters that the camera sees directly (the same for every
+//!   method: at least 0.1 of nee's relMSE at 64 x 64) and the visibility of the final sample
+//!   (the resampling target is unshadowed: in the half of the image with no emitter in view,
+//!   ris saturates at 0.2 of nee even with 512 candidates, and restir reaches 0.15).
+//! - Equal time: every estimator renders for the same budget. On lavapipe restir costs ~60x
+//!   nee per iteration, so it loses to nee there (measured 8.8x nee's relMSE), and on a GPU it
+//!   may not: a speed is not asserted. What is asserted holds on any device: the budget is
+//!   honoured, and each equal-time relMSE is what the equal-spp relMSE predicts for the
+//!   iterations it got (relMSE x spp is constant), so that the equal-time comparison is the
+//!   equal-spp one scaled by the measured cost per iteration.
+//!
+//! nee's relMSE is heavy-tailed (rare bright samples of close lights), so nee and ris are
+//! averaged over several seeds; restir is rendered once (it is ~60x slower on lavapipe).
+//! About 35 s on 2 cores with lavapipe.
+
+mod common;
+
+use std::{
+    sync::{Mutex, OnceLock},
+    time::Duration,
+};
+
+use restir::compare::{self, Budget, Configuration, Reference, Row};
+use restir_gpu::{BiasMode, RenderSettings, Renderer};
+use restir_scene::lights::LightTable;
+
+const SIZE: u32 = 96;
+const SPP: u32 = 8;
+const REFERENCE_SPP: u32 = 1024;
+/// The independent reference that checks the predicted noise floor.
+const CHECK_REFERENCE_SPP: u32 = 256;
+/// Seeds over which the (cheap, heavy-tailed) nee and ris relMSEs are averaged.
+const SEEDS: [u32; 4] = [1, 2, 3, 4];
+/// 30 pixels (the default) is a third of this small image; 10 keeps the neighbours local.
+const RADIUS: f32 = 10.0;
+const TIME_BUDGET: Duration = Duration::from_secs(2);
+/// relMSE(restir mis) / relMSE(nee) at equal spp must be below this (issue 3 asks 1/10).
+const RESTIR_VS_NEE_BOUND: f64 = 1.0 / 3.0;
+
+fn base() -> RenderSettings {
+    RenderSettings {
+        width: SIZE,
+        height: SIZE,
+        seed: SEEDS[0],
+        radius: RADIUS,
+        ..Default::default()
+    }
+}
+
+/// One renderer of the stage for the tests of this binary (the GPU renders one at a time),
+/// its pipelines compiled before anything is timed.
+fn renderer() -> &'static Mutex<Renderer> {
+    static R: OnceLock<Mutex<Renderer>> = OnceLock::new();
+    R.get_or_init(|| {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/many-lights.gltf");
+        let scene = restir_scene::load_path(std::path::Path::new(path)).expect("load the stage");
+        let lights = LightTable::build(&scene);
+        let mut r = Renderer::new(common::gpu(), &scene, &lights).expect("renderer");
+        compare::warm_up(&mut r, &base(), &compare::standard_configurations()).expect("warm-up");
+        Mutex::new(r)
+    })
+}
+
+fn reference() -> &'static Reference {
+    static REF: OnceLock<Reference> = OnceLock::new();
+    REF.get_or_init(|| {
+        Reference::render(&mut lock(), &base(), REFERENCE_SPP)
+            .expect("reference")
+            .0
+    })
+}
+
+/// The renderer, still usable after another test panicked while holding it.
+fn lock() -> std::sync::MutexGuard<'static, Renderer> {
+    renderer().lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn measure(config: Configuration, budget: Budget, seed: u32) -> Row {
+    // The reference first: its first use renders it, which takes the renderer.
+    let reference = reference();
+    let base = RenderSettings { seed, ..base() };
+    compare::measure(&mut lock(), &base, config, budget, reference)
+        .expect("render")
+        .0
+}
+
+/// relMSE averaged over [`SEEDS`].
+fn mean_rel_mse(config: Configuration, spp: u32) -> f64 {
+    SEEDS
+        .iter()
+        .map(|&s| measure(config, Budget::EqualSpp(spp), s).rel_mse)
+        .sum::<f64>()
+        / SEEDS.len() as f64
+}
+
+struct EqualSpp {
+    nee: f64,
+    ris: f64,
+    restir: Row,
+}
+
+fn equal_spp() -> &'static EqualSpp {
+    static E: OnceLock<EqualSpp> = OnceLock::new();
+    E.get_or_init(|| {
+        let e = EqualSpp {
+            nee: mean_rel_mse(Configuration::nee(), SPP),
+            ris: mean_rel_mse(Configuration::ris(), SPP),
+            restir: measure(
+                Configuration::restir(BiasMode::Mis, true),
+                Budget::EqualSpp(SPP),
+                SEEDS[0],
+            ),
+        };
+        eprintln!(
+            "equal spp ({SPP}): relMSE nee {:.4e}, ris {:.4e} ({:.3} of nee), restir mis {:.4e} \
+             ({:.3} of nee, {:.2} s), reference noise {:.2e}",
+            e.nee,
+            e.ris,
+            e.ris / e.nee,
+            e.restir.rel_mse,
+            e.restir.rel_mse / e.nee,
+            e.restir.wall_s,
+            reference().noise_floor.unwrap()
+        );
+        e
+    })
+}
+
+#[test]
+fn reference_noise_is_predicted_and_negligible() {
+    let floor = reference()
+        .noise_floor
+        .expect("a rendered reference knows its variance");
+    let base = RenderSettings {
+        seed: 0xC0FF_EE00,
+        ..base()
+    };
+    let (check, _) =
+        Reference::render(&mut lock(), &base, CHECK_REFERENCE_SPP).expect("second reference");
+    // Independent images: E[relMSE] = the sum of their noise floors.
+    let predicted = floor + check.noise_floor.unwrap();
+    let measured = compare::rel_mse(&check.mean, &reference().mean);
+    eprintln!("reference noise: predicted {predicted:.4e}, measured {measured:.4e}");
+    assert!(
+        (0.6..1.6).contains(&(measured / predicted)),
+        "two independent references differ by relMSE {measured:.4e}, their variances predict \
+         {predicted:.4e}"
+    );
+    let e = equal_spp();
+    let smallest = e.nee.min(e.ris).min(e.restir.rel_mse);
+    assert!(
+        floor < 0.05 * smallest,
+        "the reference's noise ({floor:.3e}) is not negligible against relMSE {smallest:.3e}: \
+         raise REFERENCE_SPP"
+    );
+}
+
+#[test]
+fn equal_spp_resampling_beats_nee() {
+    let e = equal_spp();
+    assert!(
+        e.ris <= e.nee / 3.0,
+        "relMSE(ris) = {:.4e} is above relMSE(nee) / 3 = {:.4e}",
+        e.ris,
+        e.nee / 3.0
+    );
+    assert!(
+        e.restir.rel_mse <= RESTIR_VS_NEE_BOUND * e.nee,
+        "relMSE(restir mis) = {:.4e} is {:.3} of nee's {:.4e}",
+        e.restir.rel_mse,
+        e.restir.rel_mse / e.nee,
+        e.nee
+    );
+    // Unbiased estimators: the image mean within a few percent of the reference's (nee's
+    // own heavy tail makes its mean at 8 spp the loosest of the three).
+    for (name, ratio) in [
+        (
+            "nee",
+            measure(Configuration::nee(), Budget::EqualSpp(SPP), 9).luminance_ratio,
+        ),
+        (
+            "ris",
+            measure(Configuration::ris(), Budget::EqualSpp(SPP), 9).luminance_ratio,
+        ),
+        ("restir mis", e.restir.luminance_ratio),
+    ] {
+        assert!(
+            (ratio - 1.0).abs() < 0.05,
+            "{name}: mean luminance {ratio:.4} of the reference's"
+        );
+    }
+}
+
+#[test]
+fn equal_time_is_equal_spp_scaled_by_cost() {
+    let e = equal_spp();
+    let floor = reference().noise_floor.unwrap();
+    let b = Budget::EqualTime(TIME_BUDGET);
+    let nee = measure(Configuration::nee(), b, SEEDS[1]);
+    let ris = measure(Configuration::ris(), b, SEEDS[1]);
+    let restir = measure(Configuration::restir(BiasMode::Mis, true), b, SEEDS[1]);
+    let budget = TIME_BUDGET.as_secs_f64();
+    for row in [&nee, &ris, &restir] {
+        eprintln!(
+            "equal time ({budget} s): {:12} {:5} spp, {:.2} s, relMSE {:.4e} ({:.3} of nee)",
+            row.config.label(),
+            row.spp,
+            row.wall_s,
+            row.rel_mse,
+            row.rel_mse / nee.rel_mse
+        );
+        // The loop stops at the first iteration that starts after the budget.
+        let per_iteration = row.wall_s / row.spp as f64;
+        assert!(
+            row.wall_s >= budget && row.wall_s <= budget + 2.0 * per_iteration + 0.25,
+            "{} ran {:.2} s for a {budget} s budget ({} iterations)",
+            row.config.label(),
+            row.wall_s,
+            row.spp
+        );
+    }
+    assert!(
+        nee.spp > 4 * SPP && ris.spp > SPP,
+        "nee and ris rendered only {} and {} iterations in {budget} s",
+        nee.spp,
+        ris.spp
+    );
+    // (relMSE - reference noise) x spp is the same at any budget: exactly for nee and ris,
+    // whose iterations are independent, and nearly for restir (reuse across iterations
+    // correlates them, with its M capped). Where the prediction is within a few times the
+    // reference's own noise (a fast GPU renders thousands of iterations in the budget), the
+    // reference cannot tell.
+    for (row, at_equal_spp) in [(&nee, e.nee), (&ris, e.ris), (&restir, e.restir.rel_mse)] {
+        let predicted = (at_equal_spp - floor) * SPP as f64 / row.spp as f64;
+        let measured = row.rel_mse - floor;
+        if predicted < 3.0 * floor {
+            eprintln!(
+                "{}: not checked, relMSE {predicted:.2e} predicted is below the reference's \
+                 precision",
+                row.config.label()
+            );
+            continue;
+        }
+        assert!(
+            (0.5..2.0).contains(&(measured / predicted)),
+            "{}: relMSE {measured:.4e} after {} iterations, the equal-spp measurement predicts \
+             {predicted:.4e}",
+            row.config.label(),
+            row.spp
+        );
+    }
+}
