@@ -7,15 +7,14 @@
 //! - The reference's own noise, predicted from its per-pixel variance
 //!   ([`compare::reference_noise_floor`]), agrees with the relMSE between it and an
 //!   independent reference, and is under 5% of every equal-spp relMSE: negligible.
-//! - Equal spp: relMSE(ris) <= relMSE(nee) / 3, the issue's threshold (measured 0.245). For
-//!   restir (mis, 2 passes x 5 neighbours) the issue asks for 1/10; what holds is the same 1/3
-//!   (measured 0.226). Two floors that no reuse removes keep it far above 1/10 here: the box
-//!   filter's jitter over the emitters that the camera sees directly (the same for every
-//!   method: at least 0.1 of nee's relMSE at 64 x 64) and the visibility of the final sample
-//!   (the resampling target is unshadowed: in the half of the image with no emitter in view,
-//!   ris saturates at 0.2 of nee even with 512 candidates, and restir reaches 0.15).
+//! - Equal spp: relMSE(ris) <= relMSE(nee) / 3, the issue's threshold (measured 0.23). For
+//!   restir (mis, 2 passes x 5 neighbours) the issue asks for 1/10; what holds is
+//!   [`RESTIR_VS_NEE_BOUND`] = 1/4 (measured 0.17). The floor is the visibility of the final
+//!   sample: the resampling target is unshadowed, and ris saturates at 0.21 of nee's relMSE
+//!   even with 512 candidates; reuse lowers it only to 0.17. (The box filter's jitter adds
+//!   under 1% of nee's relMSE now that no emitter is in view.)
 //! - Equal time: every estimator renders for the same budget. On lavapipe restir costs ~60x
-//!   nee per iteration, so it loses to nee there (measured 8.8x nee's relMSE), and on a GPU it
+//!   nee per iteration, so it loses to nee there (measured ~7x nee's relMSE), and on a GPU it
 //!   may not: a speed is not asserted. What is asserted holds on any device: the budget is
 //!   honoured, and each equal-time relMSE is what the equal-spp relMSE predicts for the
 //!   iterations it got (relMSE x spp is constant), so that the equal-time comparison is the
@@ -23,7 +22,7 @@
 //!
 //! nee's relMSE is heavy-tailed (rare bright samples of close lights), so nee and ris are
 //! averaged over several seeds; restir is rendered once (it is ~60x slower on lavapipe).
-//! About 35 s on 2 cores with lavapipe.
+//! About 40 s on 2 cores with lavapipe.
 
 mod common;
 
@@ -38,7 +37,7 @@ use restir_scene::lights::LightTable;
 
 const SIZE: u32 = 96;
 const SPP: u32 = 8;
-const REFERENCE_SPP: u32 = 1024;
+const REFERENCE_SPP: u32 = 2048;
 /// The independent reference that checks the predicted noise floor.
 const CHECK_REFERENCE_SPP: u32 = 256;
 /// Seeds over which the (cheap, heavy-tailed) nee and ris relMSEs are averaged.
@@ -47,7 +46,7 @@ const SEEDS: [u32; 4] = [1, 2, 3, 4];
 const RADIUS: f32 = 10.0;
 const TIME_BUDGET: Duration = Duration::from_secs(2);
 /// relMSE(restir mis) / relMSE(nee) at equal spp must be below this (issue 3 asks 1/10).
-const RESTIR_VS_NEE_BOUND: f64 = 1.0 / 3.0;
+const RESTIR_VS_NEE_BOUND: f64 = 1.0 / 4.0;
 
 fn base() -> RenderSettings {
     RenderSettings {
