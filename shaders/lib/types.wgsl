@@ -94,6 +94,7 @@ struct FrameUniforms {
 // FrameUniforms.flags
 const FLAG_PLANT_UNIFORM_WEIGHTS: u32 = 1u;     // test only: m_i = M_i / sum M whatever the mode
 const FLAG_PLANT_NO_WEIGHT_VISIBILITY: u32 = 2u; // test only: p_hat_j in m_i without visibility
+const FLAG_PIXEL_CENTERS: u32 = 4u;              // camera rays through pixel centres (no box filter)
 
 // The visible surface of a pixel for this iteration (the G-buffer).
 struct Surface {

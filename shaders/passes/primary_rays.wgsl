@@ -4,8 +4,10 @@
 // geometric normals turned to the camera's side, albedo, depth, the emission the camera sees).
 // Dispatch: ceil(width / 8) x ceil(height / 8) workgroups of 8 x 8.
 // The film position is uniform over the pixel's square (box filter), so the image is the plain
-// mean of the iterations. Emitters are one-sided: only a front-face hit sees emission. A
-// one-sided (doubleSided = false) reflector is black on its back face but still opaque.
+// mean of the iterations (FLAG_PIXEL_CENTERS asks for a point-sampled image instead, which
+// measures light-transport noise without the box filter's). Emitters are one-sided: only a
+// front-face hit sees emission. A one-sided (doubleSided = false) reflector is black on its
+// back face but still opaque.
 #import types
 #import math
 #import rng
@@ -25,7 +27,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let index = pixel_index(p);
     var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_PRIMARY);
-    let jitter = vec2<f32>(rng_next_f32(&rng), rng_next_f32(&rng));
+    var jitter = vec2<f32>(rng_next_f32(&rng), rng_next_f32(&rng));
+    if (frame.flags & FLAG_PIXEL_CENTERS) != 0u {
+        jitter = vec2<f32>(0.5);
+    }
     let ray = camera_ray(vec2<f32>(p) + jitter);
     let hit = trace_closest(ray);
 

@@ -94,6 +94,7 @@ assert_size!(AliasEntry, 8);
 
 pub const FLAG_PLANT_UNIFORM_WEIGHTS: u32 = 1;
 pub const FLAG_PLANT_NO_WEIGHT_VISIBILITY: u32 = 2;
+pub const FLAG_PIXEL_CENTERS: u32 = 4;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]

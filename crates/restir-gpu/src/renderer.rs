@@ -101,6 +101,9 @@ pub struct RenderSettings {
     /// Render iterations until this much wall time is spent.
     pub time_budget: Option<Duration>,
     pub planted: PlantedBias,
+    /// Camera rays through the pixel centres instead of uniformly over the pixel (a point-
+    /// sampled image without the box filter's noise at edges: for measuring light transport).
+    pub pixel_centers: bool,
 }
 
 impl Default for RenderSettings {
@@ -120,6 +123,7 @@ impl Default for RenderSettings {
             m_cap: 20.0,
             time_budget: None,
             planted: PlantedBias::default(),
+            pixel_centers: false,
         }
     }
 }
@@ -354,6 +358,9 @@ impl Renderer {
         }
         if s.planted.no_weight_visibility {
             flags |= layout::FLAG_PLANT_NO_WEIGHT_VISIBILITY;
+        }
+        if s.pixel_centers {
+            flags |= layout::FLAG_PIXEL_CENTERS;
         }
         FrameUniforms {
             camera_position: v4(c.position(), (0.5 * c.yfov).tan()),
