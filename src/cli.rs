@@ -254,7 +254,12 @@ fn render(args: RenderArgs) -> Result<()> {
 }
 
 fn experiments(args: ExperimentsArgs) -> Result<()> {
-    anyhow::ensure!(args.runs >= 2, "--runs must be at least 2");
+    let max = restir_math::experiments::MAX_RUNS;
+    anyhow::ensure!(
+        (2..=max).contains(&args.runs),
+        "--runs must be between 2 and {max} (got {})",
+        args.runs
+    );
     let report = restir_math::experiments::run_all(args.runs, args.seed);
     if args.json {
         println!("{}", report.to_json()?);
