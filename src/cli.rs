@@ -46,12 +46,9 @@ pub enum Command {
     },
 }
 
-/// The estimator and its parameters, shared by `render` and `compare`.
+/// The resampling parameters, shared by `render` and `compare`.
 #[derive(Args, Debug, Clone)]
-pub struct EstimatorArgs {
-    /// Estimator: nee (baseline), ris (RIS + visibility, no reuse) or restir.
-    #[arg(long, default_value = "restir")]
-    pub method: Method,
+pub struct ResamplingArgs {
     /// RIS candidates per pixel (M).
     #[arg(long, default_value_t = 32)]
     pub candidates: u32,
@@ -64,6 +61,27 @@ pub struct EstimatorArgs {
     /// Neighbourhood radius in pixels (restir).
     #[arg(long, default_value_t = 30.0)]
     pub radius: f32,
+    /// Cap on a reused previous reservoir's M, in multiples of --candidates.
+    #[arg(long, default_value_t = 20.0)]
+    pub m_cap: f32,
+}
+
+impl ResamplingArgs {
+    pub fn apply(&self, s: &mut RenderSettings) {
+        s.candidates = self.candidates;
+        s.spatial_passes = self.spatial_passes;
+        s.neighbors = self.neighbors;
+        s.radius = self.radius;
+        s.m_cap = self.m_cap;
+    }
+}
+
+/// The estimator of `render`: the method, its bias correction and reuse, and its parameters.
+#[derive(Args, Debug, Clone)]
+pub struct EstimatorArgs {
+    /// Estimator: nee (baseline), ris (RIS + visibility, no reuse) or restir.
+    #[arg(long, default_value = "restir")]
+    pub method: Method,
     /// Bias correction: none (biased 1/M), naive (1/Z), mis, hmis, pairwise.
     #[arg(long, default_value = "mis")]
     pub bias: BiasMode,
@@ -73,9 +91,8 @@ pub struct EstimatorArgs {
     /// Do not reuse reservoirs across iterations.
     #[arg(long)]
     pub no_reuse_iterations: bool,
-    /// Cap on a reused previous reservoir's M, in multiples of --candidates.
-    #[arg(long, default_value_t = 20.0)]
-    pub m_cap: f32,
+    #[command(flatten)]
+    pub resampling: ResamplingArgs,
 }
 
 #[derive(Args, Debug)]
@@ -128,13 +145,9 @@ pub struct ExperimentsArgs {
 impl EstimatorArgs {
     pub fn apply(&self, s: &mut RenderSettings) {
         s.method = self.method;
-        s.candidates = self.candidates;
-        s.spatial_passes = self.spatial_passes;
-        s.neighbors = self.neighbors;
-        s.radius = self.radius;
         s.bias = self.bias;
         s.reuse_iterations = !self.no_reuse_iterations;
-        s.m_cap = self.m_cap;
+        self.resampling.apply(s);
     }
 }
 

@@ -78,21 +78,8 @@ pub struct CompareArgs {
     /// always rendered, as the baseline of the ratios.
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
-    /// RIS candidates per pixel (M), for ris and restir.
-    #[arg(long, default_value_t = 32)]
-    pub candidates: u32,
-    /// Spatial reuse passes (restir).
-    #[arg(long, default_value_t = 2)]
-    pub spatial_passes: u32,
-    /// Neighbours per reuse pass (restir), at most 16.
-    #[arg(long, default_value_t = 5)]
-    pub neighbors: u32,
-    /// Neighbourhood radius in pixels (restir).
-    #[arg(long, default_value_t = 30.0)]
-    pub radius: f32,
-    /// Cap on a reused previous reservoir's M, in multiples of --candidates.
-    #[arg(long, default_value_t = 20.0)]
-    pub m_cap: f32,
+    #[command(flatten)]
+    pub resampling: crate::cli::ResamplingArgs,
     /// Seed of the test renders (the reference uses seed + 0x5EED0000).
     #[arg(long, default_value_t = 1)]
     pub seed: u32,
@@ -744,17 +731,13 @@ pub fn run(args: CompareArgs) -> Result<()> {
         None => None,
     };
     let configs = select_configurations(&args.only)?;
-    let base = RenderSettings {
+    let mut base = RenderSettings {
         width: args.width,
         height: args.height,
         seed: args.seed,
-        candidates: args.candidates,
-        spatial_passes: args.spatial_passes,
-        neighbors: args.neighbors,
-        radius: args.radius,
-        m_cap: args.m_cap,
         ..Default::default()
     };
+    args.resampling.apply(&mut base);
     base.validate()?;
 
     let scene = cli::load_scene(args.scene.as_deref())?;

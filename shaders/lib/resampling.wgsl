@@ -49,6 +49,20 @@ fn add_input(pixel: u32, m: f32) {
     input_count += 1u;
 }
 
+// Starts the reuse of pixel `index` with its canonical reservoir as input 0. Returns false,
+// after passing the canonical reservoir through, when the pixel sees no surface.
+fn begin_reuse(index: u32, history_neighbors: bool) -> bool {
+    let canonical = reservoirs_canonical[index];
+    if surfaces[index].hit == 0u {
+        reservoirs_out[index] = canonical;
+        return false;
+    }
+    neighbors_are_history = history_neighbors;
+    input_count = 0u;
+    add_input(index, canonical.m);
+    return true;
+}
+
 fn input_surface(i: u32) -> Surface {
     if i != 0u && neighbors_are_history {
         return previous_surfaces[input_pixels[i]];

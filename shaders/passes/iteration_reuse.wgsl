@@ -24,16 +24,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let index = pixel_index(p);
-    let q = surfaces[index];
-    let canonical = reservoirs_canonical[index];
-    if q.hit == 0u {
-        reservoirs_out[index] = canonical;
+    if !begin_reuse(index, true) {
         return;
     }
+    let q = surfaces[index];
     var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_ITERATION_REUSE);
-    neighbors_are_history = true;
-    input_count = 0u;
-    add_input(index, canonical.m);
     let m_cap = frame.m_cap * f32(frame.candidates);
     let k = clamp(frame.neighbors, 1u, MAX_NEIGHBORS);
     for (var n = 0u; n < k; n++) {

@@ -22,16 +22,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let index = pixel_index(p);
-    let q = surfaces[index];
-    let canonical = reservoirs_canonical[index];
-    if q.hit == 0u {
-        reservoirs_out[index] = canonical;
+    if !begin_reuse(index, false) {
         return;
     }
+    let q = surfaces[index];
     var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_SPATIAL_REUSE + pass_uniforms.pass_index);
-    neighbors_are_history = false;
-    input_count = 0u;
-    add_input(index, canonical.m);
     let k = min(frame.neighbors, MAX_NEIGHBORS);
     for (var n = 0u; n < k; n++) {
         let np = disk_neighbor(p, &rng, frame.radius);
@@ -40,8 +35,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         let ni = pixel_index(vec2<u32>(np));
         let r = reservoirs_neighbors[ni];
-        let s = surfaces[ni];
-        if admit_neighbor(q, s, r) {
+        if admit_neighbor(q, surfaces[ni], r) {
             add_input(ni, r.m);
         }
     }
