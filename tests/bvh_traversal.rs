@@ -116,3 +116,12 @@ fn gpu_traversal_matches_obvhs() {
     assert_eq!(closest_mismatch, 0, "closest-hit mismatches");
     assert_eq!(anyhit_mismatch, 0, "any-hit mismatches");
 }
+
+#[test]
+fn a_scene_without_triangles_is_an_error() {
+    let scene = common::scene_from_triangles(&[]);
+    let err = KernelRunner::new(common::gpu(), &scene, &LightTable::build(&scene))
+        .err()
+        .expect("an empty scene must be refused");
+    assert!(matches!(err, restir_gpu::GpuError::EmptyScene), "{err}");
+}

@@ -93,9 +93,6 @@ fn intersect_leaf(node: BvhNode, ray: ptr<function, Ray>, hit: ptr<function, Hit
 fn traverse(ray_in: Ray, any_hit: bool) -> Hit {
     var ray = ray_in;
     var hit = Hit(NO_HIT, ray.tmax, vec2<f32>(0.0));
-    if arrayLength(&bvh_nodes) == 0u {
-        return hit;
-    }
     let inv_dir = vec3<f32>(
         safe_inverse(ray.direction.x),
         safe_inverse(ray.direction.y),

@@ -215,6 +215,10 @@ impl SceneBuffers {
         scene: &Scene,
         lights: &LightTable,
     ) -> Result<Self, GpuError> {
+        if scene.triangles.is_empty() {
+            // A zeroed placeholder BVH node would read as an inner node: refuse instead.
+            return Err(GpuError::EmptyScene);
+        }
         let arrays = SceneArrays::build(scene, lights);
         if !arrays.bvh.fits_gpu_stack() {
             return Err(GpuError::BvhTooDeep {
