@@ -138,13 +138,22 @@ mod tests {
     fn tone_curve_is_monotone_and_bounded() {
         assert_eq!(aces_filmic(0.0), 0.0);
         assert_eq!(aces_filmic(-1.0), 0.0);
+        // Strictly increasing where it has not reached 1 yet, then held at 1 by the clamp.
         let mut last = 0.0;
         for i in 1..1000 {
             let v = aces_filmic(i as f32 * 0.05);
-            assert!(v > last && v <= 1.0);
+            assert!(
+                v <= 1.0 && (v > last || v == 1.0),
+                "at {}: {v} after {last}",
+                i as f32 * 0.05
+            );
             last = v;
         }
-        assert!(aces_filmic(1e6) > 0.99);
+        assert!(
+            aces_filmic(0.18) > 0.1 && aces_filmic(0.18) < 0.3,
+            "mid grey stays mid"
+        );
+        assert_eq!(aces_filmic(1e6), 1.0);
     }
 
     #[test]
