@@ -14,7 +14,9 @@
 //!   restir: timed under ris.
 //! - iteration_reuse, spatial_reuse and shade (which reads the reused reservoirs): under restir
 //!   with the renderer's defaults: MIS bias correction, 32 candidates, 2 spatial passes x 5
-//!   neighbours in a 30-pixel radius, reuse across iterations with M cap 20.
+//!   neighbours in a 30-pixel radius, reuse across iterations with M cap 20, shading the
+//!   inputs (so that spatial_reuse includes the selection-averaged estimate and shade traces
+//!   no shadow ray).
 //!
 //! What one unit (one criterion iteration) is: the GPU time of that pass in one frame
 //! iteration. Every pass but spatial_reuse is one dispatch per iteration; `spatial_reuse` runs

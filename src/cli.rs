@@ -9,7 +9,7 @@ use std::{
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
-use restir_gpu::{BiasMode, GpuContext, Method, RenderSettings, Renderer};
+use restir_gpu::{BiasMode, GpuContext, Method, RenderSettings, Renderer, Shading};
 use restir_scene::{lights::LightTable, Scene};
 use serde_json::json;
 
@@ -61,7 +61,8 @@ pub struct ResamplingArgs {
     /// Neighbourhood radius in pixels (restir).
     #[arg(long, default_value_t = 30.0)]
     pub radius: f32,
-    /// Cap on a reused previous reservoir's M, in multiples of --candidates.
+    /// Cap on the previous iteration's confidence (the reused history reservoirs' M together),
+    /// in multiples of --candidates.
     #[arg(long, default_value_t = 20.0)]
     pub m_cap: f32,
 }
@@ -91,6 +92,12 @@ pub struct EstimatorArgs {
     /// Do not reuse reservoirs across iterations.
     #[arg(long)]
     pub no_reuse_iterations: bool,
+    /// Shading of restir's final reservoirs: inputs (the last reuse pass's expected value over
+    /// its selection, sum m_i W_i f V: no colour noise from picking one light, no extra rays)
+    /// or selected (f V W of the one selected sample). The biased mode none always shades
+    /// the selected sample.
+    #[arg(long, default_value = "inputs")]
+    pub shading: Shading,
     #[command(flatten)]
     pub resampling: ResamplingArgs,
 }
@@ -147,6 +154,7 @@ impl EstimatorArgs {
         s.method = self.method;
         s.bias = self.bias;
         s.reuse_iterations = !self.no_reuse_iterations;
+        s.shading = self.shading;
         self.resampling.apply(s);
     }
 }
@@ -172,6 +180,7 @@ pub fn settings_json(s: &RenderSettings) -> serde_json::Value {
         "method": s.method.name(), "candidates": s.candidates,
         "spatial_passes": s.spatial_passes, "neighbors": s.neighbors, "radius": s.radius,
         "bias": s.bias.to_string(), "reuse_iterations": s.reuse_iterations, "m_cap": s.m_cap,
+        "shading": s.shading.name(),
         "time_budget_s": s.time_budget.map(|d| d.as_secs_f64()),
     })
 }

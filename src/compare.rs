@@ -31,7 +31,7 @@ use std::{
 
 use anyhow::{Context, Result};
 use clap::Args;
-use restir_gpu::{BiasMode, GpuContext, Method, RenderOutput, RenderSettings, Renderer};
+use restir_gpu::{BiasMode, GpuContext, Method, RenderOutput, RenderSettings, Renderer, Shading};
 use restir_scene::lights::{luminance, LightTable};
 use serde_json::json;
 
@@ -74,8 +74,9 @@ pub struct CompareArgs {
     #[arg(long, conflicts_with = "time_budget")]
     pub no_equal_time: bool,
     /// Only these configurations (comma-separated labels: nee, ris, restir-none,
-    /// restir-naive, restir-mis, restir-hmis, restir-pairwise, restir-mis-no-reuse); nee is
-    /// always rendered, as the baseline of the ratios.
+    /// restir-naive, restir-mis, restir-hmis, restir-pairwise, restir-mis-no-reuse,
+    /// restir-mis-selected, restir-mis-no-reuse-selected); nee is always rendered, as the
+    /// baseline of the ratios.
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
     #[command(flatten)]
@@ -98,6 +99,8 @@ pub struct Configuration {
     pub bias: BiasMode,
     /// Only meaningful for `restir`.
     pub reuse_iterations: bool,
+    /// Only meaningful for `restir`.
+    pub shading: Shading,
 }
 
 impl Configuration {
@@ -106,6 +109,7 @@ impl Configuration {
             method: Method::Nee,
             bias: BiasMode::Mis,
             reuse_iterations: false,
+            shading: Shading::Inputs,
         }
     }
 
@@ -114,6 +118,7 @@ impl Configuration {
             method: Method::Ris,
             bias: BiasMode::Mis,
             reuse_iterations: false,
+            shading: Shading::Inputs,
         }
     }
 
@@ -122,15 +127,35 @@ impl Configuration {
             method: Method::Restir,
             bias,
             reuse_iterations,
+            shading: Shading::Inputs,
         }
     }
 
-    /// `nee`, `ris`, `restir-<bias>`, `restir-<bias>-no-reuse`.
+    /// This configuration with `shading` (for restir).
+    pub const fn with_shading(self, shading: Shading) -> Self {
+        Self { shading, ..self }
+    }
+
+    /// `nee`, `ris`, `restir-<bias>[-no-reuse][-selected]`.
     pub fn label(&self) -> String {
+        if self.method != Method::Restir {
+            return self.method.name().to_string();
+        }
+        let mut label = format!("restir-{}", self.bias.name());
+        if !self.reuse_iterations {
+            label.push_str("-no-reuse");
+        }
+        if self.shading == Shading::Selected {
+            label.push_str("-selected");
+        }
+        label
+    }
+
+    /// The shading's name for restir, `-` otherwise.
+    pub fn shading_name(&self) -> &'static str {
         match self.method {
-            Method::Nee | Method::Ris => self.method.name().to_string(),
-            Method::Restir if self.reuse_iterations => format!("restir-{}", self.bias.name()),
-            Method::Restir => format!("restir-{}-no-reuse", self.bias.name()),
+            Method::Restir => self.shading.name(),
+            _ => "-",
         }
     }
 
@@ -157,13 +182,15 @@ impl Configuration {
             method: self.method,
             bias: self.bias,
             reuse_iterations: self.method == Method::Restir && self.reuse_iterations,
+            shading: self.shading,
             ..base.clone()
         }
     }
 }
 
-/// nee; ris; restir with every bias mode (reuse across iterations on); restir mis without
-/// reuse across iterations. `nee` comes first: the other rows' ratios refer to it.
+/// nee; ris; restir with every bias mode (reuse across iterations on, shading the inputs);
+/// restir mis with the other three combinations of reuse across iterations and shading.
+/// `nee` comes first: the other rows' ratios refer to it.
 pub fn standard_configurations() -> Vec<Configuration> {
     let mut configs = vec![Configuration::nee(), Configuration::ris()];
     configs.extend(
@@ -171,7 +198,12 @@ pub fn standard_configurations() -> Vec<Configuration> {
             .iter()
             .map(|&b| Configuration::restir(b, true)),
     );
-    configs.push(Configuration::restir(BiasMode::Mis, false));
+    let mis = |reuse| Configuration::restir(BiasMode::Mis, reuse);
+    configs.extend([
+        mis(false),
+        mis(true).with_shading(Shading::Selected),
+        mis(false).with_shading(Shading::Selected),
+    ]);
     configs
 }
 
@@ -391,6 +423,7 @@ impl Row {
             "bias": (self.config.method == Method::Restir).then(|| self.config.bias.name()),
             "reuse_iterations": (self.config.method == Method::Restir)
                 .then_some(self.config.reuse_iterations),
+            "shading": (self.config.method == Method::Restir).then(|| self.config.shading.name()),
             "spp": self.spp,
             "wall_s": self.wall_s,
             "gpu_ms_per_iteration": self.gpu_ms_per_iteration(),
@@ -593,6 +626,7 @@ impl Comparison {
             "method",
             "bias",
             "reuse it.",
+            "shading",
             "spp",
             "wall s",
             "gpu ms/it",
@@ -609,7 +643,7 @@ impl Comparison {
             ));
         }
         for (title, rows) in sections {
-            let cells: Vec<[String; 10]> = rows
+            let cells: Vec<[String; 11]> = rows
                 .iter()
                 .map(|r| {
                     let passes = r
@@ -623,6 +657,7 @@ impl Comparison {
                         r.config.method.name().to_string(),
                         r.config.bias_name().to_string(),
                         r.config.reuse_name().to_string(),
+                        r.config.shading_name().to_string(),
                         r.spp.to_string(),
                         format!("{:.2}", r.wall_s),
                         format!("{:.1}", r.gpu_ms_per_iteration()),
@@ -647,7 +682,7 @@ impl Comparison {
                 let mut l = String::new();
                 for (i, c) in cols.iter().enumerate() {
                     // Text left-aligned, numbers right-aligned.
-                    if i < 3 || i == 6 {
+                    if i < 4 || i == 7 {
                         let _ = write!(l, "{c:<w$}  ", w = widths[i]);
                     } else {
                         let _ = write!(l, "{c:>w$}  ", w = widths[i]);
@@ -873,7 +908,9 @@ mod tests {
                 "restir-mis",
                 "restir-hmis",
                 "restir-pairwise",
-                "restir-mis-no-reuse"
+                "restir-mis-no-reuse",
+                "restir-mis-selected",
+                "restir-mis-no-reuse-selected"
             ]
         );
         let base = RenderSettings::default();

@@ -2,19 +2,21 @@
 //! `restir compare` measures it: relMSE = mean((a - b)^2 / (b^2 + 0.01)) against a high-spp
 //! `nee` reference, at equal spp and at equal wall time.
 //!
-//! What is asserted, and why it is not all of issue 3's thresholds (measured on lavapipe at
-//! 96 x 96, 8 spp):
+//! What is asserted (measured on lavapipe at 96 x 96, 8 spp):
 //! - The reference's own noise, predicted from its per-pixel variance
 //!   ([`compare::reference_noise_floor`]), agrees with the relMSE between it and an
-//!   independent reference, and is under 5% of every equal-spp relMSE: negligible.
-//! - Equal spp: relMSE(ris) <= relMSE(nee) / 3, the issue's threshold (measured 0.23). For
-//!   restir (mis, 2 passes x 5 neighbours) the issue asks for 1/10; what holds is
-//!   [`RESTIR_VS_NEE_BOUND`] = 1/4 (measured 0.17). The floor is the visibility of the final
-//!   sample: the resampling target is unshadowed, and ris saturates at 0.21 of nee's relMSE
-//!   even with 512 candidates; reuse lowers it only to 0.17. (The box filter's jitter adds
-//!   under 1% of nee's relMSE now that no emitter is in view.)
+//!   independent reference, and is under 10% of every equal-spp relMSE. It adds to every
+//!   relMSE alike, so it can only make restir's ratio to nee look worse than it is.
+//! - Equal spp, issue 3's thresholds: relMSE(ris) <= relMSE(nee) / 3 (measured 0.23), and
+//!   relMSE(restir: mis, 2 passes x 5 neighbours) <= relMSE(nee) / 10, with reuse across
+//!   iterations (measured 0.076) and without (0.065). This holds with the default shading,
+//!   which shades the last reuse pass's inputs (`Shading::Inputs`); shading the one selected
+//!   sample, restir reaches only 0.18 of nee, because the stage's lights are coloured and
+//!   a luminance target leaves the colour of the picked light as noise. Shading the inputs
+//!   must bring restir's relMSE to at most [`SHADING_GAIN_BOUND`] of the selected sample's
+//!   (measured 0.44).
 //! - Equal time: every estimator renders for the same budget. On lavapipe restir costs ~60x
-//!   nee per iteration, so it loses to nee there (measured ~7x nee's relMSE), and on a GPU it
+//!   nee per iteration, so it loses to nee there (measured ~3x nee's relMSE), and on a GPU it
 //!   may not: a speed is not asserted. What is asserted holds on any device: the budget is
 //!   honoured, and each equal-time relMSE is what the equal-spp relMSE predicts for the
 //!   iterations it got (relMSE x spp is constant), so that the equal-time comparison is the
@@ -22,7 +24,7 @@
 //!
 //! nee's relMSE is heavy-tailed (rare bright samples of close lights), so nee and ris are
 //! averaged over several seeds; restir is rendered once (it is ~60x slower on lavapipe).
-//! About 40 s on 2 cores with lavapipe.
+//! About 50 s on 2 cores with lavapipe.
 
 mod common;
 
@@ -32,7 +34,7 @@ use std::{
 };
 
 use restir::compare::{self, Budget, Configuration, Reference, Row};
-use restir_gpu::{BiasMode, RenderSettings, Renderer};
+use restir_gpu::{BiasMode, RenderSettings, Renderer, Shading};
 use restir_scene::lights::LightTable;
 
 const SIZE: u32 = 96;
@@ -45,8 +47,9 @@ const SEEDS: [u32; 4] = [1, 2, 3, 4];
 /// 30 pixels (the default) is a third of this small image; 10 keeps the neighbours local.
 const RADIUS: f32 = 10.0;
 const TIME_BUDGET: Duration = Duration::from_secs(2);
-/// relMSE(restir mis) / relMSE(nee) at equal spp must be below this (issue 3 asks 1/10).
-const RESTIR_VS_NEE_BOUND: f64 = 1.0 / 4.0;
+/// relMSE(restir, shading the inputs) / relMSE(restir, shading the selected sample) at equal
+/// spp must be below this.
+const SHADING_GAIN_BOUND: f64 = 0.7;
 
 fn base() -> RenderSettings {
     RenderSettings {
@@ -107,32 +110,46 @@ fn mean_rel_mse(config: Configuration, spp: u32) -> f64 {
 struct EqualSpp {
     nee: f64,
     ris: f64,
+    /// restir mis, 2 passes x 5 neighbours, reuse across iterations, shading the inputs (the
+    /// defaults).
     restir: Row,
+    /// The same without reuse across iterations.
+    restir_no_reuse: Row,
+    /// The same as `restir`, shading the selected sample.
+    restir_selected: Row,
 }
 
 fn equal_spp() -> &'static EqualSpp {
     static E: OnceLock<EqualSpp> = OnceLock::new();
     E.get_or_init(|| {
+        let restir = |reuse, shading| {
+            let config = Configuration::restir(BiasMode::Mis, reuse).with_shading(shading);
+            measure(config, Budget::EqualSpp(SPP), SEEDS[0])
+        };
         let e = EqualSpp {
             nee: mean_rel_mse(Configuration::nee(), SPP),
             ris: mean_rel_mse(Configuration::ris(), SPP),
-            restir: measure(
-                Configuration::restir(BiasMode::Mis, true),
-                Budget::EqualSpp(SPP),
-                SEEDS[0],
-            ),
+            restir: restir(true, Shading::Inputs),
+            restir_no_reuse: restir(false, Shading::Inputs),
+            restir_selected: restir(true, Shading::Selected),
         };
         eprintln!(
-            "equal spp ({SPP}): relMSE nee {:.4e}, ris {:.4e} ({:.3} of nee), restir mis {:.4e} \
-             ({:.3} of nee, {:.2} s), reference noise {:.2e}",
+            "equal spp ({SPP}): relMSE nee {:.4e}, ris {:.4e} ({:.3} of nee), reference noise \
+             {:.2e}",
             e.nee,
             e.ris,
             e.ris / e.nee,
-            e.restir.rel_mse,
-            e.restir.rel_mse / e.nee,
-            e.restir.wall_s,
             reference().noise_floor.unwrap()
         );
+        for row in [&e.restir, &e.restir_no_reuse, &e.restir_selected] {
+            eprintln!(
+                "  {:28} relMSE {:.4e} ({:.3} of nee, {:.2} s)",
+                row.config.label(),
+                row.rel_mse,
+                row.rel_mse / e.nee,
+                row.wall_s
+            );
+        }
         e
     })
 }
@@ -158,9 +175,13 @@ fn reference_noise_is_predicted_and_negligible() {
          {predicted:.4e}"
     );
     let e = equal_spp();
-    let smallest = e.nee.min(e.ris).min(e.restir.rel_mse);
+    let smallest = e
+        .nee
+        .min(e.ris)
+        .min(e.restir.rel_mse)
+        .min(e.restir_no_reuse.rel_mse);
     assert!(
-        floor < 0.05 * smallest,
+        floor < 0.1 * smallest,
         "the reference's noise ({floor:.3e}) is not negligible against relMSE {smallest:.3e}: \
          raise REFERENCE_SPP"
     );
@@ -175,12 +196,23 @@ fn equal_spp_resampling_beats_nee() {
         e.ris,
         e.nee / 3.0
     );
+    for row in [&e.restir, &e.restir_no_reuse] {
+        assert!(
+            row.rel_mse <= e.nee / 10.0,
+            "relMSE({}) = {:.4e} is {:.3} of nee's {:.4e}",
+            row.config.label(),
+            row.rel_mse,
+            row.rel_mse / e.nee,
+            e.nee
+        );
+    }
+    // Shading the inputs removes the colour noise of the selection, the bulk of the selected
+    // sample's error on this stage of coloured lights.
     assert!(
-        e.restir.rel_mse <= RESTIR_VS_NEE_BOUND * e.nee,
-        "relMSE(restir mis) = {:.4e} is {:.3} of nee's {:.4e}",
+        e.restir.rel_mse <= SHADING_GAIN_BOUND * e.restir_selected.rel_mse,
+        "relMSE shading the inputs {:.4e}, the selected sample {:.4e}",
         e.restir.rel_mse,
-        e.restir.rel_mse / e.nee,
-        e.nee
+        e.restir_selected.rel_mse
     );
     // Unbiased estimators: the image mean within a few percent of the reference's (nee's
     // own heavy tail makes its mean at 8 spp the loosest of the three).

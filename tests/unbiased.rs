@@ -6,6 +6,9 @@
 //! spread of independent runs (different seeds), since reuse across iterations correlates a
 //! run's iterations; the reference's from its own independent iterations.
 //!
+//! restir shades the last reuse pass's inputs by default (`Shading::Inputs`); mis is also
+//! tested shading the selected sample.
+//!
 //! The same test must fail for the biased mode `none` (which darkens where neighbours'
 //! domains differ) and for two planted biases: MIS weights replaced by M_i / sum M, and the
 //! visibility dropped from p_hat_j in the weights.
@@ -14,7 +17,7 @@ mod common;
 
 use std::sync::{Mutex, OnceLock};
 
-use restir_gpu::{BiasMode, Method, PlantedBias, RenderSettings, Renderer};
+use restir_gpu::{BiasMode, Method, PlantedBias, RenderSettings, Renderer, Shading};
 use restir_scene::lights::{luminance, LightTable};
 
 const SIZE: u32 = 32;
@@ -207,6 +210,19 @@ fn restir_mis_is_unbiased() {
     assert!(passes(
         "restir mis + iterations",
         &restir(BiasMode::Mis, true)
+    ));
+}
+
+#[test]
+fn restir_mis_shading_the_selected_sample_is_unbiased() {
+    let selected = |reuse_iterations| RenderSettings {
+        shading: Shading::Selected,
+        ..restir(BiasMode::Mis, reuse_iterations)
+    };
+    assert!(passes("restir mis, shading selected", &selected(false)));
+    assert!(passes(
+        "restir mis + iterations, shading selected",
+        &selected(true)
     ));
 }
 

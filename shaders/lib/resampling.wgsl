@@ -16,6 +16,8 @@
 // ray): the reservoirs' samples were filtered by visibility, so V is part of their target.
 // The resampling target p_hat_q is then p_hat_q V_q too, and the output sample is visible
 // from q whenever W > 0.
+// Under Shading::Inputs (FLAG_SHADE_INPUTS) the pass also writes the output's shaded value
+// averaged over the selection, sum_i m_i(X_i) W_i f(X_i) V(X_i), for `shade`.
 #import types
 #import math
 #import rng
@@ -111,12 +113,20 @@ fn weight_target(j: u32, x: Reservoir) -> f32 {
     return target_pdf(input_surface(j), x.light, x.u, x.v);
 }
 
-// The resampling target at the canonical surface.
-fn canonical_target(x: Reservoir) -> f32 {
-    if frame.bias_mode == BIAS_NONE {
-        return target_pdf(input_surface(0u), x.light, x.u, x.v);
+// Whether this pass writes the selection-averaged estimate to radiance (Shading::Inputs).
+fn shades_inputs() -> bool {
+    return (frame.flags & FLAG_SHADE_INPUTS) != 0u;
+}
+
+// f * Le * G at the canonical surface, times V except in the biased mode (whose target is
+// unshadowed); its luminance is the resampling target p_hat_q.
+fn canonical_contribution(x: Reservoir) -> vec3<f32> {
+    let s = input_surface(0u);
+    let c = unshadowed_contribution(s, x.light, x.u, x.v);
+    if frame.bias_mode == BIAS_NONE || luminance(c.value) <= 0.0 || visible(s, c.wi, c.distance) {
+        return c.value;
     }
-    return target_pdf_visible(input_surface(0u), x.light, x.u, x.v);
+    return vec3<f32>(0.0);
 }
 
 // p_hat_j(X_i) for the weights, reusing the values already known: the canonical target
@@ -131,7 +141,7 @@ fn known_weight_target(j: u32, i: u32, x: Reservoir, p_q: f32) -> f32 {
     return weight_target(j, x);
 }
 
-// m_i(X_i) for input i whose sample is x; p_q = canonical_target(x).
+// m_i(X_i) for input i whose sample is x; p_q = luminance(canonical_contribution(x)).
 fn mis_weight(i: u32, x: Reservoir, p_q: f32) -> f32 {
     let mode = frame.bias_mode;
     if mode == BIAS_NONE || (frame.flags & FLAG_PLANT_UNIFORM_WEIGHTS) != 0u {
@@ -178,18 +188,24 @@ fn mis_weight(i: u32, x: Reservoir, p_q: f32) -> f32 {
     return select(0.0, numerator / denominator, denominator > 0.0);
 }
 
-// Combines the inputs into one reservoir for the canonical surface (input 0).
+// Combines the inputs into one reservoir for the canonical surface (input 0). Under
+// Shading::Inputs it also writes radiance[pixel] = sum_i m_i(X_i) W_i f(X_i) V(X_i), the
+// expectation over the selection of the shaded output f(Y) V(Y) W (each input i is selected
+// with probability w_i / w_sum and then shades to f(X_i) V(X_i) w_sum / p_hat_q(X_i)).
 fn resample_inputs(rng: ptr<function, Rng>) -> Reservoir {
     var out = reservoir_empty();
     var p_selected = 0.0;
+    var estimate = vec3<f32>(0.0);
     for (var i = 0u; i < input_count; i++) {
         let x = input_reservoir(i);
         var weight = 0.0;
         var p_q = 0.0;
         if x.light != NO_LIGHT && x.big_w > 0.0 {
-            p_q = canonical_target(x);
+            let f = canonical_contribution(x);
+            p_q = luminance(f);
             if p_q > 0.0 {
                 weight = mis_weight(i, x, p_q) * p_q * x.big_w;
+                estimate += f * (weight / p_q);
             }
         }
         if reservoir_merge(&out, x, weight, x.m, rng_next_f32(rng)) {
@@ -197,6 +213,9 @@ fn resample_inputs(rng: ptr<function, Rng>) -> Reservoir {
         }
     }
     reservoir_finalize_gris(&out, p_selected);
+    if shades_inputs() {
+        radiance[input_pixels[0]] = vec4<f32>(estimate, 1.0);
+    }
     return out;
 }
 

@@ -95,6 +95,7 @@ struct FrameUniforms {
 const FLAG_PLANT_UNIFORM_WEIGHTS: u32 = 1u;     // test only: m_i = M_i / sum M whatever the mode
 const FLAG_PLANT_NO_WEIGHT_VISIBILITY: u32 = 2u; // test only: p_hat_j in m_i without visibility
 const FLAG_PIXEL_CENTERS: u32 = 4u;              // camera rays through pixel centres (no box filter)
+const FLAG_SHADE_INPUTS: u32 = 8u;               // reuse passes write sum_i m_i W_i f V to radiance
 
 // The visible surface of a pixel for this iteration (the G-buffer).
 struct Surface {

@@ -1,8 +1,11 @@
 // iteration_reuse: reuse across iterations, as in the founding document (section 4.3):
 // iteration s > 0 combines the pixel's fresh canonical reservoir with the previous
 // iteration's final reservoirs of this pixel and of frame.neighbors - 1 random pixels in a
-// disk of frame.radius. A previous reservoir's M is capped at frame.m_cap x candidates so
-// that old samples cannot dominate. Its target is evaluated on the previous iteration's
+// disk of frame.radius. The history's confidence is capped at frame.m_cap x candidates in all
+// (each of the k history reservoirs' M at 1/k of that), so that old samples cannot dominate:
+// the neighbours' history reservoirs share most of their samples through the last
+// iteration's spatial reuse, and counting each at the full cap would trust the history
+// k times more than the cap says. Its target is evaluated on the previous iteration's
 // surfaces (previous_surfaces), since that is where its sample was resampled.
 //
 // Reads: reservoirs_canonical (this iteration), reservoirs_neighbors (the history),
@@ -29,8 +32,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let q = surfaces[index];
     var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_ITERATION_REUSE);
-    let m_cap = frame.m_cap * f32(frame.candidates);
     let k = clamp(frame.neighbors, 1u, MAX_NEIGHBORS);
+    let m_cap = frame.m_cap * f32(frame.candidates) / f32(k);
     for (var n = 0u; n < k; n++) {
         var np = vec2<i32>(p);
         if n > 0u {

@@ -1,8 +1,12 @@
 // shade: the ReSTIR estimate of a pixel from its final reservoir,
 //     radiance = Le_seen + f(y) Le(y) G(y) V(y) W,
-// with a shadow ray for V (the biased mode `none` can select occluded samples).
+// with a shadow ray for V (the biased mode `none` can select occluded samples). Under
+// Shading::Inputs (FLAG_SHADE_INPUTS) the last reuse pass has already written that term's
+// expectation over its selection, sum_i m_i(X_i) W_i f(X_i) V(X_i), to radiance[pixel]; shade
+// then adds the emission seen to it and traces nothing.
 //
-// Reads: reservoirs_canonical[pixel] (the final reservoir), surfaces. Writes: radiance[pixel].
+// Reads: reservoirs_canonical[pixel] (the final reservoir), surfaces, radiance[pixel].
+// Writes: radiance[pixel].
 // Dispatch: ceil(width / 8) x ceil(height / 8) workgroups of 8 x 8.
 #import types
 #import bindings_scene
@@ -20,7 +24,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let s = surfaces[index];
     let r = reservoirs_canonical[index];
     var result = s.emission;
-    if s.hit != 0u && r.light != NO_LIGHT && r.big_w > 0.0 {
+    if s.hit != 0u && (frame.flags & FLAG_SHADE_INPUTS) != 0u {
+        result += radiance[index].xyz;
+    } else if s.hit != 0u && r.light != NO_LIGHT && r.big_w > 0.0 {
         let c = unshadowed_contribution(s, r.light, r.u, r.v);
         if any(c.value > vec3<f32>(0.0)) && visible(s, c.wi, c.distance) {
             result += c.value * r.big_w;

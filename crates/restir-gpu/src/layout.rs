@@ -95,6 +95,8 @@ assert_size!(AliasEntry, 8);
 pub const FLAG_PLANT_UNIFORM_WEIGHTS: u32 = 1;
 pub const FLAG_PLANT_NO_WEIGHT_VISIBILITY: u32 = 2;
 pub const FLAG_PIXEL_CENTERS: u32 = 4;
+/// The reuse passes write sum_i m_i W_i f V to `radiance` and `shade` adds it (Shading::Inputs).
+pub const FLAG_SHADE_INPUTS: u32 = 8;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]

@@ -13,5 +13,7 @@ pub mod testing;
 pub mod timing;
 
 pub use context::{GpuContext, GpuError};
-pub use renderer::{Method, PlantedBias, RenderOutput, RenderSettings, Renderer, SettingsError};
+pub use renderer::{
+    Method, PlantedBias, RenderOutput, RenderSettings, Renderer, SettingsError, Shading,
+};
 pub use restir_math::gris::BiasMode;

@@ -61,6 +61,43 @@ impl std::str::FromStr for Method {
     }
 }
 
+/// How `restir` turns its final reservoir into a pixel estimate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Shading {
+    /// The last reuse pass's estimate averaged over its selection: sum_i m_i(X_i) W_i
+    /// f(X_i) V(X_i) over the pass's inputs, the expected value of `Selected` given the inputs
+    /// (Rao-Blackwellised). It costs no shadow ray (the unbiased modes' resampling target
+    /// already traced V for every input); its luminance equals `Selected`'s exactly (the target
+    /// is the luminance), and it removes the colour noise of picking one light. The biased mode
+    /// `none`, whose target has no visibility, always shades `Selected`.
+    #[default]
+    Inputs,
+    /// f(Y) V(Y) W of the one selected sample Y, with a shadow ray (Bitterli et al. 2020).
+    Selected,
+}
+
+impl Shading {
+    pub fn name(self) -> &'static str {
+        match self {
+            Shading::Inputs => "inputs",
+            Shading::Selected => "selected",
+        }
+    }
+}
+
+impl std::str::FromStr for Shading {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "inputs" => Ok(Shading::Inputs),
+            "selected" => Ok(Shading::Selected),
+            _ => Err(format!(
+                "unknown shading `{s}`: expected inputs or selected"
+            )),
+        }
+    }
+}
+
 /// Test-only switches that plant a known bias, so that the unbiasedness tests can show they
 /// would catch one.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -96,8 +133,11 @@ pub struct RenderSettings {
     pub radius: f32,
     pub bias: BiasMode,
     pub reuse_iterations: bool,
-    /// Cap of a reused previous reservoir's M, in multiples of `candidates`.
+    /// Cap of the previous iteration's confidence (the M of the reused history reservoirs
+    /// together), in multiples of `candidates`.
     pub m_cap: f32,
+    /// How `restir` shades its final reservoirs.
+    pub shading: Shading,
     /// Render iterations until this much wall time is spent.
     pub time_budget: Option<Duration>,
     pub planted: PlantedBias,
@@ -121,6 +161,7 @@ impl Default for RenderSettings {
             bias: BiasMode::Mis,
             reuse_iterations: true,
             m_cap: 20.0,
+            shading: Shading::Inputs,
             time_budget: None,
             planted: PlantedBias::default(),
             pixel_centers: false,
@@ -349,6 +390,17 @@ impl Renderer {
         })
     }
 
+    /// Whether iteration `iteration`'s reuse passes write the selection-averaged estimate
+    /// that `shade` then uses ([`Shading::Inputs`]): only when a reuse pass runs and the
+    /// resampling target includes visibility.
+    fn shades_inputs(&self, s: &RenderSettings, iteration: u32) -> bool {
+        let reuses = s.spatial_passes > 0 || (s.reuse_iterations && iteration > 0);
+        s.method == Method::Restir
+            && reuses
+            && s.shading == Shading::Inputs
+            && s.bias != BiasMode::None
+    }
+
     fn frame_uniforms(&self, s: &RenderSettings, iteration: u32) -> FrameUniforms {
         let c = &self.camera;
         let v4 = |v: glam::Vec3, w: f32| [v.x, v.y, v.z, w];
@@ -361,6 +413,9 @@ impl Renderer {
         }
         if s.pixel_centers {
             flags |= layout::FLAG_PIXEL_CENTERS;
+        }
+        if self.shades_inputs(s, iteration) {
+            flags |= layout::FLAG_SHADE_INPUTS;
         }
         FrameUniforms {
             camera_position: v4(c.position(), (0.5 * c.yfov).tan()),
