@@ -122,6 +122,7 @@ fn bad_settings_are_clear_errors() {
         (vec!["--spp", "0"], "--spp"),
         (vec!["--bias", "fancy"], "fancy"),
         (vec!["--method", "magic"], "magic"),
+        (vec!["--shading", "smooth"], "expected inputs or selected"),
         (vec!["--time-budget=-1"], "--time-budget"),
     ] {
         let out = restir()
@@ -264,6 +265,7 @@ fn stats_json_reports_every_pass_and_the_settings() {
     }
     assert_eq!(v["settings"]["bias"], "mis");
     assert_eq!(v["settings"]["method"], "restir");
+    assert_eq!(v["settings"]["shading"], "inputs");
     assert!(v["adapter"].as_str().unwrap().len() > 3);
     for key in ["load", "bvh_build", "render", "write"] {
         assert!(v["seconds"][key].as_f64().is_some(), "{key}");

@@ -1,9 +1,9 @@
-//! Spatial reuse's variance reduction where light sampling, not visibility, is the hard part:
-//! a Lambertian plane under 100 small emitters of varied power and nothing that casts a
+//! Spatial reuse's variance reduction where light sampling is the only hard part: a
+//! Lambertian plane under 100 small white emitters of varied power and nothing that casts a
 //! shadow. There the figures hold with room to spare: at equal spp relMSE(ris) <=
 //! relMSE(nee) / 3 and relMSE(restir: mis, 2 passes x 5 neighbours) <= relMSE(nee) / 10, and
-//! each spatial pass lowers it further. (On the 400-light stage, tests/compare.rs, the noise
-//! of the canonical samples' visibility dominates and restir reaches about 1/6 of nee.)
+//! each spatial pass lowers it further. (On the 400-light stage of coloured lights,
+//! tests/compare.rs, restir reaches 1/10 of nee only by shading the inputs.)
 //! Images are point-sampled at the pixel centres so that only light transport is measured.
 
 mod common;
