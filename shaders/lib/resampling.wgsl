@@ -26,12 +26,6 @@
 #import reservoir
 #import shading
 
-const BIAS_NONE: u32 = 0u;
-const BIAS_NAIVE: u32 = 1u;
-const BIAS_MIS: u32 = 2u;
-const BIAS_HMIS: u32 = 3u;
-const BIAS_PAIRWISE: u32 = 4u;
-
 const MAX_NEIGHBORS: u32 = 16u;
 const MAX_INPUTS: u32 = 17u;
 
@@ -118,12 +112,17 @@ fn shades_inputs() -> bool {
     return (frame.flags & FLAG_SHADE_INPUTS) != 0u;
 }
 
-// f * Le * G at the canonical surface, times V except in the biased mode (whose target is
-// unshadowed); its luminance is the resampling target p_hat_q.
-fn canonical_contribution(x: Reservoir) -> vec3<f32> {
+// f * Le * G at the canonical surface of input i's sample x, times V except in the biased
+// mode (whose target is unshadowed); its luminance is the resampling target p_hat_q. The
+// canonical input's own sample needs no shadow ray: with W > 0 it is visible from q (it comes
+// from the visibility pass or from a reuse pass whose target included V_q).
+fn canonical_contribution(i: u32, x: Reservoir) -> vec3<f32> {
     let s = input_surface(0u);
     let c = unshadowed_contribution(s, x.light, x.u, x.v);
-    if frame.bias_mode == BIAS_NONE || luminance(c.value) <= 0.0 || visible(s, c.wi, c.distance) {
+    if frame.bias_mode == BIAS_NONE || i == 0u || luminance(c.value) <= 0.0 {
+        return c.value;
+    }
+    if visible(s, c.wi, c.distance) {
         return c.value;
     }
     return vec3<f32>(0.0);
@@ -141,7 +140,7 @@ fn known_weight_target(j: u32, i: u32, x: Reservoir, p_q: f32) -> f32 {
     return weight_target(j, x);
 }
 
-// m_i(X_i) for input i whose sample is x; p_q = luminance(canonical_contribution(x)).
+// m_i(X_i) for input i whose sample is x; p_q = luminance(canonical_contribution(i, x)).
 fn mis_weight(i: u32, x: Reservoir, p_q: f32) -> f32 {
     let mode = frame.bias_mode;
     if mode == BIAS_NONE || (frame.flags & FLAG_PLANT_UNIFORM_WEIGHTS) != 0u {
@@ -201,7 +200,7 @@ fn resample_inputs(rng: ptr<function, Rng>) -> Reservoir {
         var weight = 0.0;
         var p_q = 0.0;
         if x.light != NO_LIGHT && x.big_w > 0.0 {
-            let f = canonical_contribution(x);
+            let f = canonical_contribution(i, x);
             p_q = luminance(f);
             if p_q > 0.0 {
                 weight = mis_weight(i, x, p_q) * p_q * x.big_w;

@@ -91,6 +91,13 @@ struct FrameUniforms {
     scene_scale: f32,               // largest absolute coordinate, for ray offsets
 }
 
+// FrameUniforms.bias_mode (restir_gpu::renderer::bias_code)
+const BIAS_NONE: u32 = 0u;
+const BIAS_NAIVE: u32 = 1u;
+const BIAS_MIS: u32 = 2u;
+const BIAS_HMIS: u32 = 3u;
+const BIAS_PAIRWISE: u32 = 4u;
+
 // FrameUniforms.flags
 const FLAG_PLANT_UNIFORM_WEIGHTS: u32 = 1u;     // test only: m_i = M_i / sum M whatever the mode
 const FLAG_PLANT_NO_WEIGHT_VISIBILITY: u32 = 2u; // test only: p_hat_j in m_i without visibility

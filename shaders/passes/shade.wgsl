@@ -1,6 +1,9 @@
 // shade: the ReSTIR estimate of a pixel from its final reservoir,
-//     radiance = Le_seen + f(y) Le(y) G(y) V(y) W,
-// with a shadow ray for V (the biased mode `none` can select occluded samples). Under
+//     radiance = Le_seen + f(y) Le(y) G(y) V(y) W.
+// V needs a shadow ray only in the biased mode `none`, whose reuse target is unshadowed and can
+// select occluded samples; otherwise W > 0 means y is visible from this surface (the
+// visibility pass zeroes the W of occluded samples, and the unbiased reuse targets include
+// V), and V = 1 is known. Under
 // Shading::Inputs (FLAG_SHADE_INPUTS) the last reuse pass has already written that term's
 // expectation over its selection, sum_i m_i(X_i) W_i f(X_i) V(X_i), to radiance[pixel]; shade
 // then adds the emission seen to it and traces nothing.
@@ -28,7 +31,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         result += radiance[index].xyz;
     } else if s.hit != 0u && r.light != NO_LIGHT && r.big_w > 0.0 {
         let c = unshadowed_contribution(s, r.light, r.u, r.v);
-        if any(c.value > vec3<f32>(0.0)) && visible(s, c.wi, c.distance) {
+        let known_visible = frame.bias_mode != BIAS_NONE;
+        if any(c.value > vec3<f32>(0.0)) && (known_visible || visible(s, c.wi, c.distance)) {
             result += c.value * r.big_w;
         }
     }
