@@ -107,11 +107,6 @@ fn weight_target(j: u32, x: Reservoir) -> f32 {
     return target_pdf(input_surface(j), x.light, x.u, x.v);
 }
 
-// Whether this pass writes the selection-averaged estimate to radiance (Shading::Inputs).
-fn shades_inputs() -> bool {
-    return (frame.flags & FLAG_SHADE_INPUTS) != 0u;
-}
-
 // f * Le * G at the canonical surface of input i's sample x, times V except in the biased
 // mode (whose target is unshadowed); its luminance is the resampling target p_hat_q. The
 // canonical input's own sample needs no shadow ray: with W > 0 it is visible from q (it comes
@@ -212,7 +207,7 @@ fn resample_inputs(rng: ptr<function, Rng>) -> Reservoir {
         }
     }
     reservoir_finalize_gris(&out, p_selected);
-    if shades_inputs() {
+    if shades_inputs(frame) {
         radiance[input_pixels[0]] = vec4<f32>(estimate, 1.0);
     }
     return out;

@@ -104,6 +104,12 @@ const FLAG_PLANT_NO_WEIGHT_VISIBILITY: u32 = 2u; // test only: p_hat_j in m_i wi
 const FLAG_PIXEL_CENTERS: u32 = 4u;              // camera rays through pixel centres (no box filter)
 const FLAG_SHADE_INPUTS: u32 = 8u;               // reuse passes write sum_i m_i W_i f V to radiance
 
+// Whether this iteration's reuse passes write the selection-averaged estimate to radiance and
+// shade adds it (Shading::Inputs).
+fn shades_inputs(f: FrameUniforms) -> bool {
+    return (f.flags & FLAG_SHADE_INPUTS) != 0u;
+}
+
 // The visible surface of a pixel for this iteration (the G-buffer).
 struct Surface {
     position: vec3<f32>,

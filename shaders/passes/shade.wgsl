@@ -27,7 +27,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let s = surfaces[index];
     let r = reservoirs_canonical[index];
     var result = s.emission;
-    if s.hit != 0u && (frame.flags & FLAG_SHADE_INPUTS) != 0u {
+    if s.hit != 0u && shades_inputs(frame) {
         result += radiance[index].xyz;
     } else if s.hit != 0u && r.light != NO_LIGHT && r.big_w > 0.0 {
         let c = unshadowed_contribution(s, r.light, r.u, r.v);
