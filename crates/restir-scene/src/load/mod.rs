@@ -1,0 +1,172 @@
+//! glTF 2.0 (.gltf with data: URIs or external files, and .glb) -> [`Scene`].
+//!
+//! What is read, following DESIGN.md "Scene conventions":
+//! - every TRIANGLES / TRIANGLE_STRIP / TRIANGLE_FAN primitive of every mesh instance in the
+//!   default scene (else the first scene), with the node's world transform baked in (normals
+//!   by the inverse transpose). A node with a negative determinant swaps two vertices of each
+//!   triangle, so the front face is counter-clockwise in the output whatever the node did.
+//! - NORMAL (the geometric normal where absent, zero or non-finite), TEXCOORD_0 (zero where
+//!   absent), metallic-roughness materials with KHR_materials_emissive_strength and
+//!   KHR_materials_specular, base-colour and emissive textures decoded to RGBA8,
+//!   KHR_lights_punctual lights, the first perspective camera.
+//!
+//! The gltf crate parses and validates the JSON; this module loads the buffers and reads the
+//! accessors itself. Why not `gltf::import` and `gltf::mesh::Reader`: on a malformed file they
+//! can panic (an index-out-of-range in the POSITION validation hook, a `usize` underflow in
+//! the GLB header, debug assertions on accessor component types, an `unwrap` on a
+//! percent-encoded URI, on an image without a source) and their I/O errors do not name the
+//! file. Here every byte range, index and count is checked before use and becomes a
+//! [`SceneError`] that names the mesh, primitive, buffer or image.
+
+mod accessors;
+mod container;
+mod materials;
+mod nodes;
+mod primitives;
+
+use std::borrow::Cow;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use gltf::json;
+
+use container::{extension_warnings, load_buffers, parse_glb, precheck, validation_message};
+
+use crate::error::SceneError;
+use crate::scene::{Camera, Material, PunctualLight, Scene, Texture, Triangle};
+
+/// The glTF extensions restir reads. Any other one in `extensionsUsed` or
+/// `extensionsRequired` produces a warning (and the file still loads).
+pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_specular",
+];
+
+/// Loads a .gltf or .glb file (decided by content: a GLB starts with the bytes `glTF`).
+/// External buffers and images are resolved relative to the file's folder.
+pub fn load_path(path: &Path) -> Result<Scene, SceneError> {
+    let bytes = std::fs::read(path).map_err(|source| {
+        if source.kind() == std::io::ErrorKind::NotFound {
+            SceneError::NotFound {
+                path: path.to_owned(),
+            }
+        } else {
+            SceneError::Read {
+                path: path.to_owned(),
+                source,
+            }
+        }
+    })?;
+    let base = match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent.to_owned(),
+        _ => PathBuf::from("."),
+    };
+    load_slice(&bytes, Some(&base))
+}
+
+/// Loads a glTF from memory (.gltf JSON or .glb bytes). `base_dir` resolves external
+/// buffer/image files; with `None` only data: URIs and the GLB binary chunk are available
+/// (the Cornell box embedded in the binary is loaded this way).
+pub fn load_slice(bytes: &[u8], base_dir: Option<&Path>) -> Result<Scene, SceneError> {
+    if bytes.is_empty() {
+        return Err(SceneError::Empty);
+    }
+    // A UTF-8 byte-order mark (some exporters write one) is not JSON.
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    let (json_bytes, blob) = if bytes.starts_with(b"glTF") {
+        parse_glb(bytes)?
+    } else {
+        (bytes, None)
+    };
+    let mut root: json::Root =
+        json::deserialize::from_slice(json_bytes).map_err(|e| SceneError::Json(e.to_string()))?;
+    let mut warnings = extension_warnings(&root);
+    // Unsupported required extensions are a validation error in the gltf crate; restir loads
+    // the file anyway (the warnings above say what may be wrong), so they are dropped before
+    // validating.
+    root.extensions_required.clear();
+    precheck(&root)?;
+    let document = gltf::Document::from_json(root).map_err(validation_message)?;
+    let buffers = load_buffers(&document, base_dir, blob)?;
+    let mut loader = Loader {
+        doc: &document,
+        buffers: &buffers,
+        base: base_dir,
+        triangles: Vec::new(),
+        materials: Vec::new(),
+        textures: Vec::new(),
+        image_textures: HashMap::new(),
+        punctual_lights: Vec::new(),
+        warnings: Vec::new(),
+        default_material: None,
+        degenerate: 0,
+        skipped_primitives: 0,
+        mesh_instances: 0,
+    };
+    loader.load_materials()?;
+    let camera = loader.walk_scene()?;
+    warnings.append(&mut loader.warnings);
+    if loader.degenerate > 0 {
+        warnings.push(format!(
+            "{} degenerate (zero-area or non-finite) triangles were dropped",
+            loader.degenerate
+        ));
+    }
+    if loader.triangles.is_empty() {
+        return Err(SceneError::NoTriangles {
+            detail: format!(
+                "{} mesh instances, {} non-triangle primitives skipped, {} degenerate \
+                 triangles dropped",
+                loader.mesh_instances, loader.skipped_primitives, loader.degenerate
+            ),
+        });
+    }
+    let mut scene = Scene {
+        triangles: loader.triangles,
+        materials: loader.materials,
+        textures: loader.textures,
+        punctual_lights: loader.punctual_lights,
+        camera: Camera::looking_at(crate::scene::Bounds::EMPTY),
+        camera_is_default: true,
+        warnings,
+    };
+    match camera {
+        Some(camera) => {
+            scene.camera = camera;
+            scene.camera_is_default = false;
+        }
+        None => scene.camera = Camera::looking_at(scene.bounds()),
+    }
+    Ok(scene)
+}
+
+/// Replaces negative and non-finite components by 0; true when something was replaced.
+fn sanitize(values: &mut [f32]) -> bool {
+    let mut changed = false;
+    for v in values {
+        if !(v.is_finite() && *v >= 0.0) {
+            *v = 0.0;
+            changed = true;
+        }
+    }
+    changed
+}
+
+struct Loader<'a> {
+    doc: &'a gltf::Document,
+    buffers: &'a [Cow<'a, [u8]>],
+    base: Option<&'a Path>,
+    triangles: Vec<Triangle>,
+    materials: Vec<Material>,
+    textures: Vec<Texture>,
+    /// glTF image index -> index into `textures` (an image used twice is decoded once).
+    image_textures: HashMap<usize, u32>,
+    punctual_lights: Vec<PunctualLight>,
+    warnings: Vec<String>,
+    /// Index of the appended `Material::default()`, once a primitive without material needs it.
+    default_material: Option<u32>,
+    degenerate: usize,
+    skipped_primitives: usize,
+    mesh_instances: usize,
+}
