@@ -4,6 +4,7 @@
 
 pub mod error;
 pub mod generate;
+pub mod gltf_writer;
 pub mod lights;
 pub mod load;
 pub mod scene;
