@@ -185,9 +185,9 @@ pub const STAGE_LIGHTS: usize = 400;
 /// A many-lights test scene: a 12 x 8 m floor and an 8 m high back wall (z = -4), boxes and
 /// pillars on the floor, and [`STAGE_LIGHTS`] one-sided emissive quads (10-30 cm) of varied
 /// hue and a power spread over 1.5 decades: 90% hang at 6-7.5 m facing down, 10% sit 1 cm
-/// in front of the back wall at 6-7.5 m facing +z, all above the camera's view. All drawn deterministically from `Pcg32::new(2024)`.
-/// Camera at (0, 2.2, 9) looking at (0, 1, 0), yfov 45 degrees. Radiances are set so the
-/// floor's direct radiance is about 0.2-1 (tested).
+/// in front of the back wall at 6-7.5 m facing +z, all above the camera's view. All drawn
+/// deterministically from `Pcg32::new(2024)`. Camera at (0, 2.2, 9) looking at (0, 1, 0),
+/// yfov 45 degrees. Radiances are set so the floor's direct radiance is about 0.2-1 (tested).
 pub fn many_lights_stage() -> GltfBuilder {
     let mut b = GltfBuilder::new();
     let v = Vec3::new;

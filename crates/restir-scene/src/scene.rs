@@ -122,7 +122,7 @@ impl Camera {
         self.world_from_camera.x_axis.truncate().normalize()
     }
 
-    /// Vertical field of view of the default camera, 45 degrees (DESIGN.md, "Camera").
+    /// Vertical field of view of the default camera, 45 degrees (docs/DESIGN.md, "Camera").
     pub const DEFAULT_YFOV: f32 = std::f32::consts::FRAC_PI_4;
 
     /// The default camera for a file without one: it looks at the centre of `bounds` along

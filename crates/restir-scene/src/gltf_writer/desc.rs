@@ -42,8 +42,8 @@ impl Default for MaterialDesc {
 }
 
 impl MaterialDesc {
-    /// A pure Lambertian reflector of albedo `rgb`: metallic 0, specularFactor 0 (which
-    /// DESIGN.md defines as pure Lambert), one-sided.
+    /// A pure Lambertian reflector of albedo `rgb`: metallic 0, specularFactor 0 (pure
+    /// Lambert, docs/DESIGN.md, "Scene conventions"), one-sided.
     pub fn diffuse(name: &str, rgb: Vec3) -> Self {
         Self {
             name: Some(name.into()),

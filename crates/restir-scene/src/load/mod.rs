@@ -1,6 +1,6 @@
 //! glTF 2.0 (.gltf with data: URIs or external files, and .glb) -> [`Scene`].
 //!
-//! What is read, following DESIGN.md "Scene conventions":
+//! What is read, following docs/DESIGN.md, "Scene conventions":
 //! - every TRIANGLES / TRIANGLE_STRIP / TRIANGLE_FAN primitive of every mesh instance in the
 //!   default scene (else the first scene), with the node's world transform baked in (normals
 //!   by the inverse transpose). A node with a negative determinant swaps two vertices of each
