@@ -1,14 +1,15 @@
 //! GPU time per pass, from the renderer's timestamp queries, and wall time per frame.
 //!
 //! One criterion group per pass, named like the pass everywhere else (the WGSL file in
-//! `shaders/passes/`, the Rust module in `crates/restir-gpu/src/passes/`, the pipeline label and
-//! the timing span): primary_rays, nee, initial_ris, visibility, iteration_reuse,
+//! `shaders/passes/`, its descriptor in `crates/restir-gpu/src/passes.rs`, the pipeline label
+//! and the timing span): primary_rays, nee, initial_ris, visibility, iteration_reuse,
 //! spatial_reuse, shade, accumulate. Each is measured with `iter_custom`: the routine renders N
 //! iterations and returns the GPU time that pass took over them (`RenderOutput::gpu_ms`), so
 //! the time criterion reports is **GPU time of that pass per frame iteration**, not wall time.
 //!
-//! Which frame each pass is timed in (`PASSES`): the cheapest method that records the pass with
-//! the same inputs, since a pass's cost depends only on what it reads.
+//! The passes are `restir_gpu::passes::ALL`, and each is timed in the frame of the first method
+//! (nee, ris, restir) whose schedule records it: the cheapest method that records the pass
+//! with the same inputs, since a pass's cost depends only on what it reads.
 //! - primary_rays and accumulate do the same work under every method: timed under nee.
 //! - nee: under nee. initial_ris and visibility run before any reuse, identically under ris and
 //!   restir: timed under ris.
@@ -46,23 +47,48 @@ use std::{
 };
 
 use criterion::{BenchmarkId, Criterion, SamplingMode};
-use restir_gpu::{BiasMode, GpuContext, Method, RenderOutput, RenderSettings, Renderer};
+use restir_gpu::{
+    passes, schedule::schedule, BiasMode, GpuContext, Method, RenderOutput, RenderSettings,
+    Renderer, RestirSettings,
+};
 use restir_scene::lights::LightTable;
 
-/// The passes, in the order the restir method records them (nee in place of the RIS passes for
-/// the nee method), each with the method whose frame it is timed in (see the header).
-const PASSES: [(&str, Method); 8] = [
-    ("primary_rays", Method::Nee),
-    ("nee", Method::Nee),
-    ("initial_ris", Method::Ris),
-    ("visibility", Method::Ris),
-    ("iteration_reuse", Method::Restir),
-    ("spatial_reuse", Method::Restir),
-    ("shade", Method::Restir),
-    ("accumulate", Method::Nee),
-];
+/// nee, ris and restir with the defaults and the settings of the header.
+fn methods() -> [Method; 3] {
+    [
+        Method::Nee,
+        Method::ris(),
+        Method::Restir(RestirSettings {
+            spatial_passes: SPATIAL_PASSES,
+            neighbors: NEIGHBORS,
+            bias: BiasMode::Mis,
+            reuse_iterations: true,
+            ..Default::default()
+        }),
+    ]
+}
 
-const METHODS: [Method; 3] = [Method::Nee, Method::Ris, Method::Restir];
+/// Every pass with the method whose frame it is timed in (see the header).
+fn timed_passes() -> Vec<(&'static str, Method)> {
+    passes::ALL
+        .iter()
+        .map(|pass| {
+            let method = methods()
+                .into_iter()
+                .find(|&method| {
+                    let s = RenderSettings {
+                        method,
+                        ..Default::default()
+                    };
+                    schedule(&s, 1)
+                        .iter()
+                        .any(|step| step.pass().map(|p| p.name) == Some(pass.name))
+                })
+                .unwrap_or_else(|| panic!("no method records the pass {}", pass.name));
+            (pass.name, method)
+        })
+        .collect()
+}
 
 const SCENES: [(&str, &str); 2] = [
     ("cornell-box", "assets/cornell-box.gltf"),
@@ -115,7 +141,7 @@ fn main() {
             let lights = LightTable::build(&scene);
             let mut renderer = Renderer::new(ctx.clone(), &scene, &lights)
                 .unwrap_or_else(|e| panic!("building the renderer for {name}: {e}"));
-            for method in METHODS {
+            for method in methods() {
                 render(&mut renderer, width, height, method, PRE_WARM_ITERATIONS);
             }
             (name, renderer)
@@ -127,7 +153,7 @@ fn main() {
     // summary printed at the end.
     let mut summary: BTreeMap<(String, &str), (Duration, u64)> = BTreeMap::new();
 
-    for (pass, method) in PASSES {
+    for (pass, method) in timed_passes() {
         let mut group = criterion.benchmark_group(pass);
         group.sampling_mode(SamplingMode::Flat);
         for &mut (scene, ref mut renderer) in scenes.iter_mut() {
@@ -147,7 +173,7 @@ fn main() {
     let mut group = criterion.benchmark_group("frame");
     group.sampling_mode(SamplingMode::Flat);
     for &mut (scene, ref mut renderer) in scenes.iter_mut() {
-        for method in METHODS {
+        for method in methods() {
             let total = summary
                 .entry((format!("frame/{}", method.name()), scene))
                 .or_default();
@@ -197,10 +223,6 @@ fn settings(width: u32, height: u32, method: Method, spp: u32) -> RenderSettings
         height,
         spp,
         method,
-        spatial_passes: SPATIAL_PASSES,
-        neighbors: NEIGHBORS,
-        bias: BiasMode::Mis,
-        reuse_iterations: true,
         ..RenderSettings::default()
     }
 }
@@ -295,7 +317,7 @@ fn print_summary(summary: &BTreeMap<(String, &str), (Duration, u64)>, size: &str
         print!("{s:>18}");
     }
     println!();
-    for (pass, method) in PASSES {
+    for (pass, method) in timed_passes() {
         let label = match pass {
             "spatial_reuse" => format!(
                 "spatial_reuse ({SPATIAL_PASSES}x{NEIGHBORS}, {})",
@@ -314,7 +336,7 @@ fn print_summary(summary: &BTreeMap<(String, &str), (Duration, u64)>, size: &str
         print!("{s:>18}");
     }
     println!();
-    for method in METHODS {
+    for method in methods() {
         print!("{:<34}", method.name());
         for s in &scenes {
             let ms = mean_ms(&format!("frame/{}", method.name()), s);

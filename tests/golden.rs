@@ -13,7 +13,9 @@ mod common;
 
 use std::{collections::BTreeMap, fmt::Write as _, path::PathBuf};
 
-use restir_gpu::{BiasMode, Method, PlantedBias, RenderOutput, RenderSettings, Renderer, Shading};
+use restir_gpu::{
+    BiasMode, Method, PlantedBias, RenderOutput, RenderSettings, Renderer, RestirSettings, Shading,
+};
 use restir_scene::lights::{luminance, LightTable};
 
 const SCENES: &[&str] = &[
@@ -69,43 +71,31 @@ fn configurations() -> Vec<(String, RenderSettings)> {
         height: 20,
         spp: 3,
         seed: 7,
+        ..Default::default()
+    };
+    let restir = RestirSettings {
         candidates: 8,
         spatial_passes: 2,
         neighbors: 4,
         radius: 6.0,
         ..Default::default()
     };
+    let with = |method| RenderSettings {
+        method,
+        ..base.clone()
+    };
     let mut out = vec![
-        (
-            "nee".to_string(),
-            RenderSettings {
-                method: Method::Nee,
-                ..base.clone()
-            },
-        ),
-        (
-            "ris".to_string(),
-            RenderSettings {
-                method: Method::Ris,
-                ..base.clone()
-            },
-        ),
+        ("nee".to_string(), with(Method::Nee)),
+        ("ris".to_string(), with(Method::Ris { candidates: 8 })),
         (
             "nee-pixel-centers".to_string(),
             RenderSettings {
-                method: Method::Nee,
                 pixel_centers: true,
-                ..base.clone()
+                ..with(Method::Nee)
             },
         ),
     ];
-    for bias in [
-        BiasMode::None,
-        BiasMode::Naive,
-        BiasMode::Mis,
-        BiasMode::Hmis,
-        BiasMode::Pairwise,
-    ] {
+    for bias in BiasMode::ALL {
         for reuse in [true, false] {
             for shading in [Shading::Inputs, Shading::Selected] {
                 out.push((
@@ -115,57 +105,50 @@ fn configurations() -> Vec<(String, RenderSettings)> {
                         if reuse { "reuse" } else { "noreuse" },
                         shading.name()
                     ),
-                    RenderSettings {
-                        method: Method::Restir,
+                    with(Method::Restir(RestirSettings {
                         bias,
                         reuse_iterations: reuse,
                         shading,
-                        ..base.clone()
-                    },
+                        ..restir
+                    })),
                 ));
             }
         }
     }
-    let restir = RenderSettings {
-        method: Method::Restir,
-        ..base.clone()
+    let planted = |uniform_weights, no_weight_visibility| PlantedBias {
+        uniform_weights,
+        no_weight_visibility,
     };
     out.extend([
         (
             "restir-mis-0-passes".to_string(),
-            RenderSettings {
+            with(Method::Restir(RestirSettings {
                 spatial_passes: 0,
-                ..restir.clone()
-            },
+                ..restir
+            })),
         ),
         (
             "restir-pairwise-3-passes-mcap".to_string(),
-            RenderSettings {
+            with(Method::Restir(RestirSettings {
                 bias: BiasMode::Pairwise,
                 spatial_passes: 3,
                 m_cap: 2.5,
-                ..restir.clone()
-            },
+                ..restir
+            })),
         ),
         (
             "restir-mis-planted-uniform".to_string(),
-            RenderSettings {
-                planted: PlantedBias {
-                    uniform_weights: true,
-                    ..Default::default()
-                },
-                ..restir.clone()
-            },
+            with(Method::Restir(RestirSettings {
+                planted: planted(true, false),
+                ..restir
+            })),
         ),
         (
             "restir-mis-planted-no-visibility".to_string(),
-            RenderSettings {
-                planted: PlantedBias {
-                    no_weight_visibility: true,
-                    ..Default::default()
-                },
-                ..restir.clone()
-            },
+            with(Method::Restir(RestirSettings {
+                planted: planted(false, true),
+                ..restir
+            })),
         ),
     ]);
     out
@@ -228,7 +211,9 @@ fn images_match_the_recorded_checksums() {
         return;
     }
 
-    let same_adapter = recorded.keys().any(|k| k.starts_with(&format!("{adapter}\t")));
+    let same_adapter = recorded
+        .keys()
+        .any(|k| k.starts_with(&format!("{adapter}\t")));
     let mut failures = Vec::new();
     for (key, (hash, mean)) in &rendered {
         let (_, rest) = key.split_once('\t').unwrap();

@@ -27,8 +27,8 @@ const WORKGROUP: u32 = 64;
 const RNG_DRAWS: usize = 8;
 /// Lights of the many-lights scene.
 const LIGHTS: usize = 200;
-/// What `reservoir_stream` writes for an empty reservoir (`NO_LIGHT` of `types.wgsl`).
-const NO_LIGHT: u32 = u32::MAX;
+/// What `reservoir_stream` writes for an empty reservoir.
+use restir_gpu::constants::NO_LIGHT;
 
 /// One device for all the tests of this binary.
 fn gpu() -> Arc<GpuContext> {
@@ -411,5 +411,81 @@ fn reservoirs_match_cpu() {
         "reservoirs: {THREADS} threads x 2 x {N} candidates equal ({bitwise} bit for bit, \
          {from_b} took b's sample, {empty} empty) in {:.2?}",
         start.elapsed()
+    );
+}
+
+/// The MIS weights of `shaders/lib/mis.wgsl` (what the reuse passes call) against
+/// restir-math's `mis_weight` for every mode, over random inputs: 1 to MAX_INPUTS inputs,
+/// confidences 0 to 39 (the canonical's at least 1), targets that are 0 with probability 1/4 (occluded or outside the
+/// support) and else spread over six decades. Equal values are demanded (the GPU sums in the
+/// same order), with a relative 1e-6 of room for a division the driver may round differently.
+#[test]
+fn mis_weights_match_cpu() {
+    use restir_gpu::constants::{bias_code, MAX_INPUTS};
+    use restir_math::gris::{mis_weight, BiasMode};
+    const CASES: usize = 8192;
+    let inputs = MAX_INPUTS as usize;
+    let (runner, _) = runner();
+    let mut rng = Pcg32::new(2024);
+    let mut words = Vec::with_capacity(CASES * (3 + 2 * inputs));
+    let mut cases = Vec::with_capacity(CASES);
+    for c in 0..CASES {
+        let mode = BiasMode::ALL[c % BiasMode::ALL.len()];
+        let count = 1 + (rng.next_u32() as usize % inputs);
+        let i = rng.next_u32() as usize % count;
+        // M_0 >= 1: the canonical reservoir always holds its candidates.
+        let m: Vec<f32> = (0..inputs)
+            .map(|j| {
+                (rng.next_f32() * 40.0)
+                    .floor()
+                    .max(if j == 0 { 1.0 } else { 0.0 })
+            })
+            .collect();
+        let p: Vec<f32> = (0..inputs)
+            .map(|_| {
+                if rng.next_f32() < 0.25 {
+                    0.0
+                } else {
+                    10f32.powf(rng.next_f32() * 6.0 - 3.0)
+                }
+            })
+            .collect();
+        words.extend([bias_code(mode), count as u32, i as u32]);
+        words.extend(m.iter().map(|v| v.to_bits()));
+        words.extend(p.iter().map(|v| v.to_bits()));
+        cases.push((mode, count, i, m, p));
+    }
+    let gpu: Vec<f32> = runner
+        .run(
+            "mis_weights",
+            "mis_weights",
+            &words,
+            CASES,
+            workgroups(CASES),
+        )
+        .expect("mis_weights");
+    let mut mismatches = Vec::new();
+    for (c, (mode, count, i, m, p)) in cases.iter().enumerate() {
+        let cpu = mis_weight(*mode, *i, &m[..*count], &p[..*count]);
+        let equal = gpu[c] == cpu || (gpu[c].is_nan() && cpu.is_nan());
+        if !equal && !close(gpu[c], cpu, 1e-6) {
+            mismatches.push(format!(
+                "{mode:?} i={i} of {count}: gpu {} cpu {cpu}",
+                gpu[c]
+            ));
+        }
+    }
+    assert!(
+        mismatches.is_empty(),
+        "{} of {CASES} MIS weights differ:\n{}",
+        mismatches.len(),
+        mismatches[..mismatches.len().min(10)].join("\n")
+    );
+    // The cases exercise every branch: some weights are 0, some 1, most strictly between.
+    let zeros = gpu.iter().filter(|&&w| w == 0.0).count();
+    let between = gpu.iter().filter(|&&w| w > 0.0 && w < 1.0).count();
+    assert!(
+        zeros > CASES / 20 && between > CASES / 2,
+        "{zeros} zeros, {between} in (0, 1)"
     );
 }

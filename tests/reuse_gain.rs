@@ -10,7 +10,7 @@ mod common;
 
 use glam::Vec3;
 use restir::compare::rel_mse;
-use restir_gpu::{Method, RenderSettings, Renderer};
+use restir_gpu::{Method, RenderSettings, Renderer, RestirSettings};
 use restir_scene::{
     generate::{look_at, GltfBuilder, MaterialDesc},
     lights::LightTable,
@@ -66,8 +66,11 @@ fn spatial_reuse_divides_the_error_where_visibility_does_not_dominate() {
         height: 64,
         spp: 8,
         seed: 5,
-        radius: 10.0,
-        reuse_iterations: false,
+        method: Method::Restir(RestirSettings {
+            radius: 10.0,
+            reuse_iterations: false,
+            ..Default::default()
+        }),
         pixel_centers: true,
         ..Default::default()
     };
@@ -89,13 +92,12 @@ fn spatial_reuse_divides_the_error_where_visibility_does_not_dominate() {
         ..base.clone()
     });
     let ris = rel(RenderSettings {
-        method: Method::Ris,
+        method: Method::ris(),
         ..base.clone()
     });
-    let one_pass = rel(RenderSettings {
-        spatial_passes: 1,
-        ..base.clone()
-    });
+    let mut one_pass = base.clone();
+    one_pass.restir_mut().unwrap().spatial_passes = 1;
+    let one_pass = rel(one_pass);
     let two_passes = rel(base.clone());
     eprintln!("relMSE: nee {nee:.3e}, ris {ris:.3e}, restir 1 pass {one_pass:.3e}, 2 passes {two_passes:.3e}");
     assert!(ris <= nee / 3.0, "ris {ris} vs nee {nee}");

@@ -14,7 +14,9 @@
 
 mod common;
 
-use restir_gpu::{BiasMode, Method, RenderOutput, RenderSettings, Renderer, Shading};
+use restir_gpu::{
+    BiasMode, Method, RenderOutput, RenderSettings, Renderer, RestirSettings, Shading,
+};
 use restir_scene::lights::{luminance, LightTable};
 
 fn renderer() -> Renderer {
@@ -29,8 +31,10 @@ fn base() -> RenderSettings {
         height: 48,
         spp: 4,
         seed: 11,
-        method: Method::Restir,
-        radius: 8.0,
+        method: Method::Restir(RestirSettings {
+            radius: 8.0,
+            ..Default::default()
+        }),
         ..Default::default()
     }
 }
@@ -47,10 +51,8 @@ fn variance_sum(o: &RenderOutput) -> f64 {
 /// per-pixel variances, inputs / selected.
 fn check(r: &mut Renderer, name: &str, s: &RenderSettings) -> f64 {
     let mut render = |shading| {
-        let settings = RenderSettings {
-            shading,
-            ..s.clone()
-        };
+        let mut settings = s.clone();
+        settings.restir_mut().unwrap().shading = shading;
         r.render(&settings, &mut |_| {}).expect("render")
     };
     let inputs = render(Shading::Inputs);
@@ -85,11 +87,10 @@ fn shading_the_inputs_is_the_selection_expectation() {
     let mut r = renderer();
     let spatial = check(&mut r, "mis, 2 spatial passes", &base());
     assert!(spatial < 0.7, "variance ratio {spatial}");
-    let iterations_only = RenderSettings {
-        spatial_passes: 0,
-        bias: BiasMode::Pairwise,
-        ..base()
-    };
+    let mut iterations_only = base();
+    let r = iterations_only.restir_mut().unwrap();
+    r.spatial_passes = 0;
+    r.bias = BiasMode::Pairwise;
     let temporal = check(
         &mut r,
         "pairwise, reuse across iterations only",
@@ -101,19 +102,11 @@ fn shading_the_inputs_is_the_selection_expectation() {
 #[test]
 fn the_biased_mode_shades_the_selected_sample_either_way() {
     let mut r = renderer();
-    let s = RenderSettings {
-        bias: BiasMode::None,
-        ..base()
-    };
+    let mut s = base();
+    s.restir_mut().unwrap().bias = BiasMode::None;
     let a = r.render(&s, &mut |_| {}).expect("render");
-    let b = r
-        .render(
-            &RenderSettings {
-                shading: Shading::Selected,
-                ..s.clone()
-            },
-            &mut |_| {},
-        )
-        .expect("render");
+    let mut selected = s.clone();
+    selected.restir_mut().unwrap().shading = Shading::Selected;
+    let b = r.render(&selected, &mut |_| {}).expect("render");
     assert!(a.mean == b.mean, "bias none: the shadings differ");
 }

@@ -17,7 +17,9 @@ mod common;
 
 use std::sync::{Mutex, OnceLock};
 
-use restir_gpu::{BiasMode, Method, PlantedBias, RenderSettings, Renderer, Shading};
+use restir_gpu::{
+    BiasMode, Method, PlantedBias, RenderSettings, Renderer, RestirSettings, Shading,
+};
 use restir_scene::lights::{luminance, LightTable};
 
 const SIZE: u32 = 32;
@@ -32,6 +34,13 @@ fn settings(method: Method) -> RenderSettings {
         width: SIZE,
         height: SIZE,
         method,
+        ..Default::default()
+    }
+}
+
+/// restir with 32 candidates, 2 spatial passes x 5 neighbours in a radius of 8 pixels.
+fn restir_settings() -> RestirSettings {
+    RestirSettings {
         candidates: 32,
         spatial_passes: 2,
         neighbors: 5,
@@ -167,11 +176,11 @@ fn passes(name: &str, s: &RenderSettings) -> bool {
 }
 
 fn restir(bias: BiasMode, reuse_iterations: bool) -> RenderSettings {
-    RenderSettings {
+    settings(Method::Restir(RestirSettings {
         bias,
         reuse_iterations,
-        ..settings(Method::Restir)
-    }
+        ..restir_settings()
+    }))
 }
 
 #[test]
@@ -192,7 +201,7 @@ fn the_reference_is_sharp_enough() {
 
 #[test]
 fn ris_is_unbiased() {
-    assert!(passes("ris", &settings(Method::Ris)));
+    assert!(passes("ris", &settings(Method::Ris { candidates: 32 })));
 }
 
 #[test]
@@ -215,9 +224,12 @@ fn restir_mis_is_unbiased() {
 
 #[test]
 fn restir_mis_shading_the_selected_sample_is_unbiased() {
-    let selected = |reuse_iterations| RenderSettings {
-        shading: Shading::Selected,
-        ..restir(BiasMode::Mis, reuse_iterations)
+    let selected = |reuse_iterations| {
+        settings(Method::Restir(RestirSettings {
+            shading: Shading::Selected,
+            reuse_iterations,
+            ..restir_settings()
+        }))
     };
     assert!(passes("restir mis, shading selected", &selected(false)));
     assert!(passes(
@@ -254,24 +266,26 @@ fn restir_none_is_biased() {
 
 #[test]
 fn planted_uniform_weights_are_caught() {
-    let s = RenderSettings {
+    let s = settings(Method::Restir(RestirSettings {
+        reuse_iterations: false,
         planted: PlantedBias {
             uniform_weights: true,
             ..Default::default()
         },
-        ..restir(BiasMode::Mis, false)
-    };
+        ..restir_settings()
+    }));
     assert!(!passes("planted 1/M weights", &s));
 }
 
 #[test]
 fn planted_weights_without_visibility_are_caught() {
-    let s = RenderSettings {
+    let s = settings(Method::Restir(RestirSettings {
+        reuse_iterations: false,
         planted: PlantedBias {
             no_weight_visibility: true,
             ..Default::default()
         },
-        ..restir(BiasMode::Mis, false)
-    };
+        ..restir_settings()
+    }));
     assert!(!passes("planted weights without visibility", &s));
 }

@@ -9,8 +9,6 @@
 #import bindings_scene
 #import bindings_frame
 
-const BVH_STACK_SIZE: u32 = 64u;
-
 struct Ray {
     origin: vec3<f32>,
     direction: vec3<f32>,
@@ -23,8 +21,6 @@ struct Hit {
     t: f32,
     barycentrics: vec2<f32>,  // weights of p1 and p2
 }
-
-const NO_HIT: u32 = 0xffffffffu;
 
 fn safe_inverse(x: f32) -> f32 {
     if abs(x) <= 1.17549435e-38 {

@@ -1,6 +1,7 @@
 // Storage and uniform structs shared by the passes. Each has a `#[repr(C)]` Pod twin in
 // crates/restir-gpu/src/layout.rs; a CPU test reflects this file with naga and checks every
-// member offset against `offset_of!`, so the two cannot drift apart.
+// member offset against `offset_of!`, so the two cannot drift apart. Shared constants
+// (NO_LIGHT, LIGHT_*, BIAS_*, FLAG_*, limits) come from the generated prelude.
 
 // One world-space triangle, front face counter-clockwise. p0.w holds the material index.
 struct Triangle {
@@ -27,20 +28,13 @@ struct BvhNode {
     count: u32,
 }
 
-const NO_TEXTURE: u32 = 0xffffffffu;
-const MATERIAL_DOUBLE_SIDED: u32 = 1u;
-
 struct Material {
     base_color: vec4<f32>,      // linear RGBA
     emission: vec4<f32>,        // linear radiance (emissiveFactor x strength), w unused
     base_color_texture: u32,    // NO_TEXTURE or an index into texture_infos
     emissive_texture: u32,
     flags: u32,                 // MATERIAL_DOUBLE_SIDED
-    metallic: f32,
-    roughness: f32,
-    specular: f32,
-    _pad0: u32,
-    _pad1: u32,
+    _pad: u32,
 }
 
 // An RGBA8 sRGB-encoded texture inside the `texels` array.
@@ -50,11 +44,6 @@ struct TextureInfo {
     height: u32,
     _pad: u32,
 }
-
-const LIGHT_TRIANGLE: u32 = 0u;
-const LIGHT_POINT: u32 = 1u;
-const LIGHT_SPOT: u32 = 2u;
-const LIGHT_DIRECTIONAL: u32 = 3u;
 
 struct Light {
     kind: u32,
@@ -91,18 +80,8 @@ struct FrameUniforms {
     scene_scale: f32,               // largest absolute coordinate, for ray offsets
 }
 
-// FrameUniforms.bias_mode (restir_gpu::renderer::bias_code)
-const BIAS_NONE: u32 = 0u;
-const BIAS_NAIVE: u32 = 1u;
-const BIAS_MIS: u32 = 2u;
-const BIAS_HMIS: u32 = 3u;
-const BIAS_PAIRWISE: u32 = 4u;
-
-// FrameUniforms.flags
-const FLAG_PLANT_UNIFORM_WEIGHTS: u32 = 1u;     // test only: m_i = M_i / sum M whatever the mode
-const FLAG_PLANT_NO_WEIGHT_VISIBILITY: u32 = 2u; // test only: p_hat_j in m_i without visibility
-const FLAG_PIXEL_CENTERS: u32 = 4u;              // camera rays through pixel centres (no box filter)
-const FLAG_SHADE_INPUTS: u32 = 8u;               // reuse passes write sum_i m_i W_i f V to radiance
+// FrameUniforms.bias_mode is one of the BIAS_* codes and FrameUniforms.flags a set of FLAG_*
+// bits, both from the generated prelude (restir_gpu::constants).
 
 // Whether this iteration's reuse passes write the selection-averaged estimate to radiance and
 // shade adds it (Shading::Inputs).
@@ -152,8 +131,6 @@ struct Reservoir {
     _pad0: u32,
     _pad1: u32,
 }
-
-const NO_LIGHT: u32 = 0xffffffffu;
 
 // Per-pass constants of the reuse passes (one small uniform per prebuilt bind group).
 struct PassUniforms {

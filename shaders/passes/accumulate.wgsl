@@ -2,12 +2,12 @@
 // estimates, plus running means of the albedo, normal and depth AOVs.
 //
 // Reads: radiance[pixel], surfaces[pixel]. Writes: accumulators[pixel].
-// Dispatch: ceil(width / 8) x ceil(height / 8) workgroups of 8 x 8.
+// Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
 // Iteration n (0-based): mean += (x - mean) / (n + 1); m2 += (x - mean_old) (x - mean_new).
 #import types
 #import bindings_frame
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y, WORKGROUP_Z)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = gid.xy;
     if !in_image(p) {

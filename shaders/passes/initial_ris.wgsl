@@ -4,7 +4,7 @@
 // the founding document, section 2.1). Output W = w_sum / (M p_hat(y)).
 //
 // Reads: the scene, surfaces. Writes: reservoirs_out[pixel] (a pixel without a surface gets an
-// empty reservoir with M = 0). Dispatch: ceil(width / 8) x ceil(height / 8) workgroups of 8 x 8.
+// empty reservoir with M = 0). Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
 #import types
 #import rng
 #import bindings_scene
@@ -16,7 +16,7 @@
 
 const STREAM_INITIAL_RIS: u32 = 2u;
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y, WORKGROUP_Z)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = gid.xy;
     if !in_image(p) {

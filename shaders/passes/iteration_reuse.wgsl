@@ -9,8 +9,9 @@
 // surfaces (previous_surfaces), since that is where its sample was resampled.
 //
 // Reads: reservoirs_canonical (this iteration), reservoirs_neighbors (the history),
-// surfaces, previous_surfaces. Writes: reservoirs_out[pixel].
-// Dispatch: ceil(width / 8) x ceil(height / 8) workgroups of 8 x 8.
+// surfaces, previous_surfaces. Writes: reservoirs_out[pixel]; radiance[pixel] under
+// Shading::Inputs.
+// Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
 #import types
 #import rng
 #import bindings_scene
@@ -20,16 +21,20 @@
 
 const STREAM_ITERATION_REUSE: u32 = 3u;
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y, WORKGROUP_Z)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = gid.xy;
     if !in_image(p) {
         return;
     }
     let index = pixel_index(p);
-    if !begin_reuse(index, true) {
+    let canonical = reservoirs_canonical[index];
+    if surfaces[index].hit == 0u {
+        reservoirs_out[index] = canonical;
         return;
     }
+    let params = reuse_params(frame);
+    var inputs = reuse_inputs(index, canonical.m, true);
     let q = surfaces[index];
     var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_ITERATION_REUSE);
     let k = clamp(frame.neighbors, 1u, MAX_NEIGHBORS);
@@ -44,9 +49,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         let ni = pixel_index(vec2<u32>(np));
         let r = reservoirs_neighbors[ni];
-        if admit_neighbor(q, previous_surfaces[ni], r) {
-            add_input(ni, min(r.m, m_cap));
+        if admit_neighbor(params, q, previous_surfaces[ni], r) {
+            add_input(&inputs, ni, min(r.m, m_cap));
         }
     }
-    reservoirs_out[index] = resample_inputs(&rng);
+    let result = resample(&inputs, params, &rng);
+    reservoirs_out[index] = result.reservoir;
+    if shades_inputs(frame) {
+        radiance[index] = vec4<f32>(result.estimate, 1.0);
+    }
 }

@@ -3,7 +3,7 @@
 // radiance = Le_seen + f * Le * G * V / p(y).
 //
 // Reads: the scene, surfaces. Writes: radiance[pixel] (this iteration's estimate).
-// Dispatch: ceil(width / 8) x ceil(height / 8) workgroups of 8 x 8.
+// Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
 #import types
 #import math
 #import rng
@@ -14,7 +14,7 @@
 
 const STREAM_NEE: u32 = 1u;
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y, WORKGROUP_Z)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = gid.xy;
     if !in_image(p) {

@@ -2,7 +2,7 @@
 //
 // Reads: the scene (group 0), frame uniforms. Writes: surfaces[pixel] (position, shading and
 // geometric normals turned to the camera's side, albedo, depth, the emission the camera sees).
-// Dispatch: ceil(width / 8) x ceil(height / 8) workgroups of 8 x 8.
+// Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
 // The film position is uniform over the pixel's square (box filter), so the image is the plain
 // mean of the iterations (FLAG_PIXEL_CENTERS asks for a point-sampled image instead, which
 // measures light-transport noise without the box filter's). Emitters are one-sided: only a
@@ -19,7 +19,7 @@
 
 const STREAM_PRIMARY: u32 = 0u;
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y, WORKGROUP_Z)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = gid.xy;
     if !in_image(p) {

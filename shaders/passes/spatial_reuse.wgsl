@@ -5,7 +5,8 @@
 // N passes ping-pong between two reservoir buffers.
 //
 // Reads: reservoirs_canonical (this pixel), reservoirs_neighbors (the same buffer), surfaces.
-// Writes: reservoirs_out[pixel]. Dispatch: ceil(width / 8) x ceil(height / 8) of 8 x 8.
+// Writes: reservoirs_out[pixel]; radiance[pixel] under Shading::Inputs.
+// Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
 #import types
 #import rng
 #import bindings_scene
@@ -15,16 +16,20 @@
 
 const STREAM_SPATIAL_REUSE: u32 = 16u;
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y, WORKGROUP_Z)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = gid.xy;
     if !in_image(p) {
         return;
     }
     let index = pixel_index(p);
-    if !begin_reuse(index, false) {
+    let canonical = reservoirs_canonical[index];
+    if surfaces[index].hit == 0u {
+        reservoirs_out[index] = canonical;
         return;
     }
+    let params = reuse_params(frame);
+    var inputs = reuse_inputs(index, canonical.m, false);
     let q = surfaces[index];
     var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_SPATIAL_REUSE + pass_uniforms.pass_index);
     let k = min(frame.neighbors, MAX_NEIGHBORS);
@@ -35,9 +40,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         let ni = pixel_index(vec2<u32>(np));
         let r = reservoirs_neighbors[ni];
-        if admit_neighbor(q, surfaces[ni], r) {
-            add_input(ni, r.m);
+        if admit_neighbor(params, q, surfaces[ni], r) {
+            add_input(&inputs, ni, r.m);
         }
     }
-    reservoirs_out[index] = resample_inputs(&rng);
+    let result = resample(&inputs, params, &rng);
+    reservoirs_out[index] = result.reservoir;
+    if shades_inputs(frame) {
+        radiance[index] = vec4<f32>(result.estimate, 1.0);
+    }
 }

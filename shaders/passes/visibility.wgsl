@@ -2,14 +2,14 @@
 // but gets W = 0 (visibility reuse, Bitterli et al. 2020 section 4; the founding document 2.3.2).
 //
 // Reads and writes: reservoirs_out[pixel] in place; reads surfaces.
-// Dispatch: ceil(width / 8) x ceil(height / 8) workgroups of 8 x 8.
+// Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
 #import types
 #import bindings_scene
 #import bindings_frame
 #import bindings_reservoirs
 #import shading
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WORKGROUP_X, WORKGROUP_Y, WORKGROUP_Z)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = gid.xy;
     if !in_image(p) {

@@ -36,6 +36,14 @@ pub enum GpuError {
     StackOverflow(u32),
     #[error(transparent)]
     Shader(#[from] crate::shaders::ShaderError),
+    #[error(transparent)]
+    Reflect(#[from] crate::reflect::ReflectError),
+    #[error("pipeline `{pipeline}`, binding `{binding}`: {message}")]
+    Binding {
+        pipeline: String,
+        binding: String,
+        message: String,
+    },
     #[error("wgpu validation error in {context}: {message}")]
     Validation { context: String, message: String },
 }

@@ -35,9 +35,6 @@ pub struct TriangleAttributes {
 }
 assert_size!(TriangleAttributes, 80);
 
-pub const NO_TEXTURE: u32 = u32::MAX;
-pub const MATERIAL_DOUBLE_SIDED: u32 = 1;
-
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Material {
@@ -46,13 +43,9 @@ pub struct Material {
     pub base_color_texture: u32,
     pub emissive_texture: u32,
     pub flags: u32,
-    pub metallic: f32,
-    pub roughness: f32,
-    pub specular: f32,
-    pub _pad0: u32,
-    pub _pad1: u32,
+    pub _pad: u32,
 }
-assert_size!(Material, 64);
+assert_size!(Material, 48);
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -63,11 +56,6 @@ pub struct TextureInfo {
     pub _pad: u32,
 }
 assert_size!(TextureInfo, 16);
-
-pub const LIGHT_TRIANGLE: u32 = 0;
-pub const LIGHT_POINT: u32 = 1;
-pub const LIGHT_SPOT: u32 = 2;
-pub const LIGHT_DIRECTIONAL: u32 = 3;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -91,12 +79,6 @@ pub struct AliasEntry {
     pub alias_index: u32,
 }
 assert_size!(AliasEntry, 8);
-
-pub const FLAG_PLANT_UNIFORM_WEIGHTS: u32 = 1;
-pub const FLAG_PLANT_NO_WEIGHT_VISIBILITY: u32 = 2;
-pub const FLAG_PIXEL_CENTERS: u32 = 4;
-/// The reuse passes write sum_i m_i W_i f V to `radiance` and `shade` adds it (Shading::Inputs).
-pub const FLAG_SHADE_INPUTS: u32 = 8;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -155,8 +137,6 @@ pub struct Status {
     pub _pad: [u32; 3],
 }
 assert_size!(Status, 16);
-
-pub const NO_LIGHT: u32 = u32::MAX;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
@@ -220,7 +200,7 @@ mod tests {
     #[test]
     fn rust_structs_match_wgsl_layout() {
         let wgsl = shaders::compose_source("types", "#import types\n").unwrap();
-        let module = shaders::validate("types", &wgsl).unwrap();
+        let (module, _) = shaders::validate("types", &wgsl).unwrap();
         let m = &module;
         check_layout!(m, "Triangle", Triangle, ["p0" => p0, "p1" => p1, "p2" => p2]);
         check_layout!(m, "TriangleAttributes", TriangleAttributes,
@@ -230,8 +210,7 @@ mod tests {
         check_layout!(m, "Material", Material, [
             "base_color" => base_color, "emission" => emission,
             "base_color_texture" => base_color_texture, "emissive_texture" => emissive_texture,
-            "flags" => flags, "metallic" => metallic, "roughness" => roughness,
-            "specular" => specular, "_pad0" => _pad0, "_pad1" => _pad1]);
+            "flags" => flags, "_pad" => _pad]);
         check_layout!(m, "TextureInfo", TextureInfo,
             ["offset" => offset, "width" => width, "height" => height, "_pad" => _pad]);
         check_layout!(m, "Light", Light, [

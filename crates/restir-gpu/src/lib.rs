@@ -1,19 +1,27 @@
-//! restir's GPU renderer on wgpu: the headless context, the scene and frame buffers, one
-//! module per WGSL pass, and the frame loop that chains them.
+//! restir's GPU renderer on wgpu: the headless context, the scene and frame buffers, the
+//! passes as data (descriptors, reflected layouts, a schedule built from the settings) and the
+//! frame loop that records them. docs/DESIGN.md, "Architecture", has the picture.
 
-pub mod bindings;
+pub mod constants;
 pub mod context;
+pub mod contract;
+pub mod frame;
 pub mod layout;
 pub mod passes;
+pub mod pipeline;
+pub mod reflect;
 pub mod renderer;
-pub mod reservoirs;
 pub mod scene_buffers;
+pub mod schedule;
+pub mod settings;
 pub mod shaders;
+#[cfg(feature = "testing")]
 pub mod testing;
 pub mod timing;
 
 pub use context::{GpuContext, GpuError};
-pub use renderer::{
-    Method, PlantedBias, RenderOutput, RenderSettings, Renderer, SettingsError, Shading,
-};
+pub use renderer::{RenderOutput, Renderer};
 pub use restir_math::gris::BiasMode;
+#[cfg(feature = "testing")]
+pub use settings::PlantedBias;
+pub use settings::{Method, RenderSettings, RestirSettings, SettingsError, Shading};

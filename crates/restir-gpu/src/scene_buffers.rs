@@ -1,4 +1,4 @@
-//! The scene on the GPU: group 0 of every pass, uploaded once.
+//! The scene on the GPU, uploaded once; passes find its buffers by binding name.
 //!
 //! Triangles go up in BVH order (leaves index them directly); light records refer to the GPU
 //! triangle index. Empty lists get one zeroed element, since a storage binding cannot be empty;
@@ -10,13 +10,22 @@ use restir_scene::{lights::LightSource, lights::LightTable, PunctualKind, Scene}
 use wgpu::util::DeviceExt;
 
 use crate::{
+    constants,
     context::{GpuContext, GpuError},
     layout,
+    pipeline::{Resource, ResourceKind},
+    schedule::Res,
 };
 
-/// The scene's buffers and their bind group.
+struct Upload {
+    label: &'static str,
+    buffer: wgpu::Buffer,
+    element_size: u32,
+}
+
+/// The scene's buffers.
 pub struct SceneBuffers {
-    pub bind_group: wgpu::BindGroup,
+    buffers: Vec<(Res, Upload)>,
     pub triangle_count: u32,
     pub light_count: u32,
     /// Largest absolute coordinate of the geometry.
@@ -88,16 +97,13 @@ impl SceneArrays {
             .map(|m| layout::Material {
                 base_color: m.base_color.to_array(),
                 emission: v4(m.emission, 0.0),
-                base_color_texture: m.base_color_texture.unwrap_or(layout::NO_TEXTURE),
-                emissive_texture: m.emissive_texture.unwrap_or(layout::NO_TEXTURE),
+                base_color_texture: m.base_color_texture.unwrap_or(constants::NO_TEXTURE),
+                emissive_texture: m.emissive_texture.unwrap_or(constants::NO_TEXTURE),
                 flags: if m.double_sided {
-                    layout::MATERIAL_DOUBLE_SIDED
+                    constants::MATERIAL_DOUBLE_SIDED
                 } else {
                     0
                 },
-                metallic: m.metallic,
-                roughness: m.roughness,
-                specular: m.specular_factor,
                 ..Default::default()
             })
             .collect();
@@ -109,7 +115,7 @@ impl SceneArrays {
             .enumerate()
             .map(|(i, source)| match *source {
                 LightSource::Triangle { triangle } => layout::Light {
-                    kind: layout::LIGHT_TRIANGLE,
+                    kind: constants::LIGHT_TRIANGLE,
                     triangle: gpu_index[triangle as usize],
                     pmf: pmf(i),
                     ..Default::default()
@@ -117,12 +123,12 @@ impl SceneArrays {
                 LightSource::Punctual { index } => {
                     let l = &scene.punctual_lights[index as usize];
                     let (kind, cos_inner, cos_outer) = match l.kind {
-                        PunctualKind::Point => (layout::LIGHT_POINT, 1.0, -1.0),
+                        PunctualKind::Point => (constants::LIGHT_POINT, 1.0, -1.0),
                         PunctualKind::Spot {
                             cos_inner,
                             cos_outer,
-                        } => (layout::LIGHT_SPOT, cos_inner, cos_outer),
-                        PunctualKind::Directional => (layout::LIGHT_DIRECTIONAL, 1.0, -1.0),
+                        } => (constants::LIGHT_SPOT, cos_inner, cos_outer),
+                        PunctualKind::Directional => (constants::LIGHT_DIRECTIONAL, 1.0, -1.0),
                     };
                     layout::Light {
                         kind,
@@ -179,42 +185,31 @@ impl SceneArrays {
     }
 }
 
-/// Bind group layout of group 0 (all read-only storage).
-pub fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let entries: Vec<wgpu::BindGroupLayoutEntry> = (0..8)
-        .map(|binding| crate::bindings::storage_entry(binding, true))
-        .collect();
-    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("scene"),
-        entries: &entries,
-    })
-}
-
 fn upload<T: bytemuck::Pod + Default>(
     ctx: &GpuContext,
     label: &'static str,
     data: &[T],
-) -> Result<wgpu::Buffer, GpuError> {
+) -> Result<Upload, GpuError> {
     let fallback = [T::default()];
     let data = if data.is_empty() { &fallback[..] } else { data };
     let bytes: &[u8] = bytemuck::cast_slice(data);
     ctx.check_storage_size(label, bytes.len() as u64)?;
-    Ok(ctx
+    let buffer = ctx
         .device
         .create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(label),
             contents: bytes,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        }))
+        });
+    Ok(Upload {
+        label,
+        buffer,
+        element_size: std::mem::size_of::<T>() as u32,
+    })
 }
 
 impl SceneBuffers {
-    pub fn new(
-        ctx: &GpuContext,
-        layout: &wgpu::BindGroupLayout,
-        scene: &Scene,
-        lights: &LightTable,
-    ) -> Result<Self, GpuError> {
+    pub fn new(ctx: &GpuContext, scene: &Scene, lights: &LightTable) -> Result<Self, GpuError> {
         if scene.triangles.is_empty() {
             // A zeroed placeholder BVH node would read as an inner node: refuse instead.
             return Err(GpuError::EmptyScene);
@@ -226,19 +221,22 @@ impl SceneBuffers {
                 limit: GPU_STACK_SIZE,
             });
         }
-        let buffers = [
-            upload(ctx, "triangles", &arrays.triangles)?,
-            upload(ctx, "triangle_attributes", &arrays.attributes)?,
-            upload(ctx, "bvh_nodes", &arrays.nodes)?,
-            upload(ctx, "materials", &arrays.materials)?,
-            upload(ctx, "lights", &arrays.lights)?,
-            upload(ctx, "alias_table", &arrays.alias)?,
-            upload(ctx, "texels", &arrays.texels)?,
-            upload(ctx, "texture_infos", &arrays.texture_infos)?,
+        let buffers = vec![
+            (Res::Triangles, upload(ctx, "triangles", &arrays.triangles)?),
+            (
+                Res::TriangleAttributes,
+                upload(ctx, "triangle_attributes", &arrays.attributes)?,
+            ),
+            (Res::BvhNodes, upload(ctx, "bvh_nodes", &arrays.nodes)?),
+            (Res::Materials, upload(ctx, "materials", &arrays.materials)?),
+            (Res::Lights, upload(ctx, "lights", &arrays.lights)?),
+            (Res::AliasTable, upload(ctx, "alias_table", &arrays.alias)?),
+            (Res::Texels, upload(ctx, "texels", &arrays.texels)?),
+            (
+                Res::TextureInfos,
+                upload(ctx, "texture_infos", &arrays.texture_infos)?,
+            ),
         ];
-        let resources: Vec<wgpu::BindingResource> =
-            buffers.iter().map(|b| b.as_entire_binding()).collect();
-        let bind_group = crate::bindings::bind_group(&ctx.device, "scene", layout, &resources);
         let gpu_triangles = arrays
             .bvh
             .order
@@ -246,7 +244,7 @@ impl SceneBuffers {
             .map(|&o| scene.triangles[o as usize].positions)
             .collect();
         Ok(Self {
-            bind_group,
+            buffers,
             triangle_count: arrays.triangles.len() as u32,
             // Nothing can be sampled without an alias table (no light has positive power).
             light_count: if lights.alias.is_some() {
@@ -259,5 +257,20 @@ impl SceneBuffers {
             bvh: arrays.bvh,
             gpu_triangles,
         })
+    }
+}
+
+impl SceneBuffers {
+    /// The scene's buffer for `res` (None for the frame's).
+    pub fn resource(&self, res: Res) -> Option<Resource<'_>> {
+        self.buffers
+            .iter()
+            .find(|(r, _)| *r == res)
+            .map(|(_, u)| Resource {
+                label: u.label,
+                buffer: &u.buffer,
+                kind: ResourceKind::Storage,
+                element_size: u.element_size,
+            })
     }
 }

@@ -20,17 +20,26 @@ macro_rules! wgsl_table {
 /// Shared modules, `shaders/lib/*.wgsl`.
 pub const LIBRARY: &[(&str, &str)] = wgsl_table!("lib":
     "types", "math", "rng", "bindings_scene", "bindings_frame", "bindings_reservoirs", "bvh",
-    "texture", "brdf", "lights", "shading", "camera", "reservoir", "resampling",
-);
-
-/// One file per pass, `shaders/passes/*.wgsl`, each with one `main`.
-pub const PASSES: &[(&str, &str)] = wgsl_table!("passes":
-    "primary_rays", "nee", "initial_ris", "visibility", "iteration_reuse", "spatial_reuse",
-    "shade", "accumulate",
+    "texture", "brdf", "lights", "shading", "camera", "reservoir", "mis", "resampling",
 );
 
 /// Test kernels, `shaders/tests/*.wgsl`: the GPU side of the GPU-vs-CPU kernel tests.
-pub const TEST_KERNELS: &[(&str, &str)] = wgsl_table!("tests": "traverse", "kernels");
+#[cfg(feature = "testing")]
+pub const TEST_KERNELS: &[(&str, &str)] =
+    wgsl_table!("tests": "traverse", "kernels", "mis_weights");
+
+/// The source of pass `name`, `shaders/passes/<name>.wgsl`.
+#[macro_export]
+macro_rules! pass_source {
+    ($name:literal) => {
+        include_str!(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../shaders/passes/",
+            $name,
+            ".wgsl"
+        ))
+    };
+}
 
 #[derive(Debug, Error)]
 pub enum ShaderError {
@@ -48,23 +57,21 @@ fn library_module(name: &str) -> Option<&'static str> {
     LIBRARY.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)
 }
 
-fn find_source(name: &str) -> Option<&'static str> {
-    PASSES
+/// The composed WGSL of test kernel file `name`.
+#[cfg(feature = "testing")]
+pub fn compose_test_kernel(name: &str) -> Result<String, ShaderError> {
+    let source = TEST_KERNELS
         .iter()
-        .chain(TEST_KERNELS)
         .find(|(n, _)| *n == name)
         .map(|(_, s)| *s)
-}
-
-/// The composed WGSL of pass (or test kernel) `name`, imports resolved.
-pub fn compose(name: &str) -> Result<String, ShaderError> {
-    let source = find_source(name).ok_or_else(|| ShaderError::Unknown(name.to_string()))?;
+        .ok_or_else(|| ShaderError::Unknown(name.to_string()))?;
     compose_source(name, source)
 }
 
-/// Resolves the imports of an arbitrary WGSL source.
+/// Resolves the imports of a WGSL source, after the generated prelude of shared constants
+/// ([`crate::constants::prelude`]).
 pub fn compose_source(name: &str, source: &str) -> Result<String, ShaderError> {
-    let mut out = String::new();
+    let mut out = crate::constants::prelude();
     let mut included = HashSet::new();
     append(name, source, &mut included, &mut out)?;
     Ok(out)
@@ -94,13 +101,17 @@ fn append(
     Ok(())
 }
 
-/// Parses and validates composed WGSL with naga (the naga wgpu 30 uses).
-pub fn validate(name: &str, wgsl: &str) -> Result<naga::Module, ShaderError> {
+/// Parses and validates composed WGSL with naga (the naga wgpu 30 uses): the module and what
+/// validation learnt about it (which globals each entry point uses).
+pub fn validate(
+    name: &str,
+    wgsl: &str,
+) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {
     let module = naga::front::wgsl::parse_str(wgsl).map_err(|e| ShaderError::Parse {
         name: name.to_string(),
         message: e.emit_to_string(wgsl),
     })?;
-    naga::valid::Validator::new(
+    let info = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::all(),
     )
@@ -109,7 +120,7 @@ pub fn validate(name: &str, wgsl: &str) -> Result<naga::Module, ShaderError> {
         name: name.to_string(),
         message: e.emit_to_string(wgsl),
     })?;
-    Ok(module)
+    Ok((module, info))
 }
 
 #[cfg(test)]
@@ -117,9 +128,20 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_pass_and_test_kernel_composes_and_validates() {
-        for (name, _) in PASSES.iter().chain(TEST_KERNELS) {
-            let wgsl = compose(name).unwrap();
+    fn every_pass_composes_and_validates() {
+        for pass in crate::passes::ALL {
+            let wgsl = compose_source(pass.name, pass.source).unwrap();
+            if let Err(e) = validate(pass.name, &wgsl) {
+                panic!("{e}");
+            }
+        }
+    }
+
+    #[cfg(feature = "testing")]
+    #[test]
+    fn every_test_kernel_composes_and_validates() {
+        for (name, _) in TEST_KERNELS {
+            let wgsl = compose_test_kernel(name).unwrap();
             if let Err(e) = validate(name, &wgsl) {
                 panic!("{e}");
             }

@@ -1,6 +1,7 @@
-//! Running the test kernels of `shaders/tests/` over a scene: the GPU side of the GPU-vs-CPU
-//! tests (BVH traversal, rng, alias table, reservoirs). Group 3 carries one read-only input and
-//! one output storage buffer; groups 0 and 1 are the renderer's own scene and frame layouts.
+//! Test seams (feature `testing`): running the test kernels of `shaders/tests/` over a scene,
+//! the GPU side of the GPU-vs-CPU tests (BVH traversal, rng, alias table, reservoirs, MIS
+//! weights). A kernel binds `test_input` (read-only) and `test_output`, plus whatever of the
+//! scene and the frame it uses, by name, as the passes do.
 
 use std::sync::Arc;
 
@@ -8,75 +9,41 @@ use restir_scene::{lights::LightTable, Scene};
 use wgpu::util::DeviceExt;
 
 use crate::{
-    bindings::{bind_group, compute_pipeline, Layouts},
     context::{GpuContext, GpuError},
+    frame::Frame,
     layout::{FrameUniforms, Status},
+    pipeline::{Pipeline, Resource, ResourceKind},
+    renderer::dynamic_uniform,
     scene_buffers::SceneBuffers,
+    schedule::default_resource,
+    shaders,
 };
 
 pub struct KernelRunner {
     pub ctx: Arc<GpuContext>,
-    pub layouts: Layouts,
     pub scene: SceneBuffers,
-    frame_group: wgpu::BindGroup,
-    status: wgpu::Buffer,
+    /// A 1 x 1 frame: the uniforms (zeroed) and the status counters.
+    frame: Frame,
 }
 
 impl KernelRunner {
     pub fn new(ctx: Arc<GpuContext>, scene: &Scene, lights: &LightTable) -> Result<Self, GpuError> {
-        let layouts = Layouts::new(&ctx.device);
-        let scene_buffers = SceneBuffers::new(&ctx, &layouts.scene, scene, lights)?;
-        let device = &ctx.device;
-        let uniforms = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("frame_uniforms"),
-            contents: bytemuck::bytes_of(&FrameUniforms::default()),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let dummy = |label| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: 256,
-                usage: wgpu::BufferUsages::STORAGE,
-                mapped_at_creation: false,
-            })
-        };
-        let (surfaces, previous, radiance, accumulators) = (
-            dummy("surfaces"),
-            dummy("previous"),
-            dummy("radiance"),
-            dummy("accumulators"),
-        );
-        let status = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("status"),
-            contents: bytemuck::bytes_of(&Status::default()),
-            usage: wgpu::BufferUsages::STORAGE
-                | wgpu::BufferUsages::COPY_SRC
-                | wgpu::BufferUsages::COPY_DST,
-        });
-        let frame_group = bind_group(
-            device,
-            "test frame",
-            &layouts.frame,
-            &[
-                uniforms.as_entire_binding(),
-                surfaces.as_entire_binding(),
-                previous.as_entire_binding(),
-                radiance.as_entire_binding(),
-                accumulators.as_entire_binding(),
-                status.as_entire_binding(),
-            ],
+        let scene_buffers = SceneBuffers::new(&ctx, scene, lights)?;
+        let frame = Frame::new(&ctx, 1, 1, 0)?;
+        ctx.queue.write_buffer(
+            &frame.uniforms,
+            0,
+            bytemuck::bytes_of(&FrameUniforms::default()),
         );
         Ok(Self {
             ctx,
-            layouts,
             scene: scene_buffers,
-            frame_group,
-            status,
+            frame,
         })
     }
 
     /// Runs `entry` of test kernel file `shader` with `workgroups` x-groups over `input`,
-    /// returning `output_words` words of output. Errors if any traversal overflowed its stack.
+    /// returning `output_len` elements of output. Errors if any traversal overflowed its stack.
     pub fn run<I: bytemuck::Pod, O: bytemuck::Pod>(
         &self,
         shader: &str,
@@ -86,7 +53,12 @@ impl KernelRunner {
         workgroups: u32,
     ) -> Result<Vec<O>, GpuError> {
         let device = &self.ctx.device;
-        let pipeline = compute_pipeline(device, &self.layouts.tests, shader, entry, entry)?;
+        let source = shaders::TEST_KERNELS
+            .iter()
+            .find(|(n, _)| *n == shader)
+            .map(|(_, s)| *s)
+            .ok_or_else(|| shaders::ShaderError::Unknown(shader.to_string()))?;
+        let pipeline = Pipeline::new(device, entry, source, entry, &dynamic_uniform)?;
         let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("test_input"),
             contents: bytemuck::cast_slice(input),
@@ -98,11 +70,26 @@ impl KernelRunner {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        let io = bind_group(
-            device,
-            "test_io",
-            &self.layouts.test_io,
-            &[input.as_entire_binding(), output.as_entire_binding()],
+        let words = |label, buffer| Resource {
+            label,
+            buffer,
+            kind: ResourceKind::Storage,
+            element_size: 4,
+        };
+        let groups = pipeline.bind_groups(device, &|name| match name {
+            "test_input" => Some(words("test_input", &input)),
+            "test_output" => Some(words("test_output", &output)),
+            _ => {
+                let res = default_resource(name)?;
+                self.scene
+                    .resource(res)
+                    .or_else(|| self.frame.resource(res, 0))
+            }
+        })?;
+        self.ctx.queue.write_buffer(
+            self.frame.status(),
+            0,
+            bytemuck::bytes_of(&Status::default()),
         );
         let mut enc = device.create_command_encoder(&Default::default());
         {
@@ -110,14 +97,12 @@ impl KernelRunner {
                 label: Some(entry),
                 timestamp_writes: None,
             });
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &self.scene.bind_group, &[]);
-            pass.set_bind_group(1, &self.frame_group, &[0]);
-            pass.set_bind_group(3, &io, &[]);
+            pass.set_pipeline(&pipeline.pipeline);
+            groups.set(&mut pass, 0);
             pass.dispatch_workgroups(workgroups, 1, 1);
         }
         self.ctx.queue.submit([enc.finish()]);
-        let status: Vec<Status> = self.ctx.read_buffer(&self.status)?;
+        let status: Vec<Status> = self.ctx.read_buffer(self.frame.status())?;
         if status[0].stack_overflows > 0 {
             return Err(GpuError::StackOverflow(status[0].stack_overflows));
         }

@@ -1,5 +1,5 @@
 //! Generalised resampled importance sampling (GRIS, Lin et al. 2022) with the bias-correction
-//! modes of DESIGN.md: the CPU reference of the spatial-reuse pass.
+//! modes of docs/DESIGN.md: the CPU reference of the spatial-reuse pass.
 //!
 //! # What is computed
 //! Input i is a reservoir from pixel i: a sample `X_i` (or none), its unbiased contribution
@@ -34,8 +34,10 @@ use thiserror::Error;
 use crate::reservoir::Reservoir;
 use crate::rng::Pcg32;
 
-/// How the MIS weights m_i of generalised RIS are chosen (DESIGN.md, "Estimators").
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// How the MIS weights m_i of generalised RIS are chosen (docs/DESIGN.md,
+/// "Bias-correction modes").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum BiasMode {
     /// m_i = M_i / sum_j M_j, independent of x: the original biased combination (Bitterli et
     /// al. 2020, Algorithm 4). Darkens wherever a neighbour cannot produce the pixel's samples.

@@ -1,0 +1,175 @@
+//! The buffers whose size follows the image: the frame uniforms (one slot per iteration of a
+//! submission, at dynamic offsets), the two G-buffers that swap roles every iteration
+//! (`surfaces_even`/`surfaces_odd`), radiance, accumulators, the status counters, and the
+//! reservoirs: `reservoirs_a` and `reservoirs_b` ping-pong through the reuse passes,
+//! `reservoirs_history` keeps the previous iteration's final reservoirs.
+
+use wgpu::util::DeviceExt;
+
+use crate::{
+    context::{GpuContext, GpuError},
+    layout::{Accumulator, FrameUniforms, PassUniforms, Reservoir, Status, Surface},
+    pipeline::{Resource, ResourceKind},
+    schedule::Res,
+};
+
+/// Most iterations recorded into one submission.
+pub const MAX_BATCH: u32 = 16;
+
+struct Named {
+    label: &'static str,
+    buffer: wgpu::Buffer,
+    element_size: u32,
+}
+
+impl Named {
+    fn storage(&self) -> Resource<'_> {
+        Resource {
+            label: self.label,
+            buffer: &self.buffer,
+            kind: ResourceKind::Storage,
+            element_size: self.element_size,
+        }
+    }
+}
+
+pub struct Frame {
+    pub width: u32,
+    pub height: u32,
+    pub spatial_passes: u32,
+    pub uniforms: wgpu::Buffer,
+    pub uniform_stride: u32,
+    surfaces: [Named; 2],
+    radiance: Named,
+    accumulators: Named,
+    status: Named,
+    reservoirs: [Named; 3],
+    pass_uniforms: Vec<wgpu::Buffer>,
+}
+
+impl Frame {
+    pub fn new(
+        ctx: &GpuContext,
+        width: u32,
+        height: u32,
+        spatial_passes: u32,
+    ) -> Result<Self, GpuError> {
+        let pixels = width as u64 * height as u64;
+        let device = &ctx.device;
+        let storage = |label: &'static str, element_size: usize| -> Result<Named, GpuError> {
+            let bytes = pixels * element_size as u64;
+            ctx.check_storage_size(label, bytes)?;
+            let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: bytes,
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            Ok(Named {
+                label,
+                buffer,
+                element_size: element_size as u32,
+            })
+        };
+        let uniform_size = std::mem::size_of::<FrameUniforms>() as u32;
+        let align = ctx.limits.min_uniform_buffer_offset_alignment;
+        let uniform_stride = uniform_size.div_ceil(align) * align;
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("frame_uniforms"),
+            size: (uniform_stride * MAX_BATCH) as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let surface = std::mem::size_of::<Surface>();
+        let reservoir = std::mem::size_of::<Reservoir>();
+        let surfaces = [
+            storage("surfaces_even", surface)?,
+            storage("surfaces_odd", surface)?,
+        ];
+        let radiance = storage("radiance", 16)?;
+        let accumulators = storage("accumulators", std::mem::size_of::<Accumulator>())?;
+        let reservoirs = [
+            storage("reservoirs_a", reservoir)?,
+            storage("reservoirs_b", reservoir)?,
+            storage("reservoirs_history", reservoir)?,
+        ];
+        let status = Named {
+            label: "status",
+            buffer: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("status"),
+                contents: bytemuck::bytes_of(&Status::default()),
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
+            }),
+            element_size: std::mem::size_of::<Status>() as u32,
+        };
+        let pass_uniforms = (0..spatial_passes.max(1))
+            .map(|k| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("pass_uniforms"),
+                    contents: bytemuck::bytes_of(&PassUniforms {
+                        pass_index: k,
+                        ..Default::default()
+                    }),
+                    usage: wgpu::BufferUsages::UNIFORM,
+                })
+            })
+            .collect();
+        Ok(Self {
+            width,
+            height,
+            spatial_passes,
+            uniforms,
+            uniform_stride,
+            surfaces,
+            radiance,
+            accumulators,
+            status,
+            reservoirs,
+            pass_uniforms,
+        })
+    }
+
+    /// The frame's buffer for `res` in an iteration of G-buffer parity `parity` (None for
+    /// the scene's buffers).
+    pub fn resource(&self, res: Res, parity: usize) -> Option<Resource<'_>> {
+        Some(match res {
+            Res::FrameUniforms => Resource {
+                label: "frame_uniforms",
+                buffer: &self.uniforms,
+                kind: ResourceKind::Uniform { dynamic: true },
+                element_size: std::mem::size_of::<FrameUniforms>() as u32,
+            },
+            Res::Surfaces => self.surfaces[parity].storage(),
+            Res::PreviousSurfaces => self.surfaces[1 - parity].storage(),
+            Res::Radiance => self.radiance.storage(),
+            Res::Accumulators => self.accumulators.storage(),
+            Res::Status => self.status.storage(),
+            Res::ReservoirsA => self.reservoirs[0].storage(),
+            Res::ReservoirsB => self.reservoirs[1].storage(),
+            Res::ReservoirsHistory => self.reservoirs[2].storage(),
+            Res::PassUniforms(k) => Resource {
+                label: "pass_uniforms",
+                buffer: self.pass_uniforms.get(k as usize)?,
+                kind: ResourceKind::Uniform { dynamic: false },
+                element_size: std::mem::size_of::<PassUniforms>() as u32,
+            },
+            _ => return None,
+        })
+    }
+
+    pub fn buffer(&self, res: Res, parity: usize) -> Option<&wgpu::Buffer> {
+        self.resource(res, parity).map(|r| r.buffer)
+    }
+
+    pub fn status(&self) -> &wgpu::Buffer {
+        &self.status.buffer
+    }
+
+    pub fn accumulators(&self) -> &wgpu::Buffer {
+        &self.accumulators.buffer
+    }
+}

@@ -1,0 +1,231 @@
+//! The frame as data: the steps of one iteration, built from the settings. Each dispatch step
+//! names a pass and the buffer each of its pass-specific bindings gets; the scene's and the
+//! frame's bindings are found by name ([`default_resource`]). Recording, timing spans, the
+//! `--stats-json` pass names and the benches all walk this list.
+//!
+//! - `nee`:    primary_rays -> nee -> accumulate
+//! - `ris`:    primary_rays -> initial_ris -> visibility -> shade -> accumulate
+//! - `restir`: primary_rays -> initial_ris -> visibility -> [iteration_reuse] ->
+//!   spatial_reuse x N -> shade -> accumulate, then the final reservoirs are copied to the
+//!   history. iteration_reuse runs from the second iteration on (the first has no history),
+//!   so the first iteration's schedule differs from the others'.
+
+use crate::{
+    passes::{self, Pass},
+    pipeline::ResourceKind,
+    settings::{Method, RenderSettings},
+};
+
+/// A buffer of the scene or the frame, as the schedule names it. `Surfaces` is this
+/// iteration's G-buffer and `PreviousSurfaces` the last iteration's (the frame swaps the two
+/// each iteration).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Res {
+    Triangles,
+    TriangleAttributes,
+    BvhNodes,
+    Materials,
+    Lights,
+    AliasTable,
+    Texels,
+    TextureInfos,
+    FrameUniforms,
+    Surfaces,
+    PreviousSurfaces,
+    Radiance,
+    Accumulators,
+    Status,
+    ReservoirsA,
+    ReservoirsB,
+    ReservoirsHistory,
+    /// The constants of spatial pass k.
+    PassUniforms(u32),
+}
+
+impl Res {
+    /// What kind of buffer it is and its element size: what a binding of it must declare.
+    pub fn layout(self) -> (ResourceKind, u32) {
+        use crate::layout::*;
+        let size = |n: usize| n as u32;
+        match self {
+            Res::Triangles => (ResourceKind::Storage, size(size_of::<Triangle>())),
+            Res::TriangleAttributes => {
+                (ResourceKind::Storage, size(size_of::<TriangleAttributes>()))
+            }
+            Res::BvhNodes => (ResourceKind::Storage, size(size_of::<BvhNode>())),
+            Res::Materials => (ResourceKind::Storage, size(size_of::<Material>())),
+            Res::Lights => (ResourceKind::Storage, size(size_of::<Light>())),
+            Res::AliasTable => (ResourceKind::Storage, size(size_of::<AliasEntry>())),
+            Res::Texels => (ResourceKind::Storage, 4),
+            Res::TextureInfos => (ResourceKind::Storage, size(size_of::<TextureInfo>())),
+            Res::FrameUniforms => (
+                ResourceKind::Uniform { dynamic: true },
+                size(size_of::<FrameUniforms>()),
+            ),
+            Res::Surfaces | Res::PreviousSurfaces => {
+                (ResourceKind::Storage, size(size_of::<Surface>()))
+            }
+            Res::Radiance => (ResourceKind::Storage, 16),
+            Res::Accumulators => (ResourceKind::Storage, size(size_of::<Accumulator>())),
+            Res::Status => (ResourceKind::Storage, size(size_of::<Status>())),
+            Res::ReservoirsA | Res::ReservoirsB | Res::ReservoirsHistory => {
+                (ResourceKind::Storage, size(size_of::<Reservoir>()))
+            }
+            Res::PassUniforms(_) => (
+                ResourceKind::Uniform { dynamic: false },
+                size(size_of::<PassUniforms>()),
+            ),
+        }
+    }
+
+    /// Kept from one iteration to the next (read before this iteration writes it).
+    pub fn persistent(self) -> bool {
+        matches!(
+            self,
+            Res::Triangles
+                | Res::TriangleAttributes
+                | Res::BvhNodes
+                | Res::Materials
+                | Res::Lights
+                | Res::AliasTable
+                | Res::Texels
+                | Res::TextureInfos
+                | Res::FrameUniforms
+                | Res::PreviousSurfaces
+                | Res::Accumulators
+                | Res::Status
+                | Res::ReservoirsHistory
+                | Res::PassUniforms(_)
+        )
+    }
+}
+
+/// The buffer a scene or frame binding gets by its WGSL name, whatever the pass.
+pub fn default_resource(name: &str) -> Option<Res> {
+    Some(match name {
+        "triangles" => Res::Triangles,
+        "triangle_attributes" => Res::TriangleAttributes,
+        "bvh_nodes" => Res::BvhNodes,
+        "materials" => Res::Materials,
+        "lights" => Res::Lights,
+        "alias_table" => Res::AliasTable,
+        "texels" => Res::Texels,
+        "texture_infos" => Res::TextureInfos,
+        "frame" => Res::FrameUniforms,
+        "surfaces" => Res::Surfaces,
+        "previous_surfaces" => Res::PreviousSurfaces,
+        "radiance" => Res::Radiance,
+        "accumulators" => Res::Accumulators,
+        "status" => Res::Status,
+        _ => return None,
+    })
+}
+
+/// One step of an iteration.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Step {
+    /// A per-pixel dispatch of `pass`; `io` binds its pass-specific bindings by name.
+    Dispatch {
+        pass: &'static Pass,
+        io: Vec<(&'static str, Res)>,
+    },
+    /// A buffer copy.
+    Copy { from: Res, to: Res },
+}
+
+impl Step {
+    fn dispatch(pass: &'static Pass, io: &[(&'static str, Res)]) -> Self {
+        Step::Dispatch {
+            pass,
+            io: io.to_vec(),
+        }
+    }
+
+    /// The buffer binding `name` of this step gets.
+    pub fn resource(&self, name: &str) -> Option<Res> {
+        match self {
+            Step::Dispatch { io, .. } => io
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, r)| *r)
+                .or_else(|| default_resource(name)),
+            Step::Copy { .. } => None,
+        }
+    }
+
+    pub fn pass(&self) -> Option<&'static Pass> {
+        match self {
+            Step::Dispatch { pass, .. } => Some(pass),
+            Step::Copy { .. } => None,
+        }
+    }
+}
+
+/// The steps of iteration `iteration` (only whether it is the first matters).
+pub fn schedule(s: &RenderSettings, iteration: u32) -> Vec<Step> {
+    use Res::*;
+    let mut steps = vec![Step::dispatch(&passes::PRIMARY_RAYS, &[])];
+    match &s.method {
+        Method::Nee => steps.push(Step::dispatch(&passes::NEE, &[])),
+        Method::Ris { .. } | Method::Restir(_) => {
+            steps.push(Step::dispatch(
+                &passes::INITIAL_RIS,
+                &[("reservoirs_out", ReservoirsA)],
+            ));
+            steps.push(Step::dispatch(
+                &passes::VISIBILITY,
+                &[("reservoirs_out", ReservoirsA)],
+            ));
+            let mut current = ReservoirsA;
+            let other = |r| {
+                if r == ReservoirsA {
+                    ReservoirsB
+                } else {
+                    ReservoirsA
+                }
+            };
+            if let Method::Restir(r) = &s.method {
+                if r.reuse_iterations && iteration > 0 {
+                    steps.push(Step::dispatch(
+                        &passes::ITERATION_REUSE,
+                        &[
+                            ("reservoirs_out", ReservoirsB),
+                            ("reservoirs_canonical", ReservoirsA),
+                            ("reservoirs_neighbors", ReservoirsHistory),
+                        ],
+                    ));
+                    current = ReservoirsB;
+                }
+                for k in 0..r.spatial_passes {
+                    steps.push(Step::dispatch(
+                        &passes::SPATIAL_REUSE,
+                        &[
+                            ("reservoirs_out", other(current)),
+                            ("reservoirs_canonical", current),
+                            ("reservoirs_neighbors", current),
+                            ("pass_uniforms", PassUniforms(k)),
+                        ],
+                    ));
+                    current = other(current);
+                }
+            }
+            steps.push(Step::dispatch(
+                &passes::SHADE,
+                &[("reservoirs_canonical", current)],
+            ));
+            if matches!(&s.method, Method::Restir(r) if r.reuse_iterations) {
+                steps.push(Step::Copy {
+                    from: current,
+                    to: ReservoirsHistory,
+                });
+            }
+        }
+    }
+    steps.push(Step::dispatch(&passes::ACCUMULATE, &[]));
+    steps
+}
+
+/// Timed dispatches per iteration (the most of any iteration).
+pub fn dispatches_per_iteration(s: &RenderSettings) -> u32 {
+    schedule(s, 1).iter().filter(|s| s.pass().is_some()).count() as u32
+}

@@ -1,0 +1,284 @@
+//! What a render is asked to do: the image, the iterations and the estimator with its own
+//! parameters. Every default is defined here, once; the CLI's defaults are these.
+
+use std::time::Duration;
+
+use restir_math::gris::BiasMode;
+use serde::Serialize;
+
+use crate::constants::MAX_NEIGHBORS;
+
+/// Most spatial reuse passes per iteration.
+pub const MAX_SPATIAL_PASSES: u32 = 32;
+
+/// RIS candidates per pixel (M) of `ris` and `restir` unless set.
+pub const DEFAULT_CANDIDATES: u32 = 32;
+
+/// The estimator and its parameters (docs/DESIGN.md, "Estimators").
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(tag = "name", rename_all = "lowercase")]
+pub enum Method {
+    /// One power-sampled light sample per pixel per iteration.
+    Nee,
+    /// Initial RIS over `candidates` light samples + visibility, no reuse.
+    Ris { candidates: u32 },
+    /// RIS + reuse across iterations and spatial reuse.
+    Restir(RestirSettings),
+}
+
+impl Default for Method {
+    fn default() -> Self {
+        Method::Restir(RestirSettings::default())
+    }
+}
+
+impl Method {
+    /// `ris` with the default candidate count.
+    pub fn ris() -> Self {
+        Method::Ris {
+            candidates: DEFAULT_CANDIDATES,
+        }
+    }
+
+    /// `restir` with every default.
+    pub fn restir() -> Self {
+        Method::Restir(RestirSettings::default())
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Nee => "nee",
+            Method::Ris { .. } => "ris",
+            Method::Restir(_) => "restir",
+        }
+    }
+
+    /// The RIS candidate count, where the method draws candidates.
+    pub fn candidates(&self) -> Option<u32> {
+        match self {
+            Method::Nee => None,
+            Method::Ris { candidates } => Some(*candidates),
+            Method::Restir(r) => Some(r.candidates),
+        }
+    }
+
+    pub fn restir_settings(&self) -> Option<&RestirSettings> {
+        match self {
+            Method::Restir(r) => Some(r),
+            _ => None,
+        }
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
+    /// The method named `s` with its default parameters.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "nee" => Ok(Method::Nee),
+            "ris" => Ok(Method::ris()),
+            "restir" => Ok(Method::restir()),
+            _ => Err(format!("unknown method `{s}`: expected nee, ris or restir")),
+        }
+    }
+}
+
+/// The parameters only `restir` has.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct RestirSettings {
+    /// RIS candidates per pixel (M).
+    pub candidates: u32,
+    pub spatial_passes: u32,
+    /// Neighbours per reuse pass, at most [`MAX_NEIGHBORS`].
+    pub neighbors: u32,
+    /// Neighbourhood radius in pixels.
+    pub radius: f32,
+    pub bias: BiasMode,
+    /// Reuse the previous iteration's final reservoirs.
+    pub reuse_iterations: bool,
+    /// Cap of the previous iteration's confidence (the M of the reused history reservoirs
+    /// together), in multiples of `candidates`.
+    pub m_cap: f32,
+    /// How the final reservoirs are shaded.
+    pub shading: Shading,
+    /// Test only: a planted bias, for showing that the unbiasedness tests catch one.
+    #[cfg(feature = "testing")]
+    #[serde(skip)]
+    pub planted: PlantedBias,
+}
+
+impl Default for RestirSettings {
+    fn default() -> Self {
+        Self {
+            candidates: DEFAULT_CANDIDATES,
+            spatial_passes: 2,
+            neighbors: 5,
+            radius: 30.0,
+            bias: BiasMode::Mis,
+            reuse_iterations: true,
+            m_cap: 20.0,
+            shading: Shading::Inputs,
+            #[cfg(feature = "testing")]
+            planted: PlantedBias::default(),
+        }
+    }
+}
+
+/// How `restir` turns its final reservoir into a pixel estimate (docs/DESIGN.md, "Shading").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Shading {
+    /// The last reuse pass's estimate averaged over its selection, sum_i m_i(X_i) W_i f(X_i)
+    /// V(X_i): the expectation of `Selected` given the inputs, at no extra ray. The biased
+    /// mode `none`, whose target has no visibility, always shades `Selected`.
+    #[default]
+    Inputs,
+    /// f(Y) V(Y) W of the one selected sample Y (Bitterli et al. 2020).
+    Selected,
+}
+
+impl Shading {
+    pub fn name(self) -> &'static str {
+        match self {
+            Shading::Inputs => "inputs",
+            Shading::Selected => "selected",
+        }
+    }
+}
+
+impl std::str::FromStr for Shading {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "inputs" => Ok(Shading::Inputs),
+            "selected" => Ok(Shading::Selected),
+            _ => Err(format!(
+                "unknown shading `{s}`: expected inputs or selected"
+            )),
+        }
+    }
+}
+
+/// Test-only switches that plant a known bias, so that the unbiasedness tests can show they
+/// would catch one.
+#[cfg(feature = "testing")]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PlantedBias {
+    /// MIS weights replaced by M_i / sum M (whatever the bias mode).
+    pub uniform_weights: bool,
+    /// p_hat_j in the MIS weights evaluated without visibility.
+    pub no_weight_visibility: bool,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RenderSettings {
+    pub width: u32,
+    pub height: u32,
+    /// Iterations (samples per pixel); the maximum when `time_budget` is set.
+    pub spp: u32,
+    pub seed: u32,
+    pub method: Method,
+    /// Render iterations until this much wall time is spent.
+    #[serde(rename = "time_budget_s", serialize_with = "seconds")]
+    pub time_budget: Option<Duration>,
+    /// Camera rays through the pixel centres instead of uniformly over the pixel (a point-
+    /// sampled image without the box filter's noise at edges: for measuring light transport).
+    pub pixel_centers: bool,
+}
+
+fn seconds<S: serde::Serializer>(d: &Option<Duration>, s: S) -> Result<S::Ok, S::Error> {
+    match d {
+        Some(d) => s.serialize_some(&d.as_secs_f64()),
+        None => s.serialize_none(),
+    }
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            width: 512,
+            height: 512,
+            spp: 64,
+            seed: 0,
+            method: Method::default(),
+            time_budget: None,
+            pixel_centers: false,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum SettingsError {
+    #[error("the image must be at least 1 x 1 pixels (got {0} x {1})")]
+    EmptyImage(u32, u32),
+    #[error("--spp must be at least 1")]
+    NoSamples,
+    #[error("--candidates must be at least 1")]
+    NoCandidates,
+    #[error("--spatial-passes must be at most {MAX_SPATIAL_PASSES} (got {0})")]
+    TooManyPasses(u32),
+    #[error("--neighbors must be at most {MAX_NEIGHBORS} (got {0})")]
+    TooManyNeighbors(u32),
+    #[error("--radius must be at least 1 pixel (got {0})")]
+    BadRadius(f32),
+    #[error("--m-cap must be positive (got {0})")]
+    BadMCap(f32),
+}
+
+impl RenderSettings {
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        if self.width == 0 || self.height == 0 {
+            return Err(SettingsError::EmptyImage(self.width, self.height));
+        }
+        if self.spp == 0 {
+            return Err(SettingsError::NoSamples);
+        }
+        if self.method.candidates() == Some(0) {
+            return Err(SettingsError::NoCandidates);
+        }
+        if let Some(r) = self.method.restir_settings() {
+            if r.spatial_passes > MAX_SPATIAL_PASSES {
+                return Err(SettingsError::TooManyPasses(r.spatial_passes));
+            }
+            if r.neighbors > MAX_NEIGHBORS {
+                return Err(SettingsError::TooManyNeighbors(r.neighbors));
+            }
+            if r.radius.is_nan() || r.radius < 1.0 {
+                return Err(SettingsError::BadRadius(r.radius));
+            }
+            if r.m_cap.is_nan() || r.m_cap <= 0.0 {
+                return Err(SettingsError::BadMCap(r.m_cap));
+            }
+        }
+        Ok(())
+    }
+
+    /// The restir parameters, mutably (None for nee and ris).
+    pub fn restir_mut(&mut self) -> Option<&mut RestirSettings> {
+        match &mut self.method {
+            Method::Restir(r) => Some(r),
+            _ => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_serialize_with_every_field() {
+        let s = RenderSettings {
+            time_budget: Some(Duration::from_millis(1500)),
+            ..Default::default()
+        };
+        let v = serde_json::to_value(&s).unwrap();
+        assert_eq!(v["method"]["name"], "restir");
+        assert_eq!(v["method"]["bias"], "mis");
+        assert_eq!(v["method"]["shading"], "inputs");
+        assert_eq!(v["method"]["m_cap"], 20.0);
+        assert_eq!(v["time_budget_s"], 1.5);
+        let ris = serde_json::to_value(Method::ris()).unwrap();
+        assert_eq!(ris, serde_json::json!({"name": "ris", "candidates": 32}));
+    }
+}
