@@ -1,7 +1,17 @@
 //! The `restir` command line as a library: rendering glTF scenes to EXR, the 1-D
 //! experiments, the estimator comparison, and the image writers.
+//!
+//! - [`cli`]: the parser and the dispatch; [`args`]: the arguments of `render` and
+//!   `experiments`, and the resampling arguments `compare` shares;
+//! - one module per subcommand: [`render`], [`compare`], [`experiments`];
+//! - [`scene`]: loading the scene; [`output`]: EXR, PNG and JSON files; [`plots`]: the
+//!   experiments' histograms.
 
+pub mod args;
 pub mod cli;
 pub mod compare;
+pub mod experiments;
 pub mod output;
 pub mod plots;
+pub mod render;
+pub mod scene;

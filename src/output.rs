@@ -1,6 +1,7 @@
-//! Image output: linear OpenEXR (RGBA radiance, plus albedo/normal/depth layers on request)
-//! and a tonemapped sRGB PNG preview. Both are written atomically: into a temporary file in the
-//! destination folder, then renamed, so a failed or interrupted write leaves no partial file.
+//! Output files: linear OpenEXR (RGBA radiance, plus albedo/normal/depth layers on request),
+//! a tonemapped sRGB PNG preview and JSON reports. All are written atomically: into a
+//! temporary file in the destination folder, then renamed, so a failed or interrupted write
+//! leaves no partial file.
 
 use std::{
     fs,
@@ -84,6 +85,15 @@ pub fn write_exr(path: &Path, image: &RenderOutput, aovs: bool) -> Result<()> {
     let exr_image = Image::from_layer(layer);
     write_atomically(path, |w| {
         exr_image.write().to_buffered(w)?;
+        Ok(())
+    })
+    .with_context(|| format!("writing {}", path.display()))
+}
+
+/// `value` as pretty-printed JSON, written atomically.
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
+    write_atomically(path, |w| {
+        serde_json::to_writer_pretty(&mut *w, value)?;
         Ok(())
     })
     .with_context(|| format!("writing {}", path.display()))

@@ -1,6 +1,7 @@
 //! The `restir` binary as a user runs it: bad input gives a clear error and leaves no output
 //! file; a render writes an EXR that reads back with the requested layers; the same seed gives
-//! the same image; --stats-json reports the passes; --time-budget stops early.
+//! the same image; --stats-json reports the passes and every setting; --time-budget stops
+//! early; compare prints its table and writes its JSON.
 
 use std::{
     path::{Path, PathBuf},
@@ -8,7 +9,9 @@ use std::{
 };
 
 use glam::Vec3;
+use restir_gpu::{schedule::schedule, BiasMode, Method, RenderSettings, RestirSettings, Shading};
 use restir_scene::generate::{GltfBuilder, MaterialDesc};
+use serde_json::Value;
 
 fn restir() -> Command {
     Command::new(env!("CARGO_BIN_EXE_restir"))
@@ -119,6 +122,8 @@ fn bad_settings_are_clear_errors() {
     let dir = scratch("settings");
     for (args, needle) in [
         (vec!["--neighbors", "40"], "--neighbors"),
+        // Checked whatever the method, although nee does not use it.
+        (vec!["--method", "nee", "--neighbors", "40"], "--neighbors"),
         (vec!["--spp", "0"], "--spp"),
         (vec!["--bias", "fancy"], "fancy"),
         (vec!["--method", "magic"], "magic"),
@@ -169,19 +174,23 @@ fn read_exr_layers(path: &Path) -> ExrLayers {
         .collect()
 }
 
-fn render_default(dir: &Path, name: &str, extra: &[&str]) -> PathBuf {
+/// Renders 4 iterations of the bundled box at 20 x 20 with `args` into `dir/name`.
+fn render_small(dir: &Path, name: &str, args: &[&str]) -> PathBuf {
     let out = dir.join(name);
     let status = restir()
         .args(["render", "-o"])
         .arg(&out)
-        .args([
-            "--width", "20", "--height", "20", "--spp", "4", "--method", "restir",
-        ])
-        .args(extra)
+        .args(["--width", "20", "--height", "20", "--spp", "4"])
+        .args(args)
         .status()
         .unwrap();
-    assert!(status.success());
+    assert!(status.success(), "{args:?}");
     out
+}
+
+/// [`render_small`] with restir.
+fn render_default(dir: &Path, name: &str, extra: &[&str]) -> PathBuf {
+    render_small(dir, name, &[&["--method", "restir"], extra].concat())
 }
 
 #[test]
@@ -241,12 +250,27 @@ fn render_writes_a_readable_exr_with_aovs_and_is_deterministic() {
     );
 }
 
+fn read_json(path: &Path) -> Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+}
+
+/// The passes a render of `settings` records, by the schedule.
+fn scheduled_passes(settings: &RenderSettings) -> Vec<&'static str> {
+    let mut names: Vec<&str> = (0..settings.spp)
+        .flat_map(|i| schedule(settings, i))
+        .filter_map(|step| step.pass().map(|p| p.name))
+        .collect();
+    names.sort();
+    names.dedup();
+    names
+}
+
 #[test]
 fn stats_json_reports_every_pass_and_the_settings() {
     let dir = scratch("stats");
     let stats = dir.join("stats.json");
     render_default(&dir, "s.exr", &["--stats-json", stats.to_str().unwrap()]);
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
+    let v = read_json(&stats);
     assert_eq!(v["iterations"], 4);
     for pass in [
         "primary_rays",
@@ -263,13 +287,99 @@ fn stats_json_reports_every_pass_and_the_settings() {
             v["gpu_ms_per_pass"]
         );
     }
-    assert_eq!(v["settings"]["bias"], "mis");
-    assert_eq!(v["settings"]["method"], "restir");
-    assert_eq!(v["settings"]["shading"], "inputs");
+    // Every setting, the defaults included, restir's parameters under "method".
+    let expected = RenderSettings {
+        width: 20,
+        height: 20,
+        spp: 4,
+        ..Default::default()
+    };
+    assert_eq!(v["settings"], serde_json::to_value(&expected).unwrap());
+    let passes: Vec<&str> = v["gpu_ms_per_pass"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .collect();
+    assert_eq!(
+        passes,
+        scheduled_passes(&expected),
+        "exactly the passes recorded"
+    );
+    let method = &v["settings"]["method"];
+    assert_eq!(method["name"], "restir");
+    assert_eq!(method["bias"], "mis");
+    assert_eq!(method["shading"], "inputs");
+    assert!(v["settings"]["time_budget_s"].is_null());
     assert!(v["adapter"].as_str().unwrap().len() > 3);
-    for key in ["load", "bvh_build", "render", "write"] {
+    for key in ["load", "bvh_build", "gpu_setup", "render", "write"] {
         assert!(v["seconds"][key].as_f64().is_some(), "{key}");
     }
+}
+
+#[test]
+fn stats_json_settings_follow_the_flags() {
+    let dir = scratch("stats-flags");
+    let stats = dir.join("stats.json");
+    let stats_arg = ["--stats-json", stats.to_str().unwrap()];
+    let base = RenderSettings {
+        width: 20,
+        height: 20,
+        spp: 4,
+        ..Default::default()
+    };
+    let restir = RestirSettings {
+        candidates: 8,
+        spatial_passes: 1,
+        neighbors: 3,
+        radius: 12.0,
+        bias: BiasMode::Pairwise,
+        reuse_iterations: false,
+        m_cap: 4.0,
+        shading: Shading::Selected,
+        ..Default::default()
+    };
+    let restir_flags = [
+        "--candidates=8",
+        "--spatial-passes=1",
+        "--neighbors=3",
+        "--radius=12",
+        "--bias=pairwise",
+        "--no-reuse-iterations",
+        "--m-cap=4",
+        "--shading=selected",
+    ];
+    for (method, flags) in [
+        (Method::Restir(restir), &restir_flags[..]),
+        // The other methods keep only their own parameters.
+        (
+            Method::Ris { candidates: 8 },
+            &["--method=ris", "--candidates=8"],
+        ),
+        (Method::Nee, &["--method=nee", "--neighbors=3"]),
+    ] {
+        let _ = std::fs::remove_file(&stats);
+        render_small(&dir, "f.exr", &[flags, &stats_arg[..]].concat());
+        let v = read_json(&stats);
+        let expected = RenderSettings {
+            method,
+            ..base.clone()
+        };
+        assert_eq!(
+            v["settings"],
+            serde_json::to_value(&expected).unwrap(),
+            "{flags:?}"
+        );
+        assert_eq!(v["settings"]["method"]["name"], method.name());
+        let passes = v["gpu_ms_per_pass"].as_object().unwrap();
+        assert_eq!(
+            passes.len(),
+            scheduled_passes(&expected).len(),
+            "{flags:?}: {passes:?}"
+        );
+    }
+    let v = read_json(&stats);
+    assert_eq!(v["settings"]["method"], serde_json::json!({"name": "nee"}));
 }
 
 #[test]
@@ -294,10 +404,12 @@ fn time_budget_stops_before_spp() {
         .status()
         .unwrap();
     assert!(status.success());
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&stats).unwrap()).unwrap();
+    let v = read_json(&stats);
     let n = v["iterations"].as_u64().unwrap();
     assert!((1..100_000).contains(&n), "{n} iterations");
     assert!(v["seconds"]["render"].as_f64().unwrap() < 5.0);
+    assert_eq!(v["settings"]["time_budget_s"], 0.5);
+    assert_eq!(v["settings"]["spp"], 100_000);
 }
 
 #[test]
@@ -324,7 +436,7 @@ fn experiments_print_the_documents_tables_and_json() {
         .output()
         .unwrap();
     assert!(out.status.success());
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     let experiments = v["experiments"].as_array().unwrap();
     assert_eq!(experiments.len(), 3);
     let truth = experiments[0]["rows"]
@@ -341,4 +453,100 @@ fn experiments_print_the_documents_tables_and_json() {
         .output()
         .unwrap();
     assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("--runs"));
+}
+
+#[test]
+fn compare_prints_a_table_and_writes_json() {
+    let dir = scratch("compare");
+    let json = dir.join("compare.json");
+    let out = restir()
+        .args(["compare", "--width", "12", "--height", "12", "--spp", "2"])
+        .args([
+            "--reference-spp",
+            "16",
+            "--time-budget",
+            "0.05",
+            "--neighbors",
+            "3",
+        ])
+        .args([
+            "--only",
+            "ris,restir-hmis,restir-mis-no-reuse-selected",
+            "--json",
+        ])
+        .arg(&json)
+        .output()
+        .unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for needle in [
+        "12 x 12, reference: nee, 16 spp",
+        "equal spp",
+        "equal time (0.05 s)",
+    ] {
+        assert!(text.contains(needle), "{needle} missing from:\n{text}");
+    }
+    let v = read_json(&json);
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64()),
+        (Some(12), Some(12))
+    );
+    assert_eq!(v["scene"], "bundled cornell-box");
+    assert_eq!(v["time_budget_s"], 0.05);
+    assert_eq!(v["reference"]["spp"], 16);
+    assert!(v["reference"]["noise_floor_rel_mse"].as_f64().unwrap() >= 0.0);
+    let rows = v["rows"].as_array().unwrap();
+    let labels: Vec<(&str, &str)> = rows
+        .iter()
+        .map(|r| (r["budget"].as_str().unwrap(), r["label"].as_str().unwrap()))
+        .collect();
+    let configs = ["nee", "ris", "restir-hmis", "restir-mis-no-reuse-selected"];
+    let expected: Vec<(&str, &str)> = ["equal_spp", "equal_time"]
+        .iter()
+        .flat_map(|&b| configs.map(|c| (b, c)))
+        .collect();
+    assert_eq!(
+        labels, expected,
+        "nee first, then --only, under each budget"
+    );
+    for r in rows {
+        assert!(r["rel_mse"].as_f64().unwrap() >= 0.0, "{r}");
+        assert!(r["mean_luminance_ratio"].as_f64().unwrap() > 0.0, "{r}");
+        assert_eq!(r["settings"]["method"]["name"], r["method"], "{r}");
+        assert_eq!(r["settings"]["width"], 12);
+    }
+    assert_eq!(rows[0]["rel_mse_vs_nee"], 1.0);
+    assert!(rows[0]["bias"].is_null());
+    let hmis = &rows[2];
+    assert_eq!(hmis["bias"], "hmis");
+    assert_eq!(hmis["settings"]["method"]["bias"], "hmis");
+    assert_eq!(
+        hmis["settings"]["method"]["neighbors"], 3,
+        "--neighbors reaches restir"
+    );
+    assert_eq!(hmis["settings"]["method"]["reuse_iterations"], true);
+    let selected = &rows[3]["settings"]["method"];
+    assert_eq!(
+        (&selected["shading"], &selected["reuse_iterations"]),
+        (&"selected".into(), &false.into())
+    );
+    let ris = serde_json::to_value(Method::ris()).unwrap();
+    assert_eq!(
+        rows[1]["settings"]["method"], ris,
+        "ris with the default candidates"
+    );
+
+    let bad = restir()
+        .args(["compare", "--only", "restir-bogus"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        !bad.status.success() && err.contains("restir-bogus") && err.contains("restir-mis"),
+        "{err}"
+    );
 }

@@ -34,7 +34,7 @@ use std::{
 };
 
 use restir::compare::{self, Budget, Configuration, Reference, Row};
-use restir_gpu::{BiasMode, RenderSettings, Renderer, Shading};
+use restir_gpu::{BiasMode, Method, RenderSettings, Renderer, RestirSettings, Shading};
 use restir_scene::lights::LightTable;
 
 const SIZE: u32 = 96;
@@ -56,7 +56,10 @@ fn base() -> RenderSettings {
         width: SIZE,
         height: SIZE,
         seed: SEEDS[0],
-        radius: RADIUS,
+        method: Method::Restir(RestirSettings {
+            radius: RADIUS,
+            ..Default::default()
+        }),
         ..Default::default()
     }
 }

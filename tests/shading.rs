@@ -88,9 +88,9 @@ fn shading_the_inputs_is_the_selection_expectation() {
     let spatial = check(&mut r, "mis, 2 spatial passes", &base());
     assert!(spatial < 0.7, "variance ratio {spatial}");
     let mut iterations_only = base();
-    let r = iterations_only.restir_mut().unwrap();
-    r.spatial_passes = 0;
-    r.bias = BiasMode::Pairwise;
+    let restir = iterations_only.restir_mut().unwrap();
+    restir.spatial_passes = 0;
+    restir.bias = BiasMode::Pairwise;
     let temporal = check(
         &mut r,
         "pairwise, reuse across iterations only",

@@ -8,7 +8,7 @@ use crate::{
     passes::{self, Pass},
     pipeline::check_binding,
     reflect::{self, EntryPoint},
-    schedule::{self, Step},
+    schedule::Step,
     settings::{Method, RenderSettings, RestirSettings},
     shaders,
 };
@@ -91,7 +91,7 @@ pub fn covering_settings() -> Vec<RenderSettings> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::constants::Value;
+    use crate::{constants::Value, schedule};
 
     fn prelude_value(module: &naga::Module, name: &str) -> Option<u32> {
         let (_, c) = module

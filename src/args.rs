@@ -1,0 +1,264 @@
+//! The argument structs of the subcommands, apart from the commands that run them: the
+//! resampling and estimator parameters `render` and `compare` share, and `render`'s and
+//! `experiments`' own. Every default is the settings' (`restir_gpu::settings`), read from
+//! their `Default` impls. `compare`'s own arguments are in its module.
+
+use std::{path::PathBuf, time::Duration};
+
+use anyhow::Result;
+use clap::Args;
+use restir_gpu::{
+    constants::MAX_NEIGHBORS, settings::DEFAULT_CANDIDATES, BiasMode, Method, RenderSettings,
+    RestirSettings, Shading,
+};
+
+/// Every restir default.
+fn restir_defaults() -> RestirSettings {
+    RestirSettings::default()
+}
+
+/// Every render default.
+fn render_defaults() -> RenderSettings {
+    RenderSettings::default()
+}
+
+/// The resampling parameters, shared by `render` and `compare`.
+#[derive(Args, Debug, Clone)]
+pub struct ResamplingArgs {
+    /// RIS candidates per pixel (M).
+    #[arg(long, default_value_t = DEFAULT_CANDIDATES)]
+    pub candidates: u32,
+    /// Spatial reuse passes (restir).
+    #[arg(long, default_value_t = restir_defaults().spatial_passes)]
+    pub spatial_passes: u32,
+    #[arg(
+        long,
+        default_value_t = restir_defaults().neighbors,
+        help = format!("Neighbours per reuse pass (restir), at most {MAX_NEIGHBORS}")
+    )]
+    pub neighbors: u32,
+    /// Neighbourhood radius in pixels (restir).
+    #[arg(long, default_value_t = restir_defaults().radius)]
+    pub radius: f32,
+    /// Cap on the previous iteration's confidence (the reused history reservoirs' M together),
+    /// in multiples of --candidates.
+    #[arg(long, default_value_t = restir_defaults().m_cap)]
+    pub m_cap: f32,
+}
+
+impl ResamplingArgs {
+    /// restir with these parameters and the other defaults.
+    pub fn restir(&self) -> RestirSettings {
+        RestirSettings {
+            candidates: self.candidates,
+            spatial_passes: self.spatial_passes,
+            neighbors: self.neighbors,
+            radius: self.radius,
+            m_cap: self.m_cap,
+            ..Default::default()
+        }
+    }
+}
+
+/// The estimator of `render`: the method, its bias correction and reuse, and its parameters.
+#[derive(Args, Debug, Clone)]
+pub struct EstimatorArgs {
+    /// Estimator: nee (baseline), ris (RIS + visibility, no reuse) or restir.
+    #[arg(long, default_value = Method::default().name())]
+    pub method: Method,
+    /// Bias correction: none (biased 1/M), naive (1/Z), mis, hmis, pairwise.
+    #[arg(long, default_value_t = restir_defaults().bias)]
+    pub bias: BiasMode,
+    /// Reuse the previous iteration's reservoirs (restir; the default).
+    #[arg(long, overrides_with = "no_reuse_iterations")]
+    pub reuse_iterations: bool,
+    /// Do not reuse reservoirs across iterations.
+    #[arg(long)]
+    pub no_reuse_iterations: bool,
+    /// Shading of restir's final reservoirs: inputs (the last reuse pass's expected value over
+    /// its selection, sum m_i W_i f V: no colour noise from picking one light, no extra rays)
+    /// or selected (f V W of the one selected sample). The biased mode none always shades
+    /// the selected sample.
+    #[arg(long, default_value = restir_defaults().shading.name())]
+    pub shading: Shading,
+    #[command(flatten)]
+    pub resampling: ResamplingArgs,
+}
+
+impl EstimatorArgs {
+    /// restir with every parameter given (the defaults for the rest), whatever `--method`.
+    pub fn restir(&self) -> RestirSettings {
+        let reuse_iterations = match (self.reuse_iterations, self.no_reuse_iterations) {
+            (true, _) => true,
+            (_, true) => false,
+            _ => restir_defaults().reuse_iterations,
+        };
+        RestirSettings {
+            bias: self.bias,
+            reuse_iterations,
+            shading: self.shading,
+            ..self.resampling.restir()
+        }
+    }
+
+    /// The method of `--method` with the parameters given.
+    pub fn method(&self) -> Method {
+        let restir = self.restir();
+        match self.method {
+            Method::Nee => Method::Nee,
+            Method::Ris { .. } => Method::Ris {
+                candidates: restir.candidates,
+            },
+            Method::Restir(_) => Method::Restir(restir),
+        }
+    }
+
+    /// `base` with this estimator, validated. Every parameter is checked, also those the
+    /// method does not use, so that a bad flag is an error whatever `--method`.
+    pub fn settings(&self, base: RenderSettings) -> Result<RenderSettings> {
+        RenderSettings {
+            method: Method::Restir(self.restir()),
+            ..base.clone()
+        }
+        .validate()?;
+        let settings = RenderSettings {
+            method: self.method(),
+            ..base
+        };
+        settings.validate()?;
+        Ok(settings)
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// The scene (.gltf or .glb). Without one, the bundled Cornell box.
+    pub scene: Option<PathBuf>,
+    /// Output EXR (linear Rec.709 radiance, RGBA f32).
+    #[arg(short, long, default_value = "out.exr")]
+    pub output: PathBuf,
+    #[arg(long, default_value_t = render_defaults().width)]
+    pub width: u32,
+    #[arg(long, default_value_t = render_defaults().height)]
+    pub height: u32,
+    /// Iterations (samples per pixel); with --time-budget, the maximum.
+    #[arg(long, default_value_t = render_defaults().spp)]
+    pub spp: u32,
+    #[arg(long, default_value_t = render_defaults().seed)]
+    pub seed: u32,
+    #[command(flatten)]
+    pub estimator: EstimatorArgs,
+    /// Also write a tonemapped sRGB PNG preview.
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+    /// Add albedo, normal and depth layers to the EXR.
+    #[arg(long)]
+    pub aovs: bool,
+    /// Render iterations until this many seconds are spent (equal-time comparisons).
+    #[arg(long)]
+    pub time_budget: Option<f64>,
+    /// Write timings, GPU ms per pass, the adapter and every setting as JSON.
+    #[arg(long)]
+    pub stats_json: Option<PathBuf>,
+}
+
+impl RenderArgs {
+    /// The settings these arguments ask for, validated.
+    pub fn settings(&self) -> Result<RenderSettings> {
+        self.estimator.settings(RenderSettings {
+            width: self.width,
+            height: self.height,
+            spp: self.spp,
+            seed: self.seed,
+            time_budget: time_budget(self.time_budget)?,
+            ..Default::default()
+        })
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct ExperimentsArgs {
+    /// Independent runs per estimator.
+    #[arg(long, default_value_t = restir_math::experiments::DEFAULT_RUNS)]
+    pub runs: usize,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+    /// Write PNG histograms of the selected samples into this folder.
+    #[arg(long)]
+    pub plots: Option<PathBuf>,
+    /// Print JSON instead of tables.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `--time-budget`: a positive number of seconds, if given.
+pub fn time_budget(seconds: Option<f64>) -> Result<Option<Duration>> {
+    seconds
+        .map(|t| {
+            anyhow::ensure!(
+                t.is_finite() && t > 0.0,
+                "--time-budget must be a positive number of seconds"
+            );
+            Ok(Duration::from_secs_f64(t))
+        })
+        .transpose()
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[derive(Parser)]
+    struct Render {
+        #[command(flatten)]
+        args: RenderArgs,
+    }
+
+    fn settings(args: &[&str]) -> Result<RenderSettings> {
+        let argv = ["restir"].iter().chain(args);
+        Render::try_parse_from(argv)?.args.settings()
+    }
+
+    #[test]
+    fn defaults_are_the_settings_defaults() {
+        assert_eq!(settings(&[]).unwrap(), RenderSettings::default());
+    }
+
+    #[test]
+    fn flags_override_the_defaults() {
+        let s = settings(&[
+            "--width=7",
+            "--spp=3",
+            "--neighbors=3",
+            "--bias=pairwise",
+            "--no-reuse-iterations",
+            "--shading=selected",
+            "--time-budget=0.5",
+        ])
+        .unwrap();
+        assert_eq!((s.width, s.height, s.spp), (7, render_defaults().height, 3));
+        assert_eq!(s.time_budget, Some(Duration::from_millis(500)));
+        let expected = RestirSettings {
+            neighbors: 3,
+            bias: BiasMode::Pairwise,
+            reuse_iterations: false,
+            shading: Shading::Selected,
+            ..Default::default()
+        };
+        assert_eq!(s.method, Method::Restir(expected));
+        let s = settings(&["--no-reuse-iterations", "--reuse-iterations"]).unwrap();
+        assert!(s.method.restir_settings().unwrap().reuse_iterations);
+    }
+
+    #[test]
+    fn other_methods_keep_only_their_parameters() {
+        let s = settings(&["--method=ris", "--candidates=4"]).unwrap();
+        assert_eq!(s.method, Method::Ris { candidates: 4 });
+        assert_eq!(settings(&["--method=nee"]).unwrap().method, Method::Nee);
+        // A parameter nee does not use is still checked.
+        assert!(settings(&["--method=nee", "--neighbors=1000"]).is_err());
+        assert!(settings(&["--time-budget=0"]).is_err());
+    }
+}

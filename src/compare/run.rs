@@ -1,0 +1,251 @@
+//! The comparison's orchestration: the warm-up, the reference, one measured render per
+//! configuration and budget, and the `compare` subcommand around them.
+
+use std::{
+    collections::{BTreeMap, BTreeSet},
+    sync::Arc,
+    time::Duration,
+};
+
+use anyhow::{Context, Result};
+use restir_gpu::{schedule::schedule, GpuContext, RenderOutput, RenderSettings, Renderer};
+use restir_scene::lights::LightTable;
+
+use super::{
+    args::CompareArgs,
+    metrics::{luminance_ratio, rel_mse, Reference},
+    plan::{Budget, Configuration, EqualTime, Plan},
+};
+use crate::{output, scene};
+
+/// Added to `--seed` for the reference render, so that it is independent of the test renders.
+pub const REFERENCE_SEED_OFFSET: u32 = 0x5EED_0000;
+
+impl Reference {
+    /// Renders `spp` iterations of `nee` with `base`'s size and seed + [`REFERENCE_SEED_OFFSET`].
+    pub fn render(
+        renderer: &mut Renderer,
+        base: &RenderSettings,
+        spp: u32,
+    ) -> Result<(Self, RenderOutput)> {
+        let settings = RenderSettings {
+            seed: base.seed.wrapping_add(REFERENCE_SEED_OFFSET),
+            ..Budget::EqualSpp(spp).apply(Configuration::nee().settings(base))
+        };
+        let out = renderer
+            .render(&settings, &mut |_| {})
+            .context("rendering the nee reference")?;
+        Ok((Self::from_output(&out, settings.seed), out))
+    }
+}
+
+/// One measured render.
+#[derive(Clone, Debug)]
+pub struct Row {
+    pub config: Configuration,
+    pub budget: Budget,
+    pub settings: RenderSettings,
+    /// Iterations actually rendered.
+    pub spp: u32,
+    pub wall_s: f64,
+    /// GPU milliseconds per pass, summed over the iterations.
+    pub gpu_ms: BTreeMap<String, f64>,
+    pub rel_mse: f64,
+    /// relMSE over that of `nee` under the same budget (NaN until known).
+    pub rel_mse_vs_nee: f64,
+    pub luminance_ratio: f64,
+}
+
+impl Row {
+    /// GPU milliseconds per iteration, all passes.
+    pub fn gpu_ms_per_iteration(&self) -> f64 {
+        self.gpu_ms.values().sum::<f64>() / self.spp.max(1) as f64
+    }
+
+    /// The passes by GPU time, biggest first, in ms per iteration.
+    pub fn passes_by_time(&self) -> Vec<(&str, f64)> {
+        let mut passes: Vec<(&str, f64)> = self
+            .gpu_ms
+            .iter()
+            .map(|(k, v)| (k.as_str(), v / self.spp.max(1) as f64))
+            .collect();
+        passes.sort_by(|a, b| b.1.total_cmp(&a.1));
+        passes
+    }
+}
+
+/// Renders `config` under `budget` and scores it against `reference`.
+pub fn measure(
+    renderer: &mut Renderer,
+    base: &RenderSettings,
+    config: Configuration,
+    budget: Budget,
+    reference: &Reference,
+) -> Result<(Row, RenderOutput)> {
+    reference.check_size(base)?;
+    let settings = budget.apply(config.settings(base));
+    settings.validate()?;
+    let out = renderer
+        .render(&settings, &mut |_| {})
+        .with_context(|| format!("rendering {} ({})", config.label(), budget.name()))?;
+    let row = Row {
+        config,
+        budget,
+        spp: out.iterations,
+        wall_s: out.render_seconds,
+        gpu_ms: out.gpu_ms.clone(),
+        rel_mse: rel_mse(&out.mean, &reference.mean),
+        rel_mse_vs_nee: f64::NAN,
+        luminance_ratio: luminance_ratio(&out.mean, &reference.mean),
+        settings,
+    };
+    Ok((row, out))
+}
+
+/// Compiles every pipeline the configurations (and `nee`) use by rendering, on an 8 x 8
+/// image for two iterations (the second records the reuse across iterations), each
+/// configuration whose schedule has a pass not dispatched yet, so that no timed render pays
+/// for llvmpipe's compile-at-first-dispatch.
+pub fn warm_up(
+    renderer: &mut Renderer,
+    base: &RenderSettings,
+    configs: &[Configuration],
+) -> Result<()> {
+    let mut dispatched = BTreeSet::new();
+    for config in std::iter::once(Configuration::nee()).chain(configs.iter().copied()) {
+        let settings = RenderSettings {
+            width: 8,
+            height: 8,
+            ..Budget::EqualSpp(2).apply(config.settings(base))
+        };
+        let passes: BTreeSet<&str> = (0..settings.spp)
+            .flat_map(|i| schedule(&settings, i))
+            .filter_map(|step| step.pass().map(|p| p.name))
+            .collect();
+        if passes.is_subset(&dispatched) {
+            continue;
+        }
+        renderer
+            .render(&settings, &mut |_| {})
+            .with_context(|| format!("warming up {}", config.label()))?;
+        dispatched.extend(passes);
+    }
+    Ok(())
+}
+
+/// What [`compare`] measured.
+#[derive(Clone, Debug)]
+pub struct Comparison {
+    pub width: u32,
+    pub height: u32,
+    pub reference: Reference,
+    pub equal_spp: Vec<Row>,
+    /// The budget of the equal-time rows (None where they were skipped).
+    pub time_budget: Option<Duration>,
+    pub equal_time: Vec<Row>,
+}
+
+/// Sets every row's relMSE ratio to the `nee` row's relMSE.
+fn fill_ratios(rows: &mut [Row]) {
+    let nee = rows
+        .iter()
+        .find(|r| r.config == Configuration::nee())
+        .map_or(f64::NAN, |r| r.rel_mse);
+    for r in rows {
+        r.rel_mse_vs_nee = r.rel_mse / nee;
+    }
+}
+
+/// Renders the plan's configurations at equal spp, then at equal time, and scores each
+/// against `reference`. `progress` hears what is about to be rendered.
+pub fn compare(
+    renderer: &mut Renderer,
+    base: &RenderSettings,
+    plan: &Plan,
+    reference: Reference,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Comparison> {
+    reference.check_size(base)?;
+    let spp = plan.spp;
+    let mut configs: Vec<Configuration> = plan
+        .configs
+        .iter()
+        .copied()
+        .filter(|&c| c != Configuration::nee())
+        .collect();
+    configs.insert(0, Configuration::nee());
+    warm_up(renderer, base, &configs)?;
+
+    let mut equal_spp = Vec::new();
+    for &c in &configs {
+        progress(&format!("{} at {spp} spp", c.label()));
+        equal_spp.push(measure(renderer, base, c, Budget::EqualSpp(spp), &reference)?.0);
+    }
+    fill_ratios(&mut equal_spp);
+
+    let mut rows = Vec::new();
+    let budget = match plan.equal_time {
+        EqualTime::Skip => None,
+        EqualTime::NeeTime => Some(Duration::from_secs_f64(equal_spp[0].wall_s)),
+        EqualTime::Budget(t) => Some(t),
+    };
+    if let Some(t) = budget {
+        for &c in &configs {
+            progress(&format!("{} for {:.2} s", c.label(), t.as_secs_f64()));
+            rows.push(measure(renderer, base, c, Budget::EqualTime(t), &reference)?.0);
+        }
+        fill_ratios(&mut rows);
+    }
+    Ok(Comparison {
+        width: base.width,
+        height: base.height,
+        reference,
+        equal_spp,
+        time_budget: budget,
+        equal_time: rows,
+    })
+}
+
+/// The `compare` subcommand.
+pub fn run(args: CompareArgs) -> Result<()> {
+    let plan = args.plan()?;
+    let base = args.base()?;
+
+    let scene = scene::load_scene(args.scene.as_deref())?;
+    let lights = LightTable::build(&scene);
+    let ctx = Arc::new(GpuContext::new()?);
+    let mut renderer = Renderer::new(ctx.clone(), &scene, &lights)?;
+
+    let reference = match &args.reference {
+        Some(path) => {
+            let reference = Reference::read_exr(path)?;
+            reference.check_size(&base)?;
+            reference
+        }
+        None => {
+            eprintln!(
+                "rendering the reference: nee, {} spp at {} x {}",
+                args.reference_spp, args.width, args.height
+            );
+            warm_up(&mut renderer, &base, &[Configuration::nee()])?;
+            let (reference, out) = Reference::render(&mut renderer, &base, args.reference_spp)?;
+            if let Some(path) = &args.save_reference {
+                output::write_exr(path, &out, false)?;
+                eprintln!("wrote the reference to {}", path.display());
+            }
+            reference
+        }
+    };
+    let comparison = compare(&mut renderer, &base, &plan, reference, &mut |what| {
+        eprintln!("rendering {what}")
+    })?;
+
+    let scene_name = scene::scene_name(args.scene.as_deref());
+    println!("scene: {scene_name}, adapter: {}", ctx.adapter_info.name);
+    print!("{}", comparison.table());
+    if let Some(path) = &args.json {
+        let adapter = ctx.adapter_description();
+        output::write_json(path, &comparison.report(&scene_name, &adapter))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,112 @@
+//! `restir render`: one scene to a linear EXR, with an optional PNG preview and statistics.
+
+use std::{collections::BTreeMap, io::IsTerminal, sync::Arc, time::Instant};
+
+use anyhow::Result;
+use restir_gpu::{GpuContext, RenderSettings, Renderer};
+use restir_scene::lights::LightTable;
+use serde::Serialize;
+
+use crate::{args::RenderArgs, output, scene};
+
+/// What `--stats-json` writes.
+#[derive(Serialize)]
+struct Stats<'a> {
+    iterations: u32,
+    seconds: Seconds,
+    gpu_ms_per_pass: &'a BTreeMap<String, f64>,
+    adapter: String,
+    triangles: u32,
+    lights: u32,
+    scene: String,
+    output: String,
+    settings: &'a RenderSettings,
+}
+
+/// Wall seconds of each stage.
+#[derive(Serialize)]
+struct Seconds {
+    load: f64,
+    bvh_build: f64,
+    gpu_setup: f64,
+    render: f64,
+    write: f64,
+}
+
+/// A progress bar of `len` iterations on stderr, where it is a terminal.
+fn progress_bar(len: u32) -> Option<indicatif::ProgressBar> {
+    std::io::stderr().is_terminal().then(|| {
+        let bar = indicatif::ProgressBar::new(len as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {pos}/{len} iterations {msg}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        bar
+    })
+}
+
+/// The `render` subcommand.
+pub fn run(args: RenderArgs) -> Result<()> {
+    let settings = args.settings()?;
+
+    let t0 = Instant::now();
+    let scene = scene::load_scene(args.scene.as_deref())?;
+    let lights = LightTable::build(&scene);
+    let load_s = t0.elapsed().as_secs_f64();
+
+    let ctx = Arc::new(GpuContext::new()?);
+    let t1 = Instant::now();
+    let mut renderer = Renderer::new(ctx.clone(), &scene, &lights)?;
+    let setup_s = t1.elapsed().as_secs_f64();
+
+    let bar = progress_bar(settings.spp);
+    let out = renderer.render(&settings, &mut |n| {
+        if let Some(b) = &bar {
+            b.set_position(n as u64);
+        }
+    })?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+
+    let t2 = Instant::now();
+    output::write_exr(&args.output, &out, args.aovs)?;
+    if let Some(png) = &args.png {
+        output::write_png(png, &out)?;
+    }
+    let write_s = t2.elapsed().as_secs_f64();
+    eprintln!(
+        "rendered {} iterations of {}x{} with {} in {:.2} s on {} -> {}",
+        out.iterations,
+        out.width,
+        out.height,
+        settings.method.name(),
+        out.render_seconds,
+        ctx.adapter_info.name,
+        args.output.display()
+    );
+    if let Some(path) = &args.stats_json {
+        let stats = Stats {
+            iterations: out.iterations,
+            seconds: Seconds {
+                load: load_s,
+                bvh_build: renderer.scene.bvh_build_seconds,
+                gpu_setup: setup_s,
+                render: out.render_seconds,
+                write: write_s,
+            },
+            gpu_ms_per_pass: &out.gpu_ms,
+            adapter: ctx.adapter_description(),
+            triangles: renderer.scene.triangle_count,
+            lights: renderer.scene.light_count,
+            scene: scene::scene_name(args.scene.as_deref()),
+            output: args.output.display().to_string(),
+            settings: &settings,
+        };
+        output::write_json(path, &stats)?;
+    }
+    Ok(())
+}
