@@ -70,15 +70,15 @@ impl KernelRunner {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        let words = |label, buffer| Resource {
+        let io = |label, buffer, element_size: usize| Resource {
             label,
             buffer,
             kind: ResourceKind::Storage,
-            element_size: 4,
+            element_size: element_size as u32,
         };
         let groups = pipeline.bind_groups(device, &|name| match name {
-            "test_input" => Some(words("test_input", &input)),
-            "test_output" => Some(words("test_output", &output)),
+            "test_input" => Some(io("test_input", &input, std::mem::size_of::<I>())),
+            "test_output" => Some(io("test_output", &output, std::mem::size_of::<O>())),
             _ => {
                 let res = default_resource(name)?;
                 self.scene
