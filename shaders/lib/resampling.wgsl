@@ -48,11 +48,12 @@ struct ReuseResult {
     estimate: vec3<f32>,
 }
 
-fn reuse_params(f: FrameUniforms) -> ReuseParams {
+// The pipeline's parameters (compile-time constants: the driver drops the other modes' code).
+fn reuse_params() -> ReuseParams {
     var p: ReuseParams;
-    p.bias_mode = f.bias_mode;
-    p.weights_use_visibility = f.bias_mode != BIAS_NONE && (f.flags & FLAG_PLANT_NO_WEIGHT_VISIBILITY) == 0u;
-    p.uniform_weights = f.bias_mode == BIAS_NONE || (f.flags & FLAG_PLANT_UNIFORM_WEIGHTS) != 0u;
+    p.bias_mode = SPEC_BIAS_MODE;
+    p.weights_use_visibility = SPEC_BIAS_MODE != BIAS_NONE && (SPEC_FLAGS & FLAG_PLANT_NO_WEIGHT_VISIBILITY) == 0u;
+    p.uniform_weights = SPEC_BIAS_MODE == BIAS_NONE || (SPEC_FLAGS & FLAG_PLANT_UNIFORM_WEIGHTS) != 0u;
     return p;
 }
 

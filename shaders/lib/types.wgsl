@@ -73,20 +73,22 @@ struct FrameUniforms {
     light_count: u32,
     candidates: u32,
     neighbors: u32,
-    bias_mode: u32,
+    _pad0: u32,
     radius: f32,
     m_cap: f32,
-    flags: u32,
+    _pad1: u32,
     scene_scale: f32,               // largest absolute coordinate, for ray offsets
 }
 
-// FrameUniforms.bias_mode is one of the BIAS_* codes and FrameUniforms.flags a set of FLAG_*
-// bits, both from the generated prelude (restir_gpu::constants).
+// Each pipeline is compiled for one bias-correction mode SPEC_BIAS_MODE (a BIAS_* code) and
+// one set SPEC_FLAGS of FLAG_* bits, constants of its generated prelude
+// (restir_gpu::constants::Specialization): a branch on them costs nothing at run time, where a
+// branch on a uniform would still cost on a SIMD CPU rasteriser that runs both sides masked.
 
 // Whether this iteration's reuse passes write the selection-averaged estimate to radiance and
 // shade adds it (Shading::Inputs).
-fn shades_inputs(f: FrameUniforms) -> bool {
-    return (f.flags & FLAG_SHADE_INPUTS) != 0u;
+fn shades_inputs() -> bool {
+    return (SPEC_FLAGS & FLAG_SHADE_INPUTS) != 0u;
 }
 
 // The visible surface of a pixel for this iteration (the G-buffer).

@@ -33,7 +33,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         reservoirs_out[index] = canonical;
         return;
     }
-    let params = reuse_params(frame);
+    let params = reuse_params();
     var inputs = reuse_inputs(index, canonical.m, true);
     let q = surfaces[index];
     var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_ITERATION_REUSE);
@@ -55,7 +55,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let result = resample(&inputs, params, &rng);
     reservoirs_out[index] = result.reservoir;
-    if shades_inputs(frame) {
+    if shades_inputs() {
         radiance[index] = vec4<f32>(result.estimate, 1.0);
     }
 }

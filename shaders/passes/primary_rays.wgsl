@@ -28,7 +28,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let index = pixel_index(p);
     var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_PRIMARY);
     var jitter = vec2<f32>(rng_next_f32(&rng), rng_next_f32(&rng));
-    if (frame.flags & FLAG_PIXEL_CENTERS) != 0u {
+    if (SPEC_FLAGS & FLAG_PIXEL_CENTERS) != 0u {
         jitter = vec2<f32>(0.5);
     }
     let ray = camera_ray(vec2<f32>(p) + jitter);

@@ -1,6 +1,6 @@
 // spatial_reuse: one pass of spatial reuse. Each pixel combines its own (canonical) reservoir
 // with those of frame.neighbors random pixels in a disk of frame.radius pixels, by
-// generalised RIS with the bias-correction mode frame.bias_mode (see lib/resampling.wgsl;
+// generalised RIS with the bias-correction mode SPEC_BIAS_MODE (see lib/resampling.wgsl;
 // Bitterli et al. 2020 section 4, Lin et al. 2022; the founding document 2.3.1 and 2.4).
 // N passes ping-pong between two reservoir buffers.
 //
@@ -28,7 +28,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         reservoirs_out[index] = canonical;
         return;
     }
-    let params = reuse_params(frame);
+    let params = reuse_params();
     var inputs = reuse_inputs(index, canonical.m, false);
     let q = surfaces[index];
     var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_SPATIAL_REUSE + pass_uniforms.pass_index);
@@ -46,7 +46,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let result = resample(&inputs, params, &rng);
     reservoirs_out[index] = result.reservoir;
-    if shades_inputs(frame) {
+    if shades_inputs() {
         radiance[index] = vec4<f32>(result.estimate, 1.0);
     }
 }

@@ -96,10 +96,10 @@ pub struct FrameUniforms {
     pub light_count: u32,
     pub candidates: u32,
     pub neighbors: u32,
-    pub bias_mode: u32,
+    pub _pad0: u32,
     pub radius: f32,
     pub m_cap: f32,
-    pub flags: u32,
+    pub _pad1: u32,
     pub scene_scale: f32,
 }
 assert_size!(FrameUniforms, 112);
@@ -222,7 +222,7 @@ mod tests {
             "camera_up" => camera_up, "camera_forward" => camera_forward,
             "width" => width, "height" => height, "iteration" => iteration, "seed" => seed,
             "light_count" => light_count, "candidates" => candidates, "neighbors" => neighbors,
-            "bias_mode" => bias_mode, "radius" => radius, "m_cap" => m_cap, "flags" => flags,
+            "_pad0" => _pad0, "radius" => radius, "m_cap" => m_cap, "_pad1" => _pad1,
             "scene_scale" => scene_scale]);
         check_layout!(m, "Surface", Surface, [
             "position" => position, "hit" => hit, "normal" => normal, "depth" => depth,

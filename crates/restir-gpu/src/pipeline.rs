@@ -4,6 +4,7 @@
 //! element size is an error naming the pass and the binding, never a silent misbinding.
 
 use crate::{
+    constants::Specialization,
     context::GpuError,
     reflect::{self, Binding, BindingKind, EntryPoint},
     shaders,
@@ -97,17 +98,18 @@ impl BindGroups {
 }
 
 impl Pipeline {
-    /// Composes, validates and reflects `source`, then builds its layouts and pipeline.
-    /// `dynamic(name)` says which uniform bindings take a per-dispatch offset. Bounds checks
-    /// stay on (a BVH bug must not become a lost device).
+    /// Composes `source` for `spec`, validates and reflects it, then builds its layouts and
+    /// pipeline. `dynamic(name)` says which uniform bindings take a per-dispatch offset.
+    /// Bounds checks stay on (a BVH bug must not become a lost device).
     pub fn new(
         device: &wgpu::Device,
         label: &str,
         source: &str,
         entry: &str,
+        spec: &Specialization,
         dynamic: &dyn Fn(&str) -> bool,
     ) -> Result<Self, GpuError> {
-        let wgsl = shaders::compose_source(label, source)?;
+        let wgsl = shaders::compose_specialized(label, source, spec)?;
         let (module, info) = shaders::validate(label, &wgsl)?;
         let reflected = reflect::reflect(label, &module, &info, entry)?;
         let groups = reflected.group_count();

@@ -7,12 +7,12 @@ use std::{collections::BTreeMap, sync::Arc, time::Instant};
 use restir_scene::{lights::LightTable, Camera, Scene};
 
 use crate::{
-    constants::{self, bias_code},
+    constants::{self, bias_code, Specialization},
     context::{GpuContext, GpuError},
     frame::{Frame, MAX_BATCH},
     layout::{Accumulator, FrameUniforms, Status},
-    passes,
-    pipeline::{BindGroups, Pipeline, Resource},
+    passes::{self, Pass},
+    pipeline::{BindGroups, Pipeline},
     scene_buffers::SceneBuffers,
     schedule::{self, Res, Step},
     settings::{Method, RenderSettings, Shading},
@@ -83,34 +83,42 @@ pub fn dynamic_uniform(name: &str) -> bool {
     schedule::default_resource(name) == Some(Res::FrameUniforms)
 }
 
-/// Every pass, compiled once.
-pub struct Pipelines(BTreeMap<&'static str, Pipeline>);
+/// The pipelines compiled so far, one per pass and specialization, each compiled at its first
+/// use.
+#[derive(Default)]
+pub struct Pipelines(BTreeMap<(&'static str, Specialization), Pipeline>);
 
 impl Pipelines {
-    pub fn new(device: &wgpu::Device) -> Result<Self, GpuError> {
-        let mut map = BTreeMap::new();
-        for pass in passes::ALL {
+    pub fn get_or_create(
+        &mut self,
+        device: &wgpu::Device,
+        pass: &'static Pass,
+        spec: Specialization,
+    ) -> Result<&Pipeline, GpuError> {
+        let key = (pass.name, spec);
+        if !self.0.contains_key(&key) {
             let p = Pipeline::new(
                 device,
                 pass.name,
                 pass.source,
                 passes::ENTRY_POINT,
+                &spec,
                 &dynamic_uniform,
             )?;
-            map.insert(pass.name, p);
+            self.0.insert(key, p);
         }
-        Ok(Self(map))
+        Ok(&self.0[&key])
     }
 
-    pub fn get(&self, name: &str) -> &Pipeline {
-        &self.0[name]
+    fn get(&self, key: &(&'static str, Specialization)) -> &Pipeline {
+        &self.0[key]
     }
 }
 
 /// A step ready to record: its pipeline and bind groups for both G-buffer parities.
 enum Recorded {
     Dispatch {
-        name: &'static str,
+        key: (&'static str, Specialization),
         groups: [BindGroups; 2],
     },
     Copy {
@@ -131,11 +139,10 @@ pub struct Renderer {
 impl Renderer {
     pub fn new(ctx: Arc<GpuContext>, scene: &Scene, lights: &LightTable) -> Result<Self, GpuError> {
         let scene_buffers = SceneBuffers::new(&ctx, scene, lights)?;
-        let pipelines = Pipelines::new(&ctx.device)?;
         Ok(Self {
             ctx,
             scene: scene_buffers,
-            pipelines,
+            pipelines: Pipelines::default(),
             camera: scene.camera,
             frame: None,
         })
@@ -152,9 +159,9 @@ impl Renderer {
         reuses && r.shading == Shading::Inputs && r.bias != restir_math::gris::BiasMode::None
     }
 
-    fn frame_uniforms(&self, s: &RenderSettings, iteration: u32) -> FrameUniforms {
-        let c = &self.camera;
-        let v4 = |v: glam::Vec3, w: f32| [v.x, v.y, v.z, w];
+    /// What iteration `iteration`'s pipelines are compiled for (only whether it is the first
+    /// matters).
+    pub fn specialization(s: &RenderSettings, iteration: u32) -> Specialization {
         let mut flags = 0;
         let restir = s.method.restir_settings().copied().unwrap_or_default();
         #[cfg(feature = "testing")]
@@ -172,6 +179,16 @@ impl Renderer {
         if Self::shades_inputs(s, iteration) {
             flags |= constants::FLAG_SHADE_INPUTS;
         }
+        Specialization {
+            bias_mode: bias_code(restir.bias),
+            flags,
+        }
+    }
+
+    fn frame_uniforms(&self, s: &RenderSettings, iteration: u32) -> FrameUniforms {
+        let c = &self.camera;
+        let v4 = |v: glam::Vec3, w: f32| [v.x, v.y, v.z, w];
+        let restir = s.method.restir_settings().copied().unwrap_or_default();
         FrameUniforms {
             camera_position: v4(c.position(), (0.5 * c.yfov).tan()),
             camera_right: v4(c.right(), s.width as f32 / s.height as f32),
@@ -184,37 +201,32 @@ impl Renderer {
             light_count: self.scene.light_count,
             candidates: s.method.candidates().unwrap_or(restir.candidates),
             neighbors: restir.neighbors,
-            bias_mode: bias_code(restir.bias),
             radius: restir.radius,
             m_cap: restir.m_cap,
-            flags,
             scene_scale: self.scene.scene_scale,
+            ..Default::default()
         }
     }
 
-    /// The buffer `res` of this renderer's scene or `frame`, at G-buffer parity `parity`.
-    fn resource<'a>(&'a self, frame: &'a Frame, res: Res, parity: usize) -> Option<Resource<'a>> {
-        self.scene
-            .resource(res)
-            .or_else(|| frame.resource(res, parity))
-    }
-
-    /// The steps of an iteration with their bind groups.
-    fn prepare(&self, frame: &Frame, steps: &[Step]) -> Result<Vec<Recorded>, GpuError> {
+    /// The steps of iteration `iteration` with their pipelines and bind groups.
+    fn prepare(&mut self, s: &RenderSettings, iteration: u32) -> Result<Vec<Recorded>, GpuError> {
         let device = &self.ctx.device;
-        steps
+        let frame = self.frame.as_ref().expect("the frame is built first");
+        let scene = &self.scene;
+        let spec = Self::specialization(s, iteration);
+        schedule::schedule(s, iteration)
             .iter()
             .map(|step| match step {
                 Step::Dispatch { pass, .. } => {
-                    let pipeline = self.pipelines.get(pass.name);
+                    let pipeline = self.pipelines.get_or_create(device, pass, spec)?;
                     let groups = |parity: usize| {
                         pipeline.bind_groups(device, &|name| {
-                            step.resource(name)
-                                .and_then(|res| self.resource(frame, res, parity))
+                            let res = step.resource(name)?;
+                            scene.resource(res).or_else(|| frame.resource(res, parity))
                         })
                     };
                     Ok(Recorded::Dispatch {
-                        name: pass.name,
+                        key: (pass.name, spec),
                         groups: [groups(0)?, groups(1)?],
                     })
                 }
@@ -239,8 +251,9 @@ impl Renderer {
         let parity = (iteration % 2) as usize;
         for step in steps {
             match step {
-                Recorded::Dispatch { name, groups } => {
-                    let pipeline = self.pipelines.get(name);
+                Recorded::Dispatch { key, groups } => {
+                    let pipeline = self.pipelines.get(key);
+                    let name = key.0;
                     let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                         label: Some(name),
                         timestamp_writes: timer.span(name),
@@ -281,10 +294,10 @@ impl Renderer {
         if rebuild {
             self.frame = Some(Frame::new(&self.ctx, s.width, s.height, spatial_passes)?);
         }
-        let frame = self.frame.as_ref().expect("frame built above");
         // The first iteration's steps, and every later one's.
-        let first = self.prepare(frame, &schedule::schedule(s, 0))?;
-        let later = self.prepare(frame, &schedule::schedule(s, 1))?;
+        let first = self.prepare(s, 0)?;
+        let later = self.prepare(s, 1)?;
+        let frame = self.frame.as_ref().expect("frame built above");
         let ctx = &self.ctx;
         let mut timer = GpuTimer::new(ctx);
         ctx.queue

@@ -11,6 +11,8 @@ use std::collections::HashSet;
 
 use thiserror::Error;
 
+use crate::constants::Specialization;
+
 macro_rules! wgsl_table {
     ($dir:literal: $($name:literal),* $(,)?) => {
         &[$(($name, include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shaders/", $dir, "/", $name, ".wgsl")))),*]
@@ -69,9 +71,20 @@ pub fn compose_test_kernel(name: &str) -> Result<String, ShaderError> {
 }
 
 /// Resolves the imports of a WGSL source, after the generated prelude of shared constants
-/// ([`crate::constants::prelude`]).
+/// ([`crate::constants::prelude`]) and the default specialization.
 pub fn compose_source(name: &str, source: &str) -> Result<String, ShaderError> {
+    compose_specialized(name, source, &Specialization::default())
+}
+
+/// Resolves the imports of a WGSL source, after the prelude of shared constants and of the
+/// pipeline's specialization.
+pub fn compose_specialized(
+    name: &str,
+    source: &str,
+    spec: &Specialization,
+) -> Result<String, ShaderError> {
     let mut out = crate::constants::prelude();
+    out.push_str(&spec.prelude());
     let mut included = HashSet::new();
     append(name, source, &mut included, &mut out)?;
     Ok(out)

@@ -58,7 +58,14 @@ impl KernelRunner {
             .find(|(n, _)| *n == shader)
             .map(|(_, s)| *s)
             .ok_or_else(|| shaders::ShaderError::Unknown(shader.to_string()))?;
-        let pipeline = Pipeline::new(device, entry, source, entry, &dynamic_uniform)?;
+        let pipeline = Pipeline::new(
+            device,
+            entry,
+            source,
+            entry,
+            &Default::default(),
+            &dynamic_uniform,
+        )?;
         let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("test_input"),
             contents: bytemuck::cast_slice(input),
