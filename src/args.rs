@@ -9,7 +9,7 @@ use anyhow::Result;
 use clap::Args;
 use restir_gpu::{
     constants::MAX_NEIGHBORS, settings::DEFAULT_CANDIDATES, BiasMode, Method, RenderSettings,
-    RestirSettings, Shading,
+    RestirSettings, Shading, Visibility,
 };
 
 /// Every restir default.
@@ -66,9 +66,18 @@ pub struct EstimatorArgs {
     /// Estimator: nee (baseline), ris (RIS + visibility, no reuse) or restir.
     #[arg(long, default_value = Method::default().name())]
     pub method: Method,
-    /// Bias correction: none (biased 1/M), naive (1/Z), mis, hmis, pairwise.
+    /// Bias correction, with its shadow rays per pixel per reuse pass of K neighbours
+    /// (--visibility reuse): none (biased 1/M; 0), naive (1/Z; about K(K+1)), mis (the
+    /// balance heuristic over every pair; about K(K+1)), hmis (mis over similar neighbours),
+    /// pairwise (2K), post-mis (the balance heuristic evaluated for the selected sample
+    /// only; K).
     #[arg(long, default_value_t = restir_defaults().bias)]
     pub bias: BiasMode,
+    /// Where visibility enters restir: reuse (a shadow ray per initial sample and V in every
+    /// target and weight, the rays of --bias) or shade (no visibility in any target or
+    /// weight, no ray in the reuse, one shadow ray when shading the selected sample).
+    #[arg(long, default_value = restir_defaults().visibility.name())]
+    pub visibility: Visibility,
     /// Reuse the previous iteration's reservoirs (restir; the default).
     #[arg(long, overrides_with = "no_reuse_iterations")]
     pub reuse_iterations: bool,
@@ -97,6 +106,7 @@ impl EstimatorArgs {
             bias: self.bias,
             reuse_iterations,
             shading: self.shading,
+            visibility: self.visibility,
             ..self.resampling.restir()
         }
     }

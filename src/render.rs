@@ -15,12 +15,21 @@ struct Stats<'a> {
     iterations: u32,
     seconds: Seconds,
     gpu_ms_per_pass: &'a BTreeMap<String, f64>,
+    /// Rays traced, counted on the GPU: in all, and per pixel per iteration.
+    rays: restir_gpu::RayCounts,
+    rays_per_pixel_iteration: RaysPerPixel,
     adapter: String,
     triangles: u32,
     lights: u32,
     scene: String,
     output: String,
     settings: &'a RenderSettings,
+}
+
+#[derive(Serialize)]
+struct RaysPerPixel {
+    closest: f64,
+    shadow: f64,
 }
 
 /// Wall seconds of each stage.
@@ -99,6 +108,15 @@ pub fn run(args: RenderArgs) -> Result<()> {
                 write: write_s,
             },
             gpu_ms_per_pass: &out.gpu_ms,
+            rays: out.rays,
+            rays_per_pixel_iteration: {
+                let n =
+                    (out.width as f64 * out.height as f64 * out.iterations.max(1) as f64).max(1.0);
+                RaysPerPixel {
+                    closest: out.rays.closest as f64 / n,
+                    shadow: out.rays.shadow as f64 / n,
+                }
+            },
             adapter: ctx.adapter_description(),
             triangles: renderer.scene.triangle_count,
             lights: renderer.scene.light_count,

@@ -1,7 +1,8 @@
 //! Bitwise regression of the images: every method, bias mode, shading and switch on the
 //! bundled scenes, rendered at a fixed seed and hashed (FNV-1a over the bits of every output
 //! channel), against `tests/golden/checksums.txt`, recorded before a refactoring that must not
-//! change a single bit.
+//! change a single bit. (Recorded before the frame-as-data refactoring; the nee rows were
+//! recorded again when nee gained its BSDF sample, and rows were added with new modes.)
 //!
 //! Floating point on another device (or another Mesa) gives other bits, so the checksums are
 //! keyed by adapter: on the recorded one every checksum must match exactly; on another adapter
@@ -15,6 +16,7 @@ use std::{collections::BTreeMap, fmt::Write as _, path::PathBuf};
 
 use restir_gpu::{
     BiasMode, Method, PlantedBias, RenderOutput, RenderSettings, Renderer, RestirSettings, Shading,
+    Visibility,
 };
 use restir_scene::lights::{luminance, LightTable};
 
@@ -133,6 +135,24 @@ fn configurations() -> Vec<(String, RenderSettings)> {
                 bias: BiasMode::Pairwise,
                 spatial_passes: 3,
                 m_cap: 2.5,
+                ..restir
+            })),
+        ),
+        (
+            "restir-pairwise-unshadowed".to_string(),
+            with(Method::Restir(RestirSettings {
+                bias: BiasMode::Pairwise,
+                visibility: Visibility::Shade,
+                shading: Shading::Selected,
+                ..restir
+            })),
+        ),
+        (
+            "restir-post-mis-noreuse-unshadowed".to_string(),
+            with(Method::Restir(RestirSettings {
+                bias: BiasMode::PostMis,
+                visibility: Visibility::Shade,
+                reuse_iterations: false,
                 ..restir
             })),
         ),

@@ -157,10 +157,12 @@ fn traverse(ray_in: Ray, any_hit: bool) -> Hit {
 }
 
 fn trace_closest(ray: Ray) -> Hit {
+    atomicAdd(&status.closest_rays, 1u);
     return traverse(ray, false);
 }
 
 // True when something blocks the ray within [tmin, tmax].
 fn trace_occluded(ray: Ray) -> bool {
+    atomicAdd(&status.shadow_rays, 1u);
     return traverse(ray, true).triangle != NO_HIT;
 }

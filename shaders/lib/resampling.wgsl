@@ -34,6 +34,8 @@ struct ReuseInputs {
 // How a step weighs its inputs.
 struct ReuseParams {
     bias_mode: u32,
+    // The resampling target p_hat_q includes V_q (every unbiased mode unless unshadowed).
+    target_uses_visibility: bool,
     // p_hat_j in the weights includes V_j (every unbiased mode, unless a test plants a bias).
     weights_use_visibility: bool,
     // Test only: m_i = M_i / sum M whatever the mode.
@@ -52,7 +54,9 @@ struct ReuseResult {
 fn reuse_params() -> ReuseParams {
     var p: ReuseParams;
     p.bias_mode = SPEC_BIAS_MODE;
-    p.weights_use_visibility = SPEC_BIAS_MODE != BIAS_NONE && (SPEC_FLAGS & FLAG_PLANT_NO_WEIGHT_VISIBILITY) == 0u;
+    let unshadowed = (SPEC_FLAGS & FLAG_UNSHADOWED) != 0u;
+    p.target_uses_visibility = SPEC_BIAS_MODE != BIAS_NONE && !unshadowed;
+    p.weights_use_visibility = p.target_uses_visibility && (SPEC_FLAGS & FLAG_PLANT_NO_WEIGHT_VISIBILITY) == 0u;
     p.uniform_weights = SPEC_BIAS_MODE == BIAS_NONE || (SPEC_FLAGS & FLAG_PLANT_UNIFORM_WEIGHTS) != 0u;
     return p;
 }
@@ -135,7 +139,7 @@ fn known_weight_target(inputs: ptr<function, ReuseInputs>, params: ReuseParams, 
 fn canonical_contribution(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32, x: Reservoir) -> vec3<f32> {
     let s = input_surface(inputs, 0u);
     let c = unshadowed_contribution(s, x.light, x.u, x.v);
-    if params.bias_mode == BIAS_NONE || i == 0u || luminance(c.value) <= 0.0 {
+    if !params.target_uses_visibility || i == 0u || luminance(c.value) <= 0.0 {
         return c.value;
     }
     if visible(s, c.wi, c.distance) {
@@ -165,9 +169,61 @@ fn mis_weight(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32, x
     return weight_of(params.bias_mode, params.uniform_weights, &w, i);
 }
 
+// post-mis (Bitterli et al. 2020's unbiased algorithm with the balance heuristic): select
+// with w_i = M_i p_hat_q(X_i) W_i, p_hat_q unshadowed, then evaluate only the selected
+// Y = X_s at every input, one shadow ray each (none for s itself, visible from s since
+// W_s > 0): W = w_sum m_s(Y) V_q(Y) / (M_s p_hat_q(Y)) with
+// m_s(Y) = M_s p_hat_s(Y) V_s(Y) / sum_j M_j p_hat_j(Y) V_j(Y). K rays for K neighbours.
+fn resample_post_selection(inputs: ptr<function, ReuseInputs>, params: ReuseParams, rng: ptr<function, Rng>) -> ReuseResult {
+    var out = reservoir_empty();
+    var p_selected = 0.0;
+    var selected = 0u;
+    for (var i = 0u; i < (*inputs).count; i++) {
+        let x = input_reservoir(inputs, i);
+        var weight = 0.0;
+        var p_q = 0.0;
+        if x.light != NO_LIGHT && x.big_w > 0.0 {
+            p_q = target_pdf(input_surface(inputs, 0u), x.light, x.u, x.v);
+            weight = x.m * p_q * x.big_w;
+        }
+        if reservoir_merge(&out, x, weight, x.m, rng_next_f32(rng)) {
+            p_selected = p_q;
+            selected = i;
+        }
+    }
+    var result: ReuseResult;
+    out.big_w = 0.0;
+    result.estimate = vec3<f32>(0.0);
+    if out.light != NO_LIGHT && p_selected > 0.0 {
+        var w: WeightInputs;
+        w.count = (*inputs).count;
+        for (var j = 0u; j < w.count; j++) {
+            w.m[j] = (*inputs).m[j];
+            if j == selected || !params.weights_use_visibility {
+                w.p[j] = target_pdf(input_surface(inputs, j), out.light, out.u, out.v);
+            } else {
+                w.p[j] = target_pdf_visible(input_surface(inputs, j), out.light, out.u, out.v);
+            }
+        }
+        // V_q(Y): known for the canonical's own sample, traced (in w.p[0]) otherwise.
+        let visible_q = selected == 0u || !params.target_uses_visibility || w.p[0] > 0.0;
+        if visible_q {
+            let m_s = weight_balance(&w, selected, false);
+            out.big_w = out.w_sum * m_s / (w.m[selected] * p_selected);
+            let c = unshadowed_contribution(input_surface(inputs, 0u), out.light, out.u, out.v);
+            result.estimate = c.value * out.big_w;
+        }
+    }
+    result.reservoir = out;
+    return result;
+}
+
 // Combines the inputs into one reservoir for the canonical surface (input 0), and the
 // selection-averaged estimate of its shading.
 fn resample(inputs: ptr<function, ReuseInputs>, params: ReuseParams, rng: ptr<function, Rng>) -> ReuseResult {
+    if params.bias_mode == BIAS_POST_MIS {
+        return resample_post_selection(inputs, params, rng);
+    }
     var out = reservoir_empty();
     var p_selected = 0.0;
     var estimate = vec3<f32>(0.0);

@@ -16,7 +16,7 @@ struct TriangleAttributes {
     n1: vec4<f32>,
     n2: vec4<f32>,
     uv01: vec4<f32>,   // (u0, v0, u1, v1)
-    uv2: vec4<f32>,    // (u2, v2, -, -)
+    uv2: vec4<f32>,    // (u2, v2, bits of the triangle's light index or NO_LIGHT, -)
 }
 
 // BVH2 node: inner when count == 0 (children at first and first + 1), else a leaf of `count`
@@ -114,11 +114,13 @@ struct Accumulator {
 }
 
 // Error counters the host checks after each iteration.
+// Error counters the host checks after each submission, and the rays traced (counted on the
+// GPU, read and reset per submission).
 struct Status {
     stack_overflows: atomic<u32>,
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
+    closest_rays: atomic<u32>,
+    shadow_rays: atomic<u32>,
+    _pad: u32,
 }
 
 // A light sample: which light, and the two uniforms that place the point on it.

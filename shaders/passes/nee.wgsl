@@ -1,6 +1,9 @@
-// nee: the baseline estimator. One light sample per pixel per iteration from the power-
-// proportional source pdf p(y) = pmf(light) * (1/area or 1), a shadow ray, and
-// radiance = Le_seen + f * Le * G * V / p(y).
+// nee: the baseline estimator, as Mitsuba 3's `direct` integrator: per pixel per iteration one
+// light sample from the power-proportional source pdf p_l(y) = pmf(light) * (1/area or 1) with
+// a shadow ray, and one cosine-sampled BSDF ray (pdf p_b), combined by the balance heuristic
+// in the area measure: radiance = Le_seen + f Le G V / p_l * p_l / (p_l + p_b_area)
+// + f Le cos / p_b * p_b / (p_b + p_l_solid_angle) for a BSDF ray that hits an emitter's front.
+// Punctual lights have no p_b: their weight is 1.
 //
 // Reads: the scene, surfaces. Writes: radiance[pixel] (this iteration's estimate).
 // Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
@@ -11,6 +14,7 @@
 #import bindings_frame
 #import lights
 #import shading
+#import bsdf_sampling
 
 const STREAM_NEE: u32 = 1u;
 
@@ -29,9 +33,21 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let u = rng_next_f32(&rng);
         let v = rng_next_f32(&rng);
         let c = unshadowed_contribution(s, light, u, v);
-        let pdf = light_source_pdf(light, light_point(light, u, v));
+        let lp = light_point(light, u, v);
+        let pdf = light_source_pdf(light, lp);
         if pdf > 0.0 && any(c.value > vec3<f32>(0.0)) && visible(s, c.wi, c.distance) {
-            result += c.value / pdf;
+            let p_b = bsdf_pdf_of_light_point(s, lp, c.wi, c.distance);
+            result += c.value / pdf * (pdf / (pdf + p_b));
+        }
+        let wi = sample_cosine(s.normal, rng_next_f32(&rng), rng_next_f32(&rng));
+        if dot(wi, s.geometric_normal) > 0.0 && dot(wi, s.normal) > 0.0 {
+            let origin = offset_ray_origin(s.position, s.geometric_normal);
+            let e = find_emitter(Ray(origin, wi, 0.0, F32_MAX));
+            if e.found {
+                // f cos / p_b = albedo for the Lambert lobe.
+                let p_b = cosine_pdf(s.normal, wi);
+                result += s.albedo * e.radiance * (p_b / (p_b + e.light_pdf_solid_angle));
+            }
         }
     }
     radiance[index] = vec4<f32>(result, 1.0);

@@ -37,9 +37,11 @@ pub struct CompareArgs {
     #[arg(long, conflicts_with = "time_budget")]
     pub no_equal_time: bool,
     /// Only these configurations (comma-separated labels: nee, ris, restir-none,
-    /// restir-naive, restir-mis, restir-hmis, restir-pairwise, restir-mis-no-reuse,
-    /// restir-mis-selected, restir-mis-no-reuse-selected); nee is always rendered, as the
-    /// baseline of the ratios.
+    /// restir-naive, restir-mis, restir-hmis, restir-pairwise, restir-post-mis,
+    /// restir-mis-no-reuse, restir-mis-selected, restir-mis-no-reuse-selected,
+    /// restir-post-mis-no-reuse, restir-pairwise[-no-reuse]-unshadowed,
+    /// restir-post-mis[-no-reuse]-unshadowed); nee is always rendered, as the baseline of
+    /// the ratios.
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
     #[command(flatten)]

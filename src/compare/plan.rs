@@ -3,7 +3,7 @@
 use std::time::Duration;
 
 use anyhow::{Context, Result};
-use restir_gpu::{BiasMode, Method, RenderSettings, RestirSettings, Shading};
+use restir_gpu::{BiasMode, Method, RenderSettings, RestirSettings, Shading, Visibility};
 
 /// Iterations a time-budgeted render may run at most (the budget ends it long before).
 const EQUAL_TIME_MAX_SPP: u32 = 1 << 24;
@@ -19,6 +19,7 @@ pub enum Configuration {
         bias: BiasMode,
         reuse_iterations: bool,
         shading: Shading,
+        visibility: Visibility,
     },
 }
 
@@ -37,6 +38,17 @@ impl Configuration {
             bias,
             reuse_iterations,
             shading: Shading::Inputs,
+            visibility: Visibility::Reuse,
+        }
+    }
+
+    /// restir with visibility only in the shading (which then shades the selected sample).
+    pub const fn unshadowed(bias: BiasMode, reuse_iterations: bool) -> Self {
+        Self::Restir {
+            bias,
+            reuse_iterations,
+            shading: Shading::Selected,
+            visibility: Visibility::Shade,
         }
     }
 
@@ -46,11 +58,13 @@ impl Configuration {
             Self::Restir {
                 bias,
                 reuse_iterations,
+                visibility,
                 ..
             } => Self::Restir {
                 bias,
                 reuse_iterations,
                 shading,
+                visibility,
             },
             other => other,
         }
@@ -65,12 +79,13 @@ impl Configuration {
         }
     }
 
-    /// `nee`, `ris`, `restir-<bias>[-no-reuse][-selected]`.
+    /// `nee`, `ris`, `restir-<bias>[-no-reuse][-selected][-unshadowed]`.
     pub fn label(&self) -> String {
         let Self::Restir {
             bias,
             reuse_iterations,
             shading,
+            visibility,
         } = *self
         else {
             return self.method_name().to_string();
@@ -79,8 +94,11 @@ impl Configuration {
         if !reuse_iterations {
             label.push_str("-no-reuse");
         }
-        if shading == Shading::Selected {
+        if shading == Shading::Selected && visibility == Visibility::Reuse {
             label.push_str("-selected");
+        }
+        if visibility == Visibility::Shade {
+            label.push_str("-unshadowed");
         }
         label
     }
@@ -103,10 +121,22 @@ impl Configuration {
         }
     }
 
-    /// The shading of the final reservoirs, where the method has them.
+    /// The shading of the final reservoirs, where the method has them: `selected` wherever
+    /// the mode cannot shade the inputs ([`RestirSettings::shades_inputs`]).
     pub fn shading(&self) -> Option<Shading> {
+        match self.settings(&RenderSettings::default()).method {
+            Method::Restir(r) if r.shading == Shading::Inputs && !r.shades_inputs() => {
+                Some(Shading::Selected)
+            }
+            Method::Restir(r) => Some(r.shading),
+            _ => None,
+        }
+    }
+
+    /// Where visibility enters, where the method reuses.
+    pub fn visibility(&self) -> Option<Visibility> {
         match self {
-            Self::Restir { shading, .. } => Some(*shading),
+            Self::Restir { visibility, .. } => Some(*visibility),
             _ => None,
         }
     }
@@ -126,10 +156,12 @@ impl Configuration {
                 bias,
                 reuse_iterations,
                 shading,
+                visibility,
             } => Method::Restir(RestirSettings {
                 bias,
                 reuse_iterations,
                 shading,
+                visibility,
                 ..resampling
             }),
         };
@@ -155,6 +187,11 @@ pub fn standard_configurations() -> Vec<Configuration> {
         mis(false),
         mis(true).with_shading(Shading::Selected),
         mis(false).with_shading(Shading::Selected),
+        Configuration::restir(BiasMode::PostMis, false),
+        Configuration::unshadowed(BiasMode::Pairwise, true),
+        Configuration::unshadowed(BiasMode::Pairwise, false),
+        Configuration::unshadowed(BiasMode::PostMis, true),
+        Configuration::unshadowed(BiasMode::PostMis, false),
     ]);
     configs
 }

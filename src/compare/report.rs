@@ -2,7 +2,7 @@
 
 use std::{collections::BTreeMap, fmt::Write as _};
 
-use restir_gpu::{BiasMode, RenderSettings, Shading};
+use restir_gpu::{BiasMode, RenderSettings, Shading, Visibility};
 use serde::Serialize;
 
 use super::{
@@ -11,11 +11,12 @@ use super::{
 };
 
 /// The table's columns.
-const HEADER: [&str; 11] = [
+const HEADER: [&str; 12] = [
     "method",
     "bias",
     "reuse it.",
     "shading",
+    "visib.",
     "spp",
     "wall s",
     "gpu ms/it",
@@ -27,7 +28,7 @@ const HEADER: [&str; 11] = [
 
 /// Whether column `i` holds text (left-aligned) rather than numbers (right-aligned).
 fn is_text(i: usize) -> bool {
-    i < 4 || i == 7
+    i < 5 || i == 8
 }
 
 /// `1.234e-3`: relMSE spans decades.
@@ -45,7 +46,7 @@ fn or_dash(name: Option<&'static str>) -> &'static str {
 }
 
 /// A row's cells, in [`HEADER`]'s order.
-fn cells(r: &Row) -> [String; 11] {
+fn cells(r: &Row) -> [String; 12] {
     let c = &r.config;
     let passes = r
         .passes_by_time()
@@ -59,6 +60,7 @@ fn cells(r: &Row) -> [String; 11] {
         or_dash(c.bias().map(BiasMode::name)).to_string(),
         or_dash(c.reuse_iterations().map(|on| if on { "on" } else { "off" })).to_string(),
         or_dash(c.shading().map(Shading::name)).to_string(),
+        or_dash(c.visibility().map(Visibility::name)).to_string(),
         r.spp.to_string(),
         format!("{:.2}", r.wall_s),
         format!("{:.1}", r.gpu_ms_per_iteration()),
@@ -72,7 +74,7 @@ fn cells(r: &Row) -> [String; 11] {
 /// One titled section of the table: the header and the rows, each column as wide as its
 /// widest cell.
 fn section(s: &mut String, title: &str, rows: &[Row]) {
-    let cells: Vec<[String; 11]> = rows.iter().map(cells).collect();
+    let cells: Vec<[String; 12]> = rows.iter().map(cells).collect();
     let widths: Vec<usize> = (0..HEADER.len())
         .map(|i| {
             cells
@@ -181,6 +183,7 @@ pub struct RowReport<'a> {
     pub bias: Option<BiasMode>,
     pub reuse_iterations: Option<bool>,
     pub shading: Option<Shading>,
+    pub visibility: Option<Visibility>,
     pub spp: u32,
     pub wall_s: f64,
     pub gpu_ms_per_iteration: f64,
@@ -202,6 +205,7 @@ impl<'a> RowReport<'a> {
             bias: r.config.bias(),
             reuse_iterations: r.config.reuse_iterations(),
             shading: r.config.shading(),
+            visibility: r.config.visibility(),
             spp: r.spp,
             wall_s: r.wall_s,
             gpu_ms_per_iteration: r.gpu_ms_per_iteration(),

@@ -40,6 +40,8 @@ pub const FLAG_PIXEL_CENTERS: u32 = 4;
 /// The reuse passes write sum_i m_i W_i f V to `radiance` and `shade` adds it
 /// (`Shading::Inputs`).
 pub const FLAG_SHADE_INPUTS: u32 = 8;
+/// `Visibility::Shade`: no visibility in any target or weight; `shade` traces V.
+pub const FLAG_UNSHADOWED: u32 = 16;
 
 /// `FrameUniforms.bias_mode` of a bias-correction mode.
 pub fn bias_code(mode: BiasMode) -> u32 {
@@ -49,6 +51,7 @@ pub fn bias_code(mode: BiasMode) -> u32 {
         BiasMode::Mis => 2,
         BiasMode::Hmis => 3,
         BiasMode::Pairwise => 4,
+        BiasMode::PostMis => 5,
     }
 }
 
@@ -102,13 +105,17 @@ pub fn shared() -> Vec<(String, Value)> {
         ),
         ("FLAG_PIXEL_CENTERS", FLAG_PIXEL_CENTERS),
         ("FLAG_SHADE_INPUTS", FLAG_SHADE_INPUTS),
+        ("FLAG_UNSHADOWED", FLAG_UNSHADOWED),
     ]
     .into_iter()
     .map(|(n, v)| (n.to_string(), Value::U32(v)))
     .collect();
     for mode in BiasMode::ALL {
         out.push((
-            format!("BIAS_{}", mode.name().to_ascii_uppercase()),
+            format!(
+                "BIAS_{}",
+                mode.name().to_ascii_uppercase().replace('-', "_")
+            ),
             Value::U32(bias_code(mode)),
         ));
     }

@@ -113,7 +113,10 @@ mod tests {
         }
         // The codes the renderer writes are the ones the shaders compare against.
         for mode in restir_math::gris::BiasMode::ALL {
-            let name = format!("BIAS_{}", mode.name().to_ascii_uppercase());
+            let name = format!(
+                "BIAS_{}",
+                mode.name().to_ascii_uppercase().replace('-', "_")
+            );
             assert_eq!(
                 prelude_value(&module, &name),
                 Some(constants::bias_code(mode))

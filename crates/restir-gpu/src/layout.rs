@@ -134,7 +134,9 @@ assert_size!(Accumulator, 64);
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Status {
     pub stack_overflows: u32,
-    pub _pad: [u32; 3],
+    pub closest_rays: u32,
+    pub shadow_rays: u32,
+    pub _pad: u32,
 }
 assert_size!(Status, 16);
 
@@ -230,6 +232,9 @@ mod tests {
             "albedo" => albedo, "_pad0" => _pad0, "emission" => emission, "_pad1" => _pad1]);
         check_layout!(m, "Accumulator", Accumulator,
             ["mean" => mean, "m2" => m2, "albedo_depth" => albedo_depth, "normal" => normal]);
+        check_layout!(m, "Status", Status, [
+            "stack_overflows" => stack_overflows, "closest_rays" => closest_rays,
+            "shadow_rays" => shadow_rays, "_pad" => _pad]);
         check_layout!(m, "Reservoir", Reservoir, [
             "light" => light, "u" => u, "v" => v, "w_sum" => w_sum, "m" => m, "big_w" => big_w,
             "_pad0" => _pad0, "_pad1" => _pad1]);

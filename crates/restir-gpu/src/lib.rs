@@ -20,8 +20,8 @@ pub mod testing;
 pub mod timing;
 
 pub use context::{GpuContext, GpuError};
-pub use renderer::{RenderOutput, Renderer};
+pub use renderer::{RayCounts, RenderOutput, Renderer};
 pub use restir_math::gris::BiasMode;
 #[cfg(feature = "testing")]
 pub use settings::PlantedBias;
-pub use settings::{Method, RenderSettings, RestirSettings, SettingsError, Shading};
+pub use settings::{Method, RenderSettings, RestirSettings, SettingsError, Shading, Visibility};

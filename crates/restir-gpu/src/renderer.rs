@@ -15,9 +15,18 @@ use crate::{
     pipeline::{BindGroups, Pipeline},
     scene_buffers::SceneBuffers,
     schedule::{self, Res, Step},
-    settings::{Method, RenderSettings, Shading},
+    settings::{Method, RenderSettings, Shading, Visibility},
     timing::GpuTimer,
 };
+
+/// Rays traced by a render, counted on the GPU.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct RayCounts {
+    /// Closest-hit rays (camera rays).
+    pub closest: u64,
+    /// Any-hit shadow rays.
+    pub shadow: u64,
+}
 
 /// What a render returns.
 #[derive(Clone, Debug)]
@@ -32,6 +41,8 @@ pub struct RenderOutput {
     pub albedo: Vec<[f32; 3]>,
     pub normal: Vec<[f32; 3]>,
     pub depth: Vec<f32>,
+    /// Rays traced, counted on the GPU over all iterations.
+    pub rays: RayCounts,
     /// GPU milliseconds per pass, summed over iterations (empty without timestamp queries).
     pub gpu_ms: BTreeMap<String, f64>,
     pub render_seconds: f64,
@@ -74,6 +85,7 @@ impl RenderOutput {
                 .map(|(k, v)| (k.to_string(), *v))
                 .collect(),
             render_seconds,
+            rays: RayCounts::default(),
         }
     }
 }
@@ -156,7 +168,7 @@ impl Renderer {
             return false;
         };
         let reuses = r.spatial_passes > 0 || (r.reuse_iterations && iteration > 0);
-        reuses && r.shading == Shading::Inputs && r.bias != restir_math::gris::BiasMode::None
+        reuses && r.shading == Shading::Inputs && r.shades_inputs()
     }
 
     /// What iteration `iteration`'s pipelines are compiled for (only whether it is the first
@@ -178,6 +190,9 @@ impl Renderer {
         }
         if Self::shades_inputs(s, iteration) {
             flags |= constants::FLAG_SHADE_INPUTS;
+        }
+        if restir.visibility == Visibility::Shade && s.method.restir_settings().is_some() {
+            flags |= constants::FLAG_UNSHADOWED;
         }
         Specialization {
             bias_mode: bias_code(restir.bias),
@@ -305,6 +320,7 @@ impl Renderer {
 
         let start = Instant::now();
         let mut iterations = 0;
+        let mut rays = RayCounts::default();
         while iterations < s.spp {
             if let Some(budget) = s.time_budget {
                 if iterations > 0 && start.elapsed() >= budget {
@@ -341,22 +357,22 @@ impl Renderer {
             ctx.queue.submit([enc.finish()]);
             ctx.wait()?;
             timer.collect(ctx)?;
+            let status: Vec<Status> = ctx.read_buffer(frame.status())?;
+            if status[0].stack_overflows > 0 {
+                return Err(GpuError::StackOverflow(status[0].stack_overflows));
+            }
+            rays.closest += status[0].closest_rays as u64;
+            rays.shadow += status[0].shadow_rays as u64;
+            ctx.queue
+                .write_buffer(frame.status(), 0, bytemuck::bytes_of(&Status::default()));
             iterations += batch;
             progress(iterations);
         }
         let render_seconds = start.elapsed().as_secs_f64();
 
-        let status: Vec<Status> = ctx.read_buffer(frame.status())?;
-        if status[0].stack_overflows > 0 {
-            return Err(GpuError::StackOverflow(status[0].stack_overflows));
-        }
         let acc: Vec<Accumulator> = ctx.read_buffer(frame.accumulators())?;
-        Ok(RenderOutput::from_accumulators(
-            s,
-            iterations,
-            &acc,
-            &timer,
-            render_seconds,
-        ))
+        let mut out = RenderOutput::from_accumulators(s, iterations, &acc, &timer, render_seconds);
+        out.rays = rays;
+        Ok(out)
     }
 }

@@ -68,10 +68,20 @@ impl SceneArrays {
         for (g, &o) in bvh.order.iter().enumerate() {
             gpu_index[o as usize] = g as u32;
         }
+        // GPU triangle index -> its light's index (the BSDF-sampled rays that hit an emitter
+        // need its pmf), NO_LIGHT for a triangle that is no sampled light.
+        let mut light_of_triangle = vec![constants::NO_LIGHT; scene.triangles.len()];
+        if lights.alias.is_some() {
+            for (i, source) in lights.sources.iter().enumerate() {
+                if let LightSource::Triangle { triangle } = *source {
+                    light_of_triangle[gpu_index[triangle as usize] as usize] = i as u32;
+                }
+            }
+        }
         let mut triangles = Vec::with_capacity(bvh.order.len());
         let mut attributes = Vec::with_capacity(bvh.order.len());
         let mut scene_scale = 0.0f32;
-        for &o in &bvh.order {
+        for (g, &o) in bvh.order.iter().enumerate() {
             let t = &scene.triangles[o as usize];
             for p in t.positions {
                 scene_scale = scene_scale.max(p.abs().max_element());
@@ -87,7 +97,12 @@ impl SceneArrays {
                 n1: v4(t.normals[1], 0.0),
                 n2: v4(t.normals[2], 0.0),
                 uv01: [t.uvs[0].x, t.uvs[0].y, t.uvs[1].x, t.uvs[1].y],
-                uv2: [t.uvs[2].x, t.uvs[2].y, 0.0, 0.0],
+                uv2: [
+                    t.uvs[2].x,
+                    t.uvs[2].y,
+                    f32::from_bits(light_of_triangle[g]),
+                    0.0,
+                ],
             });
         }
 

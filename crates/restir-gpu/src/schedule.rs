@@ -13,7 +13,7 @@
 use crate::{
     passes::{self, Pass},
     pipeline::ResourceKind,
-    settings::{Method, RenderSettings},
+    settings::{Method, RenderSettings, Visibility},
 };
 
 /// A buffer of the scene or the frame, as the schedule names it. `Surfaces` is this
@@ -172,10 +172,14 @@ pub fn schedule(s: &RenderSettings, iteration: u32) -> Vec<Step> {
                 &passes::INITIAL_RIS,
                 &[("reservoirs_out", ReservoirsA)],
             ));
-            steps.push(Step::dispatch(
-                &passes::VISIBILITY,
-                &[("reservoirs_out", ReservoirsA)],
-            ));
+            let unshadowed =
+                matches!(&s.method, Method::Restir(r) if r.visibility == Visibility::Shade);
+            if !unshadowed {
+                steps.push(Step::dispatch(
+                    &passes::VISIBILITY,
+                    &[("reservoirs_out", ReservoirsA)],
+                ));
+            }
             let mut current = ReservoirsA;
             let other = |r| {
                 if r == ReservoirsA {

@@ -101,10 +101,23 @@ pub struct RestirSettings {
     pub m_cap: f32,
     /// How the final reservoirs are shaded.
     pub shading: Shading,
+    /// Where visibility enters: the resampling (targets and weights) or only the shading.
+    pub visibility: Visibility,
     /// Test only: a planted bias, for showing that the unbiasedness tests catch one.
     #[cfg(feature = "testing")]
     #[serde(skip)]
     pub planted: PlantedBias,
+}
+
+impl RestirSettings {
+    /// Whether `Shading::Inputs` applies: the target must include visibility (the inputs'
+    /// sum needs V at every input, which only the visibility-reuse modes have traced) and
+    /// every input's MIS weight must be known (not so after a post-selection weight).
+    pub fn shades_inputs(&self) -> bool {
+        self.bias != BiasMode::None
+            && self.bias != BiasMode::PostMis
+            && self.visibility == Visibility::Reuse
+    }
 }
 
 impl Default for RestirSettings {
@@ -118,6 +131,7 @@ impl Default for RestirSettings {
             reuse_iterations: true,
             m_cap: 20.0,
             shading: Shading::Inputs,
+            visibility: Visibility::Reuse,
             #[cfg(feature = "testing")]
             planted: PlantedBias::default(),
         }
@@ -155,6 +169,40 @@ impl std::str::FromStr for Shading {
             _ => Err(format!(
                 "unknown shading `{s}`: expected inputs or selected"
             )),
+        }
+    }
+}
+
+/// Where `restir` accounts for visibility (docs/DESIGN.md, "Bias-correction modes").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Visibility {
+    /// A shadow ray for each pixel's initial sample (occluded: W = 0), and V in every target
+    /// and MIS weight of the unbiased modes: the reuse concentrates on visible lights.
+    #[default]
+    Reuse,
+    /// No visibility in any target or weight (no sample is discarded for being occluded), and
+    /// one shadow ray when shading the selected sample: the reuse traces no ray at all. The
+    /// reservoirs then estimate the unshadowed integrand, which includes the shadowed one.
+    Shade,
+}
+
+impl Visibility {
+    pub fn name(self) -> &'static str {
+        match self {
+            Visibility::Reuse => "reuse",
+            Visibility::Shade => "shade",
+        }
+    }
+}
+
+impl std::str::FromStr for Visibility {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "reuse" => Ok(Visibility::Reuse),
+            "shade" => Ok(Visibility::Shade),
+            _ => Err(format!("unknown visibility `{s}`: expected reuse or shade")),
         }
     }
 }

@@ -22,7 +22,7 @@ macro_rules! wgsl_table {
 /// Shared modules, `shaders/lib/*.wgsl`.
 pub const LIBRARY: &[(&str, &str)] = wgsl_table!("lib":
     "types", "math", "rng", "bindings_scene", "bindings_frame", "bindings_reservoirs", "bvh",
-    "texture", "brdf", "lights", "shading", "camera", "reservoir", "mis", "resampling",
+    "texture", "brdf", "lights", "shading", "bsdf_sampling", "camera", "reservoir", "mis", "resampling",
 );
 
 /// Test kernels, `shaders/tests/*.wgsl`: the GPU side of the GPU-vs-CPU kernel tests.

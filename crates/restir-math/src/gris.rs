@@ -37,7 +37,7 @@ use crate::rng::Pcg32;
 /// How the MIS weights m_i of generalised RIS are chosen (docs/DESIGN.md,
 /// "Bias-correction modes").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "kebab-case")]
 pub enum BiasMode {
     /// m_i = M_i / sum_j M_j, independent of x: the original biased combination (Bitterli et
     /// al. 2020, Algorithm 4). Darkens wherever a neighbour cannot produce the pixel's samples.
@@ -53,16 +53,22 @@ pub enum BiasMode {
     /// Pairwise MIS between the canonical input and each of the k neighbours: O(k) target
     /// evaluations instead of the O(k^2) of `Naive` and `Mis`. See [`pairwise_neighbour_weight`].
     Pairwise,
+    /// The balance heuristic of [`BiasMode::Mis`] evaluated after the selection (Bitterli et
+    /// al. 2020's unbiased algorithm, RTXDI's ray-traced bias correction): inputs are selected
+    /// with weights M_i p_hat_q(X_i) W_i, and only the selected Y is evaluated at every
+    /// input, W = w_sum m_s(Y) / (M_s p_hat_q(Y)). O(k) targets, one per input.
+    PostMis,
 }
 
 impl BiasMode {
     /// Every mode, in the order of the CLI's list.
-    pub const ALL: [BiasMode; 5] = [
+    pub const ALL: [BiasMode; 6] = [
         BiasMode::None,
         BiasMode::Naive,
         BiasMode::Mis,
         BiasMode::Hmis,
         BiasMode::Pairwise,
+        BiasMode::PostMis,
     ];
 
     /// The mode's name on the command line and in reports.
@@ -73,6 +79,7 @@ impl BiasMode {
             BiasMode::Mis => "mis",
             BiasMode::Hmis => "hmis",
             BiasMode::Pairwise => "pairwise",
+            BiasMode::PostMis => "post-mis",
         }
     }
 
@@ -89,9 +96,11 @@ impl fmt::Display for BiasMode {
     }
 }
 
-/// A bias-mode name that is not one of `none naive mis hmis pairwise`.
+/// A bias-mode name that is not one of `none naive mis hmis pairwise post-mis`.
 #[derive(Clone, Debug, Error, PartialEq, Eq)]
-#[error("unknown bias correction `{0}`: expected one of none, naive, mis, hmis, pairwise")]
+#[error(
+    "unknown bias correction `{0}`: expected one of none, naive, mis, hmis, pairwise, post-mis"
+)]
 pub struct ParseBiasModeError(pub String);
 
 impl FromStr for BiasMode {
@@ -223,7 +232,7 @@ pub fn mis_weight(mode: BiasMode, i: usize, m: &[f32], p_hat_at_x: &[f32]) -> f3
             let counted = |j: usize| if p_hat_at_x[j] > 0.0 { m[j] } else { 0.0 };
             ratio(counted(i), (0..m.len()).map(counted).sum())
         }
-        BiasMode::Mis | BiasMode::Hmis => {
+        BiasMode::Mis | BiasMode::Hmis | BiasMode::PostMis => {
             let den: f32 = m.iter().zip(p_hat_at_x).map(|(mj, pj)| mj * pj).sum();
             ratio(m[i] * p_hat_at_x[i], den)
         }
@@ -260,6 +269,9 @@ pub fn combine<S: Copy>(
     rng: &mut Pcg32,
 ) -> Reservoir<S> {
     assert_eq!(inputs.len(), targets.len(), "one target function per input");
+    if mode == BiasMode::PostMis {
+        return combine_post_selection(inputs, targets, target_q, rng);
+    }
     let n = inputs.len();
     let m: Vec<f32> = inputs.iter().map(|input| input.m).collect();
     let mut p_hat_at_x = vec![0.0f32; n];
@@ -272,6 +284,7 @@ pub fn combine<S: Copy>(
             Some(x) => {
                 let m_i = match mode {
                     BiasMode::None => mis_weight(mode, i, &m, &p_hat_at_x),
+                    BiasMode::PostMis => unreachable!("combined after the selection"),
                     BiasMode::Naive | BiasMode::Mis | BiasMode::Hmis => {
                         for (p, target) in p_hat_at_x.iter_mut().zip(targets) {
                             *p = target(x);
@@ -303,6 +316,38 @@ pub fn combine<S: Copy>(
     out
 }
 
+/// [`combine`] for [`BiasMode::PostMis`]: selection by M_i p_hat_q(X_i) W_i (one uniform per
+/// input, as [`combine`] draws them), then the balance-heuristic weight of the selected input s
+/// at Y from every input's target, W = w_sum m_s(Y) / (M_s p_hat_q(Y)). Unbiased:
+/// E[f(Y) W] = E[sum_s f(X_s) m_s(X_s) W_s] = sum_s integral f m_s = integral f.
+fn combine_post_selection<S: Copy>(
+    inputs: &[GrisInput<S>],
+    targets: &[&dyn Fn(S) -> f32],
+    target_q: &dyn Fn(S) -> f32,
+    rng: &mut Pcg32,
+) -> Reservoir<S> {
+    let m: Vec<f32> = inputs.iter().map(|input| input.m).collect();
+    let mut out = Reservoir::empty();
+    let (mut selected, mut p_q_selected) = (0, 0.0f32);
+    for (i, input) in inputs.iter().enumerate() {
+        let u = rng.next_f32();
+        let p_q = input.sample.map_or(0.0, target_q);
+        let weight = (input.m * p_q) * input.big_w;
+        if out.merge(input.sample, weight, input.m, u) {
+            (selected, p_q_selected) = (i, p_q);
+        }
+    }
+    out.big_w = match out.sample {
+        Some(y) if p_q_selected > 0.0 => {
+            let p: Vec<f32> = targets.iter().map(|t| t(y)).collect();
+            let m_s = mis_weight(BiasMode::Mis, selected, &m, &p);
+            out.w_sum * m_s / (m[selected] * p_q_selected)
+        }
+        _ => 0.0,
+    };
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use std::cell::Cell;
@@ -315,10 +360,15 @@ mod tests {
             assert_eq!(mode.to_string().parse::<BiasMode>(), Ok(mode));
         }
         let names: Vec<String> = BiasMode::ALL.iter().map(|m| m.to_string()).collect();
-        assert_eq!(names, ["none", "naive", "mis", "hmis", "pairwise"]);
+        assert_eq!(
+            names,
+            ["none", "naive", "mis", "hmis", "pairwise", "post-mis"]
+        );
         let err = "MIS".parse::<BiasMode>().unwrap_err();
         assert_eq!(err, ParseBiasModeError("MIS".into()));
-        assert!(err.to_string().contains("none, naive, mis, hmis, pairwise"));
+        assert!(err
+            .to_string()
+            .contains("none, naive, mis, hmis, pairwise, post-mis"));
     }
 
     /// Random (M_j, p_hat_j(x)) configurations: 1 to 8 inputs, about a third of the targets
@@ -359,7 +409,7 @@ mod tests {
                 assert!(w.iter().all(|&wi| wi >= 0.0), "{mode}: {w:?}");
                 let covered = match mode {
                     BiasMode::None => m.iter().any(|&mj| mj > 0.0),
-                    BiasMode::Naive | BiasMode::Mis | BiasMode::Hmis => {
+                    BiasMode::Naive | BiasMode::Mis | BiasMode::Hmis | BiasMode::PostMis => {
                         (0..n).any(|j| m[j] > 0.0 && p[j] > 0.0)
                     }
                     // Pairwise needs the canonical input itself to cover x.
@@ -557,6 +607,7 @@ mod tests {
         assert_eq!(evaluations(BiasMode::Pairwise), 3 * k as u32 + 1);
         assert_eq!(evaluations(BiasMode::Mis), ((k + 1) * (k + 1)) as u32);
         assert_eq!(evaluations(BiasMode::None), 0);
+        assert_eq!(evaluations(BiasMode::PostMis), k as u32 + 1);
     }
 
     #[test]

@@ -1,0 +1,81 @@
+// BSDF sampling and what a BSDF-sampled ray finds: cosine-weighted directions about the
+// shading normal (the Lambert lobe's importance sampling) and the emitter a ray hits, with
+// the light-sampling pdf of that point converted to solid angle for MIS
+// (docs/DESIGN.md, "BSDF samples").
+#import types
+#import math
+#import bindings_scene
+#import bvh
+#import lights
+
+// A unit vector about `n` with pdf cos(theta) / pi (Malley's method), from two uniforms.
+fn sample_cosine(n: vec3<f32>, u1: f32, u2: f32) -> vec3<f32> {
+    let r = sqrt(u1);
+    let phi = 2.0 * PI * u2;
+    let local = vec3<f32>(r * cos(phi), r * sin(phi), sqrt(max(0.0, 1.0 - u1)));
+    // Orthonormal basis about n (Duff et al. 2017).
+    let sign = select(-1.0, 1.0, n.z >= 0.0);
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    let t = vec3<f32>(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+    let bt = vec3<f32>(b, sign + n.y * n.y * a, -n.y);
+    return normalize(local.x * t + local.y * bt + local.z * n);
+}
+
+// Solid-angle pdf of sample_cosine about n.
+fn cosine_pdf(n: vec3<f32>, wi: vec3<f32>) -> f32 {
+    return max(dot(n, wi), 0.0) * INV_PI;
+}
+
+// The light sample (light, u, v) a ray found, the radiance it emits towards the ray, and the
+// pdf of sampling that point by light sampling, in solid angle at the ray's origin.
+struct EmitterHit {
+    found: bool,
+    light: u32,
+    u: f32,
+    v: f32,
+    radiance: vec3<f32>,
+    light_pdf_solid_angle: f32,
+}
+
+// Traces `ray` to its closest hit; `found` when that is the front face of a sampled emitter.
+fn find_emitter(ray: Ray) -> EmitterHit {
+    var e: EmitterHit;
+    e.found = false;
+    let hit = trace_closest(ray);
+    if hit.triangle == NO_HIT {
+        return e;
+    }
+    let light = bitcast<u32>(triangle_attributes[hit.triangle].uv2.z);
+    if light == NO_LIGHT {
+        return e;
+    }
+    let tri = triangles[hit.triangle];
+    let c = cross(tri.p1.xyz - tri.p0.xyz, tri.p2.xyz - tri.p0.xyz);
+    let len = length(c);
+    let cos_light = -dot(c / len, ray.direction);
+    if cos_light <= 0.0 {
+        return e;
+    }
+    // (u, v) that uniform_triangle_barycentrics maps to the hit's barycentrics.
+    let b0 = 1.0 - hit.barycentrics.x - hit.barycentrics.y;
+    let su = 1.0 - b0;
+    e.u = su * su;
+    e.v = select(0.0, hit.barycentrics.x / su, su > 0.0);
+    e.light = light;
+    e.radiance = triangle_emission(hit.triangle, vec3<f32>(b0, hit.barycentrics.x, hit.barycentrics.y));
+    let area_pdf = lights[light].pmf * 2.0 / len;
+    e.light_pdf_solid_angle = area_pdf * hit.t * hit.t / cos_light;
+    e.found = true;
+    return e;
+}
+
+// The BSDF-sampling pdf of light point `lp` seen from `s` along `wi` at `distance`, in the
+// light sample's measure (area; 0 for punctual lights, which a BSDF sample cannot hit).
+fn bsdf_pdf_of_light_point(s: Surface, lp: LightPoint, wi: vec3<f32>, distance: f32) -> f32 {
+    if lp.is_delta {
+        return 0.0;
+    }
+    let cos_light = max(dot(lp.normal, -wi), 0.0);
+    return cosine_pdf(s.normal, wi) * cos_light / max(distance * distance, 1e-12);
+}
