@@ -4,7 +4,9 @@
 
 use std::{path::PathBuf, sync::Arc};
 
-use restir_gpu::{BiasMode, GpuContext, Method, RenderSettings, Renderer, RestirSettings};
+use restir_gpu::{
+    BiasMode, GpuContext, Method, RenderSettings, Renderer, RestirSettings, Shading, Visibility,
+};
 use restir_scene::lights::LightTable;
 
 fn main() {
@@ -26,12 +28,28 @@ fn main() {
             ..Default::default()
         })
     };
+    // The cheap end: 8 candidates, one pass of 4 neighbours, visibility only in the shading.
+    let cheap = |bias| {
+        Method::Restir(RestirSettings {
+            bias,
+            candidates: 8,
+            spatial_passes: 1,
+            neighbors: 4,
+            visibility: Visibility::Shade,
+            shading: Shading::Selected,
+            reuse_iterations: false,
+            ..Default::default()
+        })
+    };
     let configs = [
         ("nee", Method::Nee),
         ("ris", Method::ris()),
+        ("ris 8", Method::Ris { candidates: 8 }),
         ("restir none", restir(BiasMode::None)),
         ("restir pairwise", restir(BiasMode::Pairwise)),
         ("restir mis", restir(BiasMode::Mis)),
+        ("cheap pairwise", cheap(BiasMode::Pairwise)),
+        ("cheap post-mis", cheap(BiasMode::PostMis)),
     ];
     for (name, method) in configs {
         let s = RenderSettings {

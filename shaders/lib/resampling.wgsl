@@ -29,6 +29,8 @@ struct ReuseInputs {
     count: u32,
     // The neighbours' reservoirs and surfaces are the previous iteration's (iteration_reuse).
     neighbors_are_history: bool,
+    // The canonical surface, read once: every input's target is evaluated on it.
+    canonical: Surface,
 }
 
 // How a step weighs its inputs.
@@ -68,6 +70,7 @@ fn reuse_inputs(index: u32, m: f32, history_neighbors: bool) -> ReuseInputs {
     inputs.m[0] = m;
     inputs.count = 1u;
     inputs.neighbors_are_history = history_neighbors;
+    inputs.canonical = surfaces[index];
     return inputs;
 }
 
@@ -78,7 +81,10 @@ fn add_input(inputs: ptr<function, ReuseInputs>, pixel: u32, m: f32) {
 }
 
 fn input_surface(inputs: ptr<function, ReuseInputs>, i: u32) -> Surface {
-    if i != 0u && (*inputs).neighbors_are_history {
+    if i == 0u {
+        return (*inputs).canonical;
+    }
+    if (*inputs).neighbors_are_history {
         return previous_surfaces[(*inputs).pixels[i]];
     }
     return surfaces[(*inputs).pixels[i]];
@@ -114,31 +120,31 @@ fn admit_neighbor(params: ReuseParams, q: Surface, n: Surface, r: Reservoir) -> 
 }
 
 // p_hat_j(x) as the weights see it: with visibility in the unbiased modes.
-fn weight_target(inputs: ptr<function, ReuseInputs>, params: ReuseParams, j: u32, x: Reservoir) -> f32 {
+fn weight_target(inputs: ptr<function, ReuseInputs>, params: ReuseParams, j: u32, x: Reservoir, lp: LightPoint) -> f32 {
     if params.weights_use_visibility {
-        return target_pdf_visible(input_surface(inputs, j), x.light, x.u, x.v);
+        return target_pdf_visible_at(input_surface(inputs, j), x.light, lp);
     }
-    return target_pdf(input_surface(inputs, j), x.light, x.u, x.v);
+    return target_pdf_at(input_surface(inputs, j), x.light, lp);
 }
 
 // p_hat_j(X_i) for the weights, reusing the values already known: the canonical target
 // (p_q) and an input's own sample, visible from its own surface whenever W_i > 0.
-fn known_weight_target(inputs: ptr<function, ReuseInputs>, params: ReuseParams, j: u32, i: u32, x: Reservoir, p_q: f32) -> f32 {
+fn known_weight_target(inputs: ptr<function, ReuseInputs>, params: ReuseParams, j: u32, i: u32, x: Reservoir, lp: LightPoint, p_q: f32) -> f32 {
     if j == 0u && params.weights_use_visibility {
         return p_q;
     }
     if j == i {
-        return target_pdf(input_surface(inputs, j), x.light, x.u, x.v);
+        return target_pdf_at(input_surface(inputs, j), x.light, lp);
     }
-    return weight_target(inputs, params, j, x);
+    return weight_target(inputs, params, j, x, lp);
 }
 
 // f * Le * G at the canonical surface of input i's sample x, times V except in the biased
 // mode (whose target is unshadowed); its luminance is the resampling target p_hat_q. The
 // canonical input's own sample needs no shadow ray: with W > 0 it is visible from q.
-fn canonical_contribution(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32, x: Reservoir) -> vec3<f32> {
+fn canonical_contribution(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32, x: Reservoir, lp: LightPoint) -> vec3<f32> {
     let s = input_surface(inputs, 0u);
-    let c = unshadowed_contribution(s, x.light, x.u, x.v);
+    let c = contribution_at(s, x.light, lp);
     if !params.target_uses_visibility || i == 0u || luminance(c.value) <= 0.0 {
         return c.value;
     }
@@ -151,7 +157,7 @@ fn canonical_contribution(inputs: ptr<function, ReuseInputs>, params: ReuseParam
 // m_i(X_i) for input i whose sample is x; p_q = luminance(canonical_contribution(i, x)).
 // Evaluates only the targets the mode needs: none for the uniform weights, two for a pairwise
 // neighbour, every input's for the canonical pairwise weight and the balance modes.
-fn mis_weight(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32, x: Reservoir, p_q: f32) -> f32 {
+fn mis_weight(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32, x: Reservoir, lp: LightPoint, p_q: f32) -> f32 {
     var w: WeightInputs;
     w.count = (*inputs).count;
     for (var j = 0u; j < w.count; j++) {
@@ -159,11 +165,11 @@ fn mis_weight(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32, x
     }
     if params.uniform_weights {
     } else if params.bias_mode == BIAS_PAIRWISE && i != 0u {
-        w.p[i] = known_weight_target(inputs, params, i, i, x, p_q);
-        w.p[0] = known_weight_target(inputs, params, 0u, i, x, p_q);
+        w.p[i] = known_weight_target(inputs, params, i, i, x, lp, p_q);
+        w.p[0] = known_weight_target(inputs, params, 0u, i, x, lp, p_q);
     } else {
         for (var j = 0u; j < w.count; j++) {
-            w.p[j] = known_weight_target(inputs, params, j, i, x, p_q);
+            w.p[j] = known_weight_target(inputs, params, j, i, x, lp, p_q);
         }
     }
     return weight_of(params.bias_mode, params.uniform_weights, &w, i);
@@ -183,7 +189,7 @@ fn resample_post_selection(inputs: ptr<function, ReuseInputs>, params: ReusePara
         var weight = 0.0;
         var p_q = 0.0;
         if x.light != NO_LIGHT && x.big_w > 0.0 {
-            p_q = target_pdf(input_surface(inputs, 0u), x.light, x.u, x.v);
+            p_q = target_pdf_at(input_surface(inputs, 0u), x.light, light_point(x.light, x.u, x.v));
             weight = x.m * p_q * x.big_w;
         }
         if reservoir_merge(&out, x, weight, x.m, rng_next_f32(rng)) {
@@ -195,14 +201,15 @@ fn resample_post_selection(inputs: ptr<function, ReuseInputs>, params: ReusePara
     out.big_w = 0.0;
     result.estimate = vec3<f32>(0.0);
     if out.light != NO_LIGHT && p_selected > 0.0 {
+        let lp = light_point(out.light, out.u, out.v);
         var w: WeightInputs;
         w.count = (*inputs).count;
         for (var j = 0u; j < w.count; j++) {
             w.m[j] = (*inputs).m[j];
             if j == selected || !params.weights_use_visibility {
-                w.p[j] = target_pdf(input_surface(inputs, j), out.light, out.u, out.v);
+                w.p[j] = target_pdf_at(input_surface(inputs, j), out.light, lp);
             } else {
-                w.p[j] = target_pdf_visible(input_surface(inputs, j), out.light, out.u, out.v);
+                w.p[j] = target_pdf_visible_at(input_surface(inputs, j), out.light, lp);
             }
         }
         // V_q(Y): known for the canonical's own sample, traced (in w.p[0]) otherwise.
@@ -210,7 +217,7 @@ fn resample_post_selection(inputs: ptr<function, ReuseInputs>, params: ReusePara
         if visible_q {
             let m_s = weight_balance(&w, selected, false);
             out.big_w = out.w_sum * m_s / (w.m[selected] * p_selected);
-            let c = unshadowed_contribution(input_surface(inputs, 0u), out.light, out.u, out.v);
+            let c = contribution_at(input_surface(inputs, 0u), out.light, lp);
             result.estimate = c.value * out.big_w;
         }
     }
@@ -232,10 +239,11 @@ fn resample(inputs: ptr<function, ReuseInputs>, params: ReuseParams, rng: ptr<fu
         var weight = 0.0;
         var p_q = 0.0;
         if x.light != NO_LIGHT && x.big_w > 0.0 {
-            let f = canonical_contribution(inputs, params, i, x);
+            let lp = light_point(x.light, x.u, x.v);
+            let f = canonical_contribution(inputs, params, i, x, lp);
             p_q = luminance(f);
             if p_q > 0.0 {
-                weight = mis_weight(inputs, params, i, x, p_q) * p_q * x.big_w;
+                weight = mis_weight(inputs, params, i, x, lp, p_q) * p_q * x.big_w;
                 estimate += f * (weight / p_q);
             }
         }

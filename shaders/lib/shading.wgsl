@@ -14,12 +14,22 @@ struct Contribution {
 
 // f * Le * G at surface `s` for light `light_index` sampled with (u, v).
 fn unshadowed_contribution(s: Surface, light_index: u32, u: f32, v: f32) -> Contribution {
+    if s.hit == 0u || light_index == NO_LIGHT {
+        var c: Contribution;
+        c.value = vec3<f32>(0.0);
+        return c;
+    }
+    return contribution_at(s, light_index, light_point(light_index, u, v));
+}
+
+// f * Le * G at surface `s` for the point `lp` of light `light_index` (a light sample rebuilt
+// once and evaluated at several surfaces, as the reuse passes do).
+fn contribution_at(s: Surface, light_index: u32, lp: LightPoint) -> Contribution {
     var c: Contribution;
     c.value = vec3<f32>(0.0);
     if s.hit == 0u || light_index == NO_LIGHT {
         return c;
     }
-    let lp = light_point(light_index, u, v);
     let inc = incident_from(light_index, lp, s.position);
     c.wi = inc.wi;
     c.distance = inc.distance;
@@ -44,10 +54,16 @@ fn visible(s: Surface, wi: vec3<f32>, distance: f32) -> bool {
     return !trace_occluded(Ray(origin, wi, 0.0, tmax));
 }
 
-// The target function including visibility, p_hat_s(y) V_s(y): what the unbiased reuse modes
-// weigh with. Traces a shadow ray only when the unshadowed target is positive.
-fn target_pdf_visible(s: Surface, light_index: u32, u: f32, v: f32) -> f32 {
-    let c = unshadowed_contribution(s, light_index, u, v);
+// p_hat_s at the point `lp` of light `light_index`.
+fn target_pdf_at(s: Surface, light_index: u32, lp: LightPoint) -> f32 {
+    return luminance(contribution_at(s, light_index, lp).value);
+}
+
+// The target function including visibility, p_hat_s(y) V_s(y), at the point `lp` of light
+// `light_index`: what the unbiased reuse modes weigh with. Traces a shadow ray only when the
+// unshadowed target is positive.
+fn target_pdf_visible_at(s: Surface, light_index: u32, lp: LightPoint) -> f32 {
+    let c = contribution_at(s, light_index, lp);
     let p = luminance(c.value);
     if p > 0.0 && visible(s, c.wi, c.distance) {
         return p;
