@@ -120,6 +120,7 @@ fn configurations() -> Vec<(String, RenderSettings)> {
     let planted = |uniform_weights, no_weight_visibility| PlantedBias {
         uniform_weights,
         no_weight_visibility,
+        ..Default::default()
     };
     out.extend([
         (

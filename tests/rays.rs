@@ -48,13 +48,25 @@ fn each_mode_traces_the_rays_it_documents() {
     // nee: one camera ray, at most one shadow ray and one BSDF ray per pixel.
     let nee = render(&mut r, Method::Nee);
     let closest = nee.closest as f64 / pixel_iterations;
-    assert!(closest > 1.3 && closest <= 2.0, "nee: {closest} closest rays per pixel");
-    assert!(per_pixel(nee) > 0.5 && per_pixel(nee) <= 1.0, "nee: {nee:?}");
+    assert!(
+        closest > 1.3 && closest <= 2.0,
+        "nee: {closest} closest rays per pixel"
+    );
+    assert!(
+        per_pixel(nee) > 0.5 && per_pixel(nee) <= 1.0,
+        "nee: {nee:?}"
+    );
 
     let post = per_pixel(render(&mut r, restir(BiasMode::PostMis, Visibility::Reuse)));
-    let pairwise = per_pixel(render(&mut r, restir(BiasMode::Pairwise, Visibility::Reuse)));
+    let pairwise = per_pixel(render(
+        &mut r,
+        restir(BiasMode::Pairwise, Visibility::Reuse),
+    ));
     let mis = per_pixel(render(&mut r, restir(BiasMode::Mis, Visibility::Reuse)));
-    let shade_only = per_pixel(render(&mut r, restir(BiasMode::Pairwise, Visibility::Shade)));
+    let shade_only = per_pixel(render(
+        &mut r,
+        restir(BiasMode::Pairwise, Visibility::Shade),
+    ));
     eprintln!(
         "shadow rays per pixel per iteration (1 pass x {K}): post-mis {post:.2}, pairwise \
          {pairwise:.2}, mis {mis:.2}, pairwise with visibility in the shading {shade_only:.2}"
@@ -62,7 +74,13 @@ fn each_mode_traces_the_rays_it_documents() {
     // The visibility pass traces at most one; the reuse pass the mode's own.
     let k = K as f64;
     assert!(post > 1.0 && post <= 1.0 + k, "post-mis {post}");
-    assert!(pairwise > post && pairwise <= 1.0 + 2.0 * k, "pairwise {pairwise}");
+    assert!(
+        pairwise > post && pairwise <= 1.0 + 2.0 * k,
+        "pairwise {pairwise}"
+    );
     assert!(mis > pairwise && mis <= 1.0 + k * (k + 1.0), "mis {mis}");
-    assert!(shade_only > 0.5 && shade_only <= 1.0, "shade only {shade_only}");
+    assert!(
+        shade_only > 0.5 && shade_only <= 1.0,
+        "shade only {shade_only}"
+    );
 }

@@ -265,6 +265,19 @@ fn restir_with_visibility_only_in_the_shading_is_unbiased() {
             assert!(passes(&name, &unshadowed(bias, reuse)));
         }
     }
+    // Shading the inputs: the last pass traces V_q for each of them.
+    for reuse in [false, true] {
+        let s = settings(Method::Restir(RestirSettings {
+            shading: Shading::Inputs,
+            ..*unshadowed(BiasMode::Pairwise, reuse)
+                .method
+                .restir_settings()
+                .unwrap()
+        }));
+        let name =
+            format!("restir pairwise, visibility in the shading, inputs, iterations {reuse}");
+        assert!(passes(&name, &s));
+    }
     // The balance heuristic over every pair, without reuse across iterations. (With it, the
     // image mean agrees to 0.05% but 98.9% of the pixels pass: the unshadowed reservoirs'
     // estimates are heavy-tailed in the shadows, which 64 runs' spread underestimates.)
@@ -311,6 +324,22 @@ fn planted_uniform_weights_are_caught() {
         ..restir_settings()
     }));
     assert!(!passes("planted 1/M weights", &s));
+}
+
+#[test]
+fn planted_canonical_visibility_with_unshadowed_targets_is_caught() {
+    let s = settings(Method::Restir(RestirSettings {
+        bias: BiasMode::Pairwise,
+        reuse_iterations: false,
+        visibility: Visibility::Shade,
+        shading: Shading::Inputs,
+        planted: PlantedBias {
+            canonical_visible: true,
+            ..Default::default()
+        },
+        ..restir_settings()
+    }));
+    assert!(!passes("planted visible canonical, unshadowed targets", &s));
 }
 
 #[test]

@@ -244,7 +244,18 @@ fn resample(inputs: ptr<function, ReuseInputs>, params: ReuseParams, rng: ptr<fu
             p_q = luminance(f);
             if p_q > 0.0 {
                 weight = mis_weight(inputs, params, i, x, lp, p_q) * p_q * x.big_w;
-                estimate += f * (weight / p_q);
+                // Unshadowed targets: the estimate of f V_q needs V_q(X_i) itself, for every
+                // input of the last pass (no visibility pass has filtered even the canonical).
+                var shaded = f;
+                let planted = i == 0u && (SPEC_FLAGS & FLAG_PLANT_CANONICAL_VISIBLE) != 0u;
+                if shades_inputs() && !params.target_uses_visibility && !planted {
+                    let s = input_surface(inputs, 0u);
+                    let c = contribution_at(s, x.light, lp);
+                    if !visible(s, c.wi, c.distance) {
+                        shaded = vec3<f32>(0.0);
+                    }
+                }
+                estimate += shaded * (weight / p_q);
             }
         }
         if reservoir_merge(&out, x, weight, x.m, rng_next_f32(rng)) {

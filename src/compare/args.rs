@@ -40,7 +40,8 @@ pub struct CompareArgs {
     /// restir-naive, restir-mis, restir-hmis, restir-pairwise, restir-post-mis,
     /// restir-mis-no-reuse, restir-mis-selected, restir-mis-no-reuse-selected,
     /// restir-post-mis-no-reuse, restir-pairwise[-no-reuse]-unshadowed,
-    /// restir-post-mis[-no-reuse]-unshadowed); nee is always rendered, as the baseline of
+    /// restir-post-mis[-no-reuse]-unshadowed, restir-pairwise[-no-reuse]-unshadowed-inputs,
+    /// restir-mis-no-reuse-unshadowed-inputs); nee is always rendered, as the baseline of
     /// the ratios.
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,

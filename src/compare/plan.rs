@@ -79,7 +79,7 @@ impl Configuration {
         }
     }
 
-    /// `nee`, `ris`, `restir-<bias>[-no-reuse][-selected][-unshadowed]`.
+    /// `nee`, `ris`, `restir-<bias>[-no-reuse][-selected][-unshadowed[-inputs]]`.
     pub fn label(&self) -> String {
         let Self::Restir {
             bias,
@@ -99,6 +99,9 @@ impl Configuration {
         }
         if visibility == Visibility::Shade {
             label.push_str("-unshadowed");
+            if shading == Shading::Inputs {
+                label.push_str("-inputs");
+            }
         }
         label
     }
@@ -192,6 +195,9 @@ pub fn standard_configurations() -> Vec<Configuration> {
         Configuration::unshadowed(BiasMode::Pairwise, false),
         Configuration::unshadowed(BiasMode::PostMis, true),
         Configuration::unshadowed(BiasMode::PostMis, false),
+        Configuration::unshadowed(BiasMode::Pairwise, true).with_shading(Shading::Inputs),
+        Configuration::unshadowed(BiasMode::Pairwise, false).with_shading(Shading::Inputs),
+        Configuration::unshadowed(BiasMode::Mis, false).with_shading(Shading::Inputs),
     ]);
     configs
 }

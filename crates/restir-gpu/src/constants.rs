@@ -42,6 +42,9 @@ pub const FLAG_PIXEL_CENTERS: u32 = 4;
 pub const FLAG_SHADE_INPUTS: u32 = 8;
 /// `Visibility::Shade`: no visibility in any target or weight; `shade` traces V.
 pub const FLAG_UNSHADOWED: u32 = 16;
+/// Test only: with visibility in the shading, the inputs' estimate takes the canonical
+/// sample as visible (as it would be after a visibility pass).
+pub const FLAG_PLANT_CANONICAL_VISIBLE: u32 = 32;
 
 /// `FrameUniforms.bias_mode` of a bias-correction mode.
 pub fn bias_code(mode: BiasMode) -> u32 {
@@ -106,6 +109,7 @@ pub fn shared() -> Vec<(String, Value)> {
         ("FLAG_PIXEL_CENTERS", FLAG_PIXEL_CENTERS),
         ("FLAG_SHADE_INPUTS", FLAG_SHADE_INPUTS),
         ("FLAG_UNSHADOWED", FLAG_UNSHADOWED),
+        ("FLAG_PLANT_CANONICAL_VISIBLE", FLAG_PLANT_CANONICAL_VISIBLE),
     ]
     .into_iter()
     .map(|(n, v)| (n.to_string(), Value::U32(v)))

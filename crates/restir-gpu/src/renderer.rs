@@ -184,6 +184,9 @@ impl Renderer {
             if restir.planted.no_weight_visibility {
                 flags |= constants::FLAG_PLANT_NO_WEIGHT_VISIBILITY;
             }
+            if restir.planted.canonical_visible {
+                flags |= constants::FLAG_PLANT_CANONICAL_VISIBLE;
+            }
         }
         if s.pixel_centers {
             flags |= constants::FLAG_PIXEL_CENTERS;
@@ -229,10 +232,22 @@ impl Renderer {
         let frame = self.frame.as_ref().expect("the frame is built first");
         let scene = &self.scene;
         let spec = Self::specialization(s, iteration);
-        schedule::schedule(s, iteration)
+        let steps = schedule::schedule(s, iteration);
+        // Only the last reuse pass writes the estimate that Shading::Inputs shades.
+        let is_reuse = |st: &Step| {
+            st.pass()
+                .is_some_and(|p| p == &passes::SPATIAL_REUSE || p == &passes::ITERATION_REUSE)
+        };
+        let last_reuse = steps.iter().rposition(is_reuse);
+        steps
             .iter()
-            .map(|step| match step {
+            .enumerate()
+            .map(|(i, step)| match step {
                 Step::Dispatch { pass, .. } => {
+                    let mut spec = spec;
+                    if is_reuse(step) && Some(i) != last_reuse {
+                        spec.flags &= !constants::FLAG_SHADE_INPUTS;
+                    }
                     let pipeline = self.pipelines.get_or_create(device, pass, spec)?;
                     let groups = |parity: usize| {
                         pipeline.bind_groups(device, &|name| {

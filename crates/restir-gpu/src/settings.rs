@@ -110,13 +110,12 @@ pub struct RestirSettings {
 }
 
 impl RestirSettings {
-    /// Whether `Shading::Inputs` applies: the target must include visibility (the inputs'
-    /// sum needs V at every input, which only the visibility-reuse modes have traced) and
-    /// every input's MIS weight must be known (not so after a post-selection weight).
+    /// Whether `Shading::Inputs` applies: every input's MIS weight must be known (not so
+    /// after a post-selection weight) and sum to one (not in the biased mode `none`). With
+    /// visibility in the reuse, the inputs' V is known; with visibility only in the shading,
+    /// the last reuse pass traces V_q for each input instead (K rays, none in the weights).
     pub fn shades_inputs(&self) -> bool {
-        self.bias != BiasMode::None
-            && self.bias != BiasMode::PostMis
-            && self.visibility == Visibility::Reuse
+        self.bias != BiasMode::None && self.bias != BiasMode::PostMis
     }
 }
 
@@ -216,6 +215,9 @@ pub struct PlantedBias {
     pub uniform_weights: bool,
     /// p_hat_j in the MIS weights evaluated without visibility.
     pub no_weight_visibility: bool,
+    /// With visibility only in the shading, the canonical sample taken as visible when
+    /// shading the inputs.
+    pub canonical_visible: bool,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
