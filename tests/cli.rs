@@ -426,7 +426,8 @@ fn experiments_print_the_documents_tables_and_json() {
         "Experiment 3",
         "ground truth",
         "Monte Carlo",
-        "RIS(reuse, mis)",
+        "RIS(reservoir reuse, mis)",
+        "RIS(reuse)",
         "40.592",
     ] {
         assert!(text.contains(needle), "{needle} missing from:\n{text}");

@@ -58,7 +58,7 @@ fn base() -> RenderSettings {
         seed: SEEDS[0],
         method: Method::Restir(RestirSettings {
             radius: RADIUS,
-            ..Default::default()
+            ..common::classic_restir()
         }),
         ..Default::default()
     }

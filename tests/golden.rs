@@ -80,7 +80,7 @@ fn configurations() -> Vec<(String, RenderSettings)> {
         spatial_passes: 2,
         neighbors: 4,
         radius: 6.0,
-        ..Default::default()
+        ..common::classic_restir()
     };
     let with = |method| RenderSettings {
         method,

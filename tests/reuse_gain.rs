@@ -69,7 +69,7 @@ fn spatial_reuse_divides_the_error_where_visibility_does_not_dominate() {
         method: Method::Restir(RestirSettings {
             radius: 10.0,
             reuse_iterations: false,
-            ..Default::default()
+            ..common::classic_restir()
         }),
         pixel_centers: true,
         ..Default::default()

@@ -33,7 +33,7 @@ fn base() -> RenderSettings {
         seed: 11,
         method: Method::Restir(RestirSettings {
             radius: 8.0,
-            ..Default::default()
+            ..common::classic_restir()
         }),
         ..Default::default()
     }

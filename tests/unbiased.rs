@@ -45,7 +45,7 @@ fn restir_settings() -> RestirSettings {
         spatial_passes: 2,
         neighbors: 5,
         radius: 8.0,
-        ..Default::default()
+        ..common::classic_restir()
     }
 }
 

@@ -301,9 +301,18 @@ mod tests {
                 "restir-mis",
                 "restir-hmis",
                 "restir-pairwise",
+                "restir-post-mis",
                 "restir-mis-no-reuse",
                 "restir-mis-selected",
-                "restir-mis-no-reuse-selected"
+                "restir-mis-no-reuse-selected",
+                "restir-post-mis-no-reuse",
+                "restir-pairwise-unshadowed",
+                "restir-pairwise-no-reuse-unshadowed",
+                "restir-post-mis-unshadowed",
+                "restir-post-mis-no-reuse-unshadowed",
+                "restir-pairwise-unshadowed-inputs",
+                "restir-pairwise-no-reuse-unshadowed-inputs",
+                "restir-mis-no-reuse-unshadowed-inputs",
             ]
         );
         let picked = select_configurations(&["ris".into(), "restir-mis-no-reuse".into()]).unwrap();

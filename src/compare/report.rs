@@ -278,8 +278,8 @@ mod tests {
         let restir = t.lines().find(|l| l.starts_with("restir")).unwrap();
         let cols: Vec<&str> = restir.split_whitespace().collect();
         assert_eq!(
-            cols[..5],
-            ["restir", "hmis", "off", "inputs", "4"],
+            cols[..6],
+            ["restir", "hmis", "off", "inputs", "reuse", "4"],
             "{restir}"
         );
         assert!(restir.contains("primary_rays 1.5, shade 0.5"), "{restir}");

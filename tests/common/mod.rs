@@ -49,3 +49,22 @@ pub fn scene_from_triangles(triangles: &[[Vec3; 3]]) -> Scene {
         warnings: vec![],
     }
 }
+
+/// The restir configuration the tests were written for, spelled out so that they do not
+/// follow the renderer's defaults (chosen by equal-time measurement, and free to change):
+/// 32 candidates, 2 spatial passes x 5 neighbours in a 30-pixel radius, mis, reuse across
+/// iterations with M cap 20, shading the inputs, visibility in the reuse.
+pub fn classic_restir() -> restir_gpu::RestirSettings {
+    restir_gpu::RestirSettings {
+        candidates: 32,
+        spatial_passes: 2,
+        neighbors: 5,
+        radius: 30.0,
+        bias: restir_gpu::BiasMode::Mis,
+        reuse_iterations: true,
+        m_cap: 20.0,
+        shading: restir_gpu::Shading::Inputs,
+        visibility: restir_gpu::Visibility::Reuse,
+        ..Default::default()
+    }
+}
