@@ -5,13 +5,17 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use glam::{Mat4, Quat, Vec3};
+use glam::{Mat4, Quat, Vec2, Vec3};
 use restir_math::Pcg32;
 
 pub use crate::gltf_writer::{
     GltfBuilder, MaterialDesc, PrimitiveDesc, PrimitiveMode, QUAD_INDICES,
 };
 use crate::lights::luminance;
+
+mod city;
+
+pub use city::{city, CITY_SEED};
 
 /// Which emitter set [`cornell_box`] hangs under the ceiling.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -136,31 +140,98 @@ pub fn cornell_box(lights: CornellLights) -> GltfBuilder {
     let per_area = classic_power / total_area;
     let lights_n = emitters.len();
     for (k, (x, z, sx, sz, colour)) in emitters.into_iter().enumerate() {
-        let radiance = colour * (per_area / luminance(colour));
         let name = if lights_n == 1 {
             "light".to_string()
         } else {
             format!("light_{k}")
         };
-        let m = b.material(&MaterialDesc::emitter(&name, radiance, v(0.78, 0.78, 0.78)));
-        let (hx, hz) = (0.5 * sx, 0.5 * sz);
-        // Counter-clockwise seen from below: the front faces down (-y).
-        b.quad(
+        let m = b.material(&MaterialDesc::emitter(
             &name,
-            [
-                v(x - hx, y, z - hz),
-                v(x + hx, y, z - hz),
-                v(x + hx, y, z + hz),
-                v(x - hx, y, z + hz),
-            ],
-            m,
-        );
+            radiance(colour, per_area),
+            v(0.78, 0.78, 0.78),
+        ));
+        let corners = facing_rect(v(x, y, z), Vec3::NEG_Y, Vec3::Z, Vec2::new(sx, sz) * 0.5);
+        b.quad(&name, corners, m);
     }
     b.camera(
         39.3f32.to_radians(),
         Mat4::from_translation(v(0.0, 0.2775, h + 0.8)),
     );
     b
+}
+
+/// The corners, counter-clockwise seen from the front, of the rectangle centred at `centre`
+/// facing `normal` (unit) with half sides `half`: `half.y` along `along` (unit, orthogonal to
+/// `normal`), `half.x` along `along x normal`. So the front of a quad facing down (-y) with
+/// `along` = +z spans x first; a wall quad (`along` = +y) spans the wall's horizontal first.
+pub fn facing_rect(centre: Vec3, normal: Vec3, along: Vec3, half: Vec2) -> [Vec3; 4] {
+    let u = along.cross(normal) * half.x;
+    let v = along * half.y;
+    [
+        centre - u - v,
+        centre + u - v,
+        centre + u + v,
+        centre - u + v,
+    ]
+}
+
+/// `colour` scaled to luminance `y` (the emitters' radiance: colour and power set apart).
+fn radiance(colour: Vec3, y: f32) -> Vec3 {
+    colour * (y / luminance(colour))
+}
+
+/// Uniform draws from a fixed-seed [`Pcg32`] (the generated scenes are deterministic).
+struct Draw(Pcg32);
+
+impl Draw {
+    fn new(seed: u32) -> Self {
+        Self(Pcg32::new(seed))
+    }
+
+    /// Uniform in [lo, hi).
+    fn uniform(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.0.next_f32()
+    }
+
+    /// Log-uniform in [lo, hi) (lo > 0).
+    fn log_uniform(&mut self, lo: f32, hi: f32) -> f32 {
+        lo * (hi / lo).powf(self.0.next_f32())
+    }
+
+    /// True with probability `p`.
+    fn chance(&mut self, p: f32) -> bool {
+        self.0.next_f32() < p
+    }
+
+    /// Uniform in 0..n (n > 0).
+    fn index(&mut self, n: usize) -> usize {
+        ((self.0.next_f32() * n as f32) as usize).min(n - 1)
+    }
+}
+
+/// One mesh and node `name` holding every emitter quad (corners, material): one primitive per
+/// material, in order of first appearance, its quads in the order given.
+fn emitter_mesh(b: &mut GltfBuilder, name: &str, quads: &[([Vec3; 4], u32)]) -> u32 {
+    let mut groups: Vec<(u32, Vec<Vec3>, Vec<u32>)> = Vec::new();
+    for (corners, m) in quads {
+        let k = match groups.iter().position(|g| g.0 == *m) {
+            Some(k) => k,
+            None => {
+                groups.push((*m, Vec::new(), Vec::new()));
+                groups.len() - 1
+            }
+        };
+        let (_, positions, indices) = &mut groups[k];
+        let base = positions.len() as u32;
+        positions.extend_from_slice(corners);
+        indices.extend(QUAD_INDICES.iter().map(|i| base + i));
+    }
+    let primitives: Vec<PrimitiveDesc> = groups
+        .iter()
+        .map(|(m, positions, indices)| PrimitiveDesc::triangles(positions, indices, *m))
+        .collect();
+    let mesh = b.mesh_with(Some(name), &primitives);
+    b.node(Some(name), Some(mesh), Mat4::IDENTITY)
 }
 
 /// A saturated-ish colour of hue `t` in [0, 1) (HSV with value 1, saturation `s`).
@@ -220,8 +291,8 @@ pub fn many_lights_stage() -> GltfBuilder {
         ],
         wall_m,
     );
-    let mut rng = Pcg32::new(2024);
-    let mut uniform = |lo: f32, hi: f32| lo + (hi - lo) * rng.next_f32();
+    let mut rng = Draw::new(2024);
+    let mut uniform = |lo: f32, hi: f32| rng.uniform(lo, hi);
     for k in 0..8 {
         let size = v(uniform(0.4, 1.2), uniform(0.3, 1.0), uniform(0.4, 1.2));
         let centre = v(uniform(-5.0, 5.0), 0.5 * size.y, uniform(-3.0, 3.0));
@@ -244,45 +315,26 @@ pub fn many_lights_stage() -> GltfBuilder {
     // All emitters in one mesh (one primitive each, sharing the quad index list).
     let mut quads: Vec<([Vec3; 4], u32)> = Vec::with_capacity(STAGE_LIGHTS);
     for k in 0..STAGE_LIGHTS {
-        let (sx, sz) = (uniform(0.1, 0.3), uniform(0.1, 0.3));
+        let size = Vec2::new(uniform(0.1, 0.3), uniform(0.1, 0.3));
         let colour = hue(uniform(0.0, 1.0), uniform(0.2, 0.9));
         // Log-uniform luminance in [1, 30] (power per area varies 30x, area 9x).
         let y_lum = 30f32.powf(uniform(0.0, 1.0));
-        let radiance = colour * (y_lum * STAGE_RADIANCE_SCALE / luminance(colour));
         let m = b.material(&MaterialDesc::emitter(
             &format!("emitter_{k}"),
-            radiance,
+            radiance(colour, y_lum * STAGE_RADIANCE_SCALE),
             v(0.5, 0.5, 0.5),
         ));
         let corners = if k % 10 != 9 {
-            let (x, y, z) = (uniform(-5.5, 5.5), uniform(6.0, 7.5), uniform(-3.5, 3.5));
-            let (a, c) = (0.5 * sx, 0.5 * sz);
-            // Counter-clockwise seen from below: faces down.
-            [
-                v(x - a, y, z - c),
-                v(x + a, y, z - c),
-                v(x + a, y, z + c),
-                v(x - a, y, z + c),
-            ]
+            let centre = v(uniform(-5.5, 5.5), uniform(6.0, 7.5), uniform(-3.5, 3.5));
+            facing_rect(centre, Vec3::NEG_Y, Vec3::Z, 0.5 * size)
         } else {
-            let (x, y, z) = (uniform(-5.5, 5.5), uniform(6.0, 7.5), -depth + 0.01);
-            let (a, c) = (0.5 * sx, 0.5 * sz);
-            // Counter-clockwise seen from +z: faces the stage.
-            [
-                v(x - a, y - c, z),
-                v(x + a, y - c, z),
-                v(x + a, y + c, z),
-                v(x - a, y + c, z),
-            ]
+            // On the back wall, facing the stage.
+            let centre = v(uniform(-5.5, 5.5), uniform(6.0, 7.5), -depth + 0.01);
+            facing_rect(centre, Vec3::Z, Vec3::Y, 0.5 * size)
         };
         quads.push((corners, m));
     }
-    let primitives: Vec<PrimitiveDesc> = quads
-        .iter()
-        .map(|(corners, m)| PrimitiveDesc::triangles(corners, &QUAD_INDICES, *m))
-        .collect();
-    let lights = b.mesh_with(Some("emitters"), &primitives);
-    b.node(Some("emitters"), Some(lights), Mat4::IDENTITY);
+    emitter_mesh(&mut b, "emitters", &quads);
     let eye = v(0.0, 2.2, 9.0);
     let camera = look_at(eye, v(0.0, 1.0, 0.0), Vec3::Y);
     b.camera(45f32.to_radians(), camera);
@@ -317,6 +369,7 @@ pub fn bundled_assets() -> Vec<(&'static str, String)> {
             cornell_box(CornellLights::Thirteen).to_gltf_embedded(),
         ),
         ("many-lights.gltf", many_lights_stage().to_gltf_embedded()),
+        ("city.gltf", city().to_gltf_embedded()),
     ]
 }
 

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use restir_scene::generate::{bundled_assets, write_bundled_assets, CornellLights};
 use restir_scene::lights::{luminance, LightSource, LightTable};
-use restir_scene::{load_path, load_slice, Scene};
+use restir_scene::{load_path, load_slice, Scene, Triangle};
 
 fn assets_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")
@@ -45,15 +45,16 @@ fn generator_is_deterministic_and_writes_every_file() {
             "cornell-box.gltf",
             "cornell-box-4.gltf",
             "cornell-box-13.gltf",
-            "many-lights.gltf"
+            "many-lights.gltf",
+            "city.gltf"
         ]
     );
-    // Nothing but the four files (no temporaries left behind).
+    // Nothing but the five files (no temporaries left behind).
     assert_eq!(
         std::fs::read_dir(dir.path().join("assets"))
             .unwrap()
             .count(),
-        4
+        5
     );
     for (path, (_, text)) in written.iter().zip(bundled_assets()) {
         assert_eq!(std::fs::read_to_string(path).unwrap(), text);
@@ -64,17 +65,39 @@ fn load_asset(text: &str) -> Scene {
     load_slice(text.as_bytes(), None).expect("bundled asset loads from memory")
 }
 
+/// What a bundled asset must be: (its emissive triangles, less than this many bytes).
+/// The city has its own test of its light count.
+fn expected(name: &str) -> (Option<usize>, usize) {
+    match name {
+        "cornell-box.gltf" => (Some(2), 512 * 1024),
+        "cornell-box-4.gltf" => (Some(8), 512 * 1024),
+        "cornell-box-13.gltf" => (Some(26), 512 * 1024),
+        "many-lights.gltf" => (Some(800), 512 * 1024),
+        "city.gltf" => (None, 1024 * 1024),
+        _ => panic!("no expectations for {name}"),
+    }
+}
+
 #[test]
 fn assets_are_small_and_load_cleanly_with_one_sided_emitters() {
-    let expected_emissive_triangles = [2, 8, 26, 800];
-    for ((name, text), emissive) in bundled_assets().iter().zip(expected_emissive_triangles) {
-        assert!(text.len() < 512 * 1024, "{name} is {} bytes", text.len());
-        let scene = load_asset(text);
+    for (name, text) in bundled_assets() {
+        let (emissive, max_bytes) = expected(name);
+        assert!(text.len() < max_bytes, "{name} is {} bytes", text.len());
+        let scene = load_asset(&text);
         assert!(scene.warnings.is_empty(), "{name}: {:?}", scene.warnings);
         assert!(!scene.camera_is_default, "{name} has no camera");
         let table = LightTable::build(&scene);
-        assert_eq!(table.len(), emissive, "{name}");
+        if let Some(emissive) = emissive {
+            assert_eq!(table.len(), emissive, "{name}");
+        }
         assert!(table.alias.is_some());
+        // The camera must be able to see lights facing it or what they light: every emitter
+        // faces down (-y) or, for the stage's wall lights, +z; the city's also face up
+        // (uplights) and across the street (+-x), none away from the camera (-z).
+        let mut facing = vec![Vec3::NEG_Y, Vec3::Z];
+        if name == "city.gltf" {
+            facing.extend([Vec3::Y, Vec3::X, Vec3::NEG_X]);
+        }
         for source in &table.sources {
             let LightSource::Triangle { triangle } = *source else {
                 panic!("{name}: unexpected punctual light");
@@ -82,11 +105,9 @@ fn assets_are_small_and_load_cleanly_with_one_sided_emitters() {
             let t = &scene.triangles[triangle as usize];
             let m = &scene.materials[t.material as usize];
             assert!(!m.double_sided, "{name}: emitters are one-sided");
-            // The camera must be able to see lights facing it or the stage: every emitter
-            // faces down (-y) or, for the stage's wall lights, +z.
             let n = t.geometric_normal();
             assert!(
-                (n - Vec3::NEG_Y).length() < 1e-5 || (n - Vec3::Z).length() < 1e-5,
+                facing.iter().any(|f| (n - *f).length() < 1e-5),
                 "{name}: emitter normal {n}"
             );
         }
@@ -216,4 +237,221 @@ fn stage_emitters_are_out_of_view() {
         }
     }
     assert_eq!(emitters, 800);
+}
+
+fn city_text() -> String {
+    bundled_assets()
+        .into_iter()
+        .find(|(name, _)| *name == "city.gltf")
+        .expect("the city is bundled")
+        .1
+}
+
+/// Distance along the ray `o + t d` (t in (1e-4, t_max)) to triangle `t`, if it hits
+/// (Moller-Trumbore, both sides).
+fn hit(t: &Triangle, o: Vec3, d: Vec3, t_max: f32) -> Option<f32> {
+    let [p0, p1, p2] = t.positions;
+    let (e1, e2) = (p1 - p0, p2 - p0);
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    let s = o - p0;
+    let u = s.dot(p) / det;
+    let q = s.cross(e1);
+    let v = d.dot(q) / det;
+    let dist = e2.dot(q) / det;
+    (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && dist > 1e-4 && dist < t_max).then_some(dist)
+}
+
+/// The nearest hit of the ray among `triangles` (each with its bounding box, to skip the
+/// ones off the segment's box quickly): (distance, index).
+fn first_hit(
+    triangles: &[(Triangle, Vec3, Vec3)],
+    o: Vec3,
+    d: Vec3,
+    t_max: f32,
+) -> Option<(f32, usize)> {
+    let (lo, hi) = (o.min(o + d * t_max), o.max(o + d * t_max));
+    let mut best: Option<(f32, usize)> = None;
+    for (i, (t, min, max)) in triangles.iter().enumerate() {
+        if min.cmpgt(hi).any() || max.cmplt(lo).any() {
+            continue;
+        }
+        let limit = best.map_or(t_max, |b| b.0);
+        if let Some(dist) = hit(t, o, d, limit) {
+            best = Some((dist, i));
+        }
+    }
+    best
+}
+
+fn with_bounds(triangles: impl Iterator<Item = Triangle>) -> Vec<(Triangle, Vec3, Vec3)> {
+    triangles
+        .map(|t| {
+            let [a, b, c] = t.positions;
+            (t, a.min(b).min(c), a.max(b).max(c))
+        })
+        .collect()
+}
+
+fn is_emitter(scene: &Scene, t: &Triangle) -> bool {
+    scene.materials[t.material as usize].emission != Vec3::ZERO
+}
+
+/// The non-emissive triangles, with their bounds.
+fn occluders(scene: &Scene) -> Vec<(Triangle, Vec3, Vec3)> {
+    let reflectors = scene.triangles.iter().filter(|t| !is_emitter(scene, t));
+    with_bounds(reflectors.copied())
+}
+
+fn centroid(t: &Triangle) -> Vec3 {
+    (t.positions[0] + t.positions[1] + t.positions[2]) / 3.0
+}
+
+/// Over 10k emissive triangles of varied colour and power (a power-proportional pmf
+/// matters), each a lamp mounted on a surface: 3 cm behind every emitter, against its
+/// normal, is a wall, the kerb, the sidewalk or a lamp housing. Buildings, posts, cars and
+/// the like are there to cast shadows; the total stays far from a million triangles.
+#[test]
+fn city_has_many_varied_lamps_mounted_on_surfaces_among_occluders() {
+    let scene = load_asset(&city_text());
+    let table = LightTable::build(&scene);
+    eprintln!(
+        "city: {} triangles, {} emissive, {} materials",
+        scene.triangles.len(),
+        table.len(),
+        scene.materials.len()
+    );
+    assert!(table.len() >= 10_000, "{} emissive triangles", table.len());
+    assert!(scene.triangles.len() < 100_000, "{}", scene.triangles.len());
+    let occluders = occluders(&scene);
+    assert!(
+        occluders.len() >= 2_000,
+        "{} occluder triangles",
+        occluders.len()
+    );
+    // Power: over three decades between the brightest and the dimmest triangle.
+    let max = table.power.iter().copied().fold(0.0, f64::max);
+    let min = table.power.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(min > 0.0 && max / min > 1000.0, "power from {min} to {max}");
+    // Colour: many distinct chromaticities.
+    let mut colours: Vec<[u32; 3]> = scene
+        .materials
+        .iter()
+        .filter(|m| m.emission != Vec3::ZERO)
+        .map(|m| {
+            (m.emission / m.emission.max_element() * 100.0)
+                .round()
+                .as_uvec3()
+                .to_array()
+        })
+        .collect();
+    colours.sort();
+    colours.dedup();
+    assert!(colours.len() >= 40, "{} emitter colours", colours.len());
+    for source in &table.sources {
+        let LightSource::Triangle { triangle } = *source else {
+            panic!("unexpected punctual light");
+        };
+        let t = &scene.triangles[triangle as usize];
+        let centroid = centroid(t);
+        let n = t.geometric_normal();
+        assert!(
+            first_hit(&occluders, centroid, -n, 0.03).is_some(),
+            "the emitter at {centroid} (facing {n}) is mounted on nothing"
+        );
+    }
+}
+
+/// From the camera, most of the image is geometry (little sky), and the occluders matter:
+/// a good share of the points the camera sees (about a fifth) are in the shadow of a street
+/// lamp that faces them.
+#[test]
+fn city_view_is_mostly_geometry_with_street_lamp_shadows() {
+    let scene = load_asset(&city_text());
+    let all = with_bounds(scene.triangles.iter().copied());
+    let occluders = occluders(&scene);
+    // One point per street lamp: the centroid of its first triangle.
+    let lamps: Vec<(Vec3, Vec3)> = scene
+        .triangles
+        .iter()
+        .filter(|t| {
+            let m = &scene.materials[t.material as usize];
+            m.name
+                .as_deref()
+                .is_some_and(|n| n.starts_with("street_lamp"))
+        })
+        .step_by(2)
+        .map(|t| (centroid(t), t.geometric_normal()))
+        .collect();
+    assert!(lamps.len() >= 20, "{} street lamps", lamps.len());
+    let cam = scene.camera;
+    let tan_half = (0.5 * cam.yfov).tan();
+    const N: usize = 16;
+    let (mut hits, mut lit, mut shadowed) = (0, 0, 0);
+    for j in 0..N {
+        for i in 0..N {
+            let (sx, sy) = (
+                (i as f32 + 0.5) / N as f32 * 2.0 - 1.0,
+                1.0 - (j as f32 + 0.5) / N as f32 * 2.0,
+            );
+            let dir = cam
+                .world_from_camera
+                .transform_vector3(Vec3::new(sx * tan_half, sy * tan_half, -1.0))
+                .normalize();
+            let Some((dist, k)) = first_hit(&all, cam.position(), dir, 1000.0) else {
+                continue;
+            };
+            hits += 1;
+            let t = &all[k].0;
+            if is_emitter(&scene, t) {
+                continue;
+            }
+            let n = t.geometric_normal();
+            let x = cam.position() + dir * dist + n * 1e-3;
+            let (mut sees, mut blocked) = (false, false);
+            for &(y, ny) in &lamps {
+                let d = y - x;
+                if n.dot(d) <= 0.0 || ny.dot(d) >= 0.0 {
+                    continue;
+                }
+                let len = d.length();
+                if first_hit(&occluders, x, d / len, len - 0.02).is_some() {
+                    blocked = true;
+                } else {
+                    sees = true;
+                }
+            }
+            lit += sees as usize;
+            shadowed += blocked as usize;
+        }
+    }
+    eprintln!("city view: {hits} of {} rays hit, {lit} see a street lamp, {shadowed} are in the shadow of one", N * N);
+    assert!(
+        hits >= N * N * 3 / 4,
+        "{hits} of {} camera rays hit the scene",
+        N * N
+    );
+    assert!(lit >= hits / 2, "{lit} of {hits} points see a street lamp");
+    assert!(
+        shadowed >= hits / 7,
+        "{shadowed} of {hits} points are shadowed from a street lamp"
+    );
+}
+
+/// The road's direct radiance (unshadowed, albedo 0.3) is about 0.1-0.6 along the street in
+/// the camera's view: the image is neither black nor blown out under the ACES preview.
+#[test]
+fn city_road_is_exposed_reasonably() {
+    let scene = load_asset(&city_text());
+    for z in [25.0, 0.0, -30.0, -70.0, -120.0] {
+        for x in [-3.0, 0.0, 2.5] {
+            let p = Vec3::new(x, 0.0, z);
+            let l = luminance(direct_radiance(&scene, p, Vec3::Y, Vec3::splat(0.3)));
+            eprintln!("city road at {p}: {l:.3}");
+            assert!((0.1..=0.6).contains(&l), "city road at {p}: {l}");
+        }
+    }
 }
