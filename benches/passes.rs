@@ -14,10 +14,10 @@
 //! - nee: under nee. initial_ris and visibility run before any reuse, identically under ris and
 //!   restir: timed under ris.
 //! - iteration_reuse, spatial_reuse and shade (which reads the reused reservoirs): under restir
-//!   with the renderer's defaults: MIS bias correction, 32 candidates, 2 spatial passes x 5
+//!   with visibility in the reuse: MIS bias correction, 32 candidates, 2 spatial passes x 5
 //!   neighbours in a 30-pixel radius, reuse across iterations with M cap 20, shading the
 //!   inputs (so that spatial_reuse includes the selection-averaged estimate and shade traces
-//!   no shadow ray).
+//!   no shadow ray). ris renders with the default 8 candidates, so initial_ris is timed at 8.
 //!
 //! What one unit (one criterion iteration) is: the GPU time of that pass in one frame
 //! iteration. Every pass but spatial_reuse is one dispatch per iteration; `spatial_reuse` runs
@@ -49,7 +49,7 @@ use std::{
 use criterion::{BenchmarkId, Criterion, SamplingMode};
 use restir_gpu::{
     passes, schedule::schedule, BiasMode, GpuContext, Method, RenderOutput, RenderSettings,
-    Renderer, RestirSettings,
+    Renderer, RestirSettings, Shading, Visibility,
 };
 use restir_scene::lights::LightTable;
 
@@ -59,10 +59,13 @@ fn methods() -> [Method; 3] {
         Method::Nee,
         Method::ris(),
         Method::Restir(RestirSettings {
+            candidates: 32,
             spatial_passes: SPATIAL_PASSES,
             neighbors: NEIGHBORS,
             bias: BiasMode::Mis,
             reuse_iterations: true,
+            shading: Shading::Inputs,
+            visibility: Visibility::Reuse,
             ..Default::default()
         }),
     ]

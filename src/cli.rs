@@ -31,7 +31,7 @@ pub enum Command {
     Compare(CompareArgs),
     /// Print the founding document's 1-D RIS experiments (tables 1-3).
     Experiments(ExperimentsArgs),
-    /// Write the bundled scenes (Cornell boxes, many-lights stage) to a folder.
+    /// Write the bundled scenes (Cornell boxes, many-lights stage, city) to a folder.
     GenerateAssets {
         /// Destination folder.
         #[arg(default_value = "assets")]

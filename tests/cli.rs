@@ -272,11 +272,10 @@ fn stats_json_reports_every_pass_and_the_settings() {
     render_default(&dir, "s.exr", &["--stats-json", stats.to_str().unwrap()]);
     let v = read_json(&stats);
     assert_eq!(v["iterations"], 4);
+    // The default restir: no visibility pass and no reuse across iterations.
     for pass in [
         "primary_rays",
         "initial_ris",
-        "visibility",
-        "iteration_reuse",
         "spatial_reuse",
         "shade",
         "accumulate",
@@ -287,6 +286,17 @@ fn stats_json_reports_every_pass_and_the_settings() {
             v["gpu_ms_per_pass"]
         );
     }
+    for skipped in ["visibility", "iteration_reuse"] {
+        assert!(v["gpu_ms_per_pass"][skipped].is_null(), "{skipped} ran");
+    }
+    // Rays counted on the GPU: one camera ray per pixel, one shadow ray at most.
+    let per_pixel = &v["rays_per_pixel_iteration"];
+    assert_eq!(per_pixel["closest"], 1.0);
+    let shadow = per_pixel["shadow"].as_f64().unwrap();
+    assert!(
+        shadow > 0.3 && shadow <= 1.0,
+        "{shadow} shadow rays per pixel"
+    );
     // Every setting, the defaults included, restir's parameters under "method".
     let expected = RenderSettings {
         width: 20,
@@ -308,8 +318,9 @@ fn stats_json_reports_every_pass_and_the_settings() {
     );
     let method = &v["settings"]["method"];
     assert_eq!(method["name"], "restir");
-    assert_eq!(method["bias"], "mis");
-    assert_eq!(method["shading"], "inputs");
+    assert_eq!(method["bias"], "pairwise");
+    assert_eq!(method["shading"], "selected");
+    assert_eq!(method["visibility"], "shade");
     assert!(v["settings"]["time_budget_s"].is_null());
     assert!(v["adapter"].as_str().unwrap().len() > 3);
     for key in ["load", "bvh_build", "gpu_setup", "render", "write"] {

@@ -92,7 +92,7 @@ fn spatial_reuse_divides_the_error_where_visibility_does_not_dominate() {
         ..base.clone()
     });
     let ris = rel(RenderSettings {
-        method: Method::ris(),
+        method: Method::Ris { candidates: 32 },
         ..base.clone()
     });
     let mut one_pass = base.clone();

@@ -347,6 +347,8 @@ mod tests {
         let expected = RestirSettings {
             bias: BiasMode::Pairwise,
             reuse_iterations: false,
+            shading: Shading::Inputs,
+            visibility: Visibility::Reuse,
             ..resampling
         };
         assert_eq!(s.method, Method::Restir(expected));
@@ -362,6 +364,10 @@ mod tests {
         let s = Configuration::restir(BiasMode::Mis, true).settings(&base);
         let expected = RestirSettings {
             candidates: 5,
+            bias: BiasMode::Mis,
+            reuse_iterations: true,
+            shading: Shading::Inputs,
+            visibility: Visibility::Reuse,
             ..Default::default()
         };
         assert_eq!(s.method, Method::Restir(expected));

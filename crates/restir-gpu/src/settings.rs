@@ -11,8 +11,9 @@ use crate::constants::MAX_NEIGHBORS;
 /// Most spatial reuse passes per iteration.
 pub const MAX_SPATIAL_PASSES: u32 = 32;
 
-/// RIS candidates per pixel (M) of `ris` and `restir` unless set.
-pub const DEFAULT_CANDIDATES: u32 = 32;
+/// RIS candidates per pixel (M) of `ris` and `restir` unless set (see [`RestirSettings`]'s
+/// defaults for how it was chosen).
+pub const DEFAULT_CANDIDATES: u32 = 8;
 
 /// The estimator and its parameters (docs/DESIGN.md, "Estimators").
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -119,18 +120,24 @@ impl RestirSettings {
     }
 }
 
+/// The defaults are the unbiased configuration with the lowest relMSE at equal time (2 s,
+/// 256 x 256, lavapipe on 2 cores) over the bundled many-light scenes, the stage and the
+/// city, from the search in the README ("Choosing the defaults"): 8 candidates, one spatial
+/// pass of 4 neighbours, pairwise MIS, no reuse across iterations, visibility only in the
+/// shading of the selected sample. On a CPU rasteriser a shadow ray costs about a third of a
+/// frame of nee, so the modes that trace rays in the reuse lose there.
 impl Default for RestirSettings {
     fn default() -> Self {
         Self {
             candidates: DEFAULT_CANDIDATES,
-            spatial_passes: 2,
-            neighbors: 5,
+            spatial_passes: 1,
+            neighbors: 4,
             radius: 30.0,
-            bias: BiasMode::Mis,
-            reuse_iterations: true,
+            bias: BiasMode::Pairwise,
+            reuse_iterations: false,
             m_cap: 20.0,
-            shading: Shading::Inputs,
-            visibility: Visibility::Reuse,
+            shading: Shading::Selected,
+            visibility: Visibility::Shade,
             #[cfg(feature = "testing")]
             planted: PlantedBias::default(),
         }
@@ -324,11 +331,12 @@ mod tests {
         };
         let v = serde_json::to_value(&s).unwrap();
         assert_eq!(v["method"]["name"], "restir");
-        assert_eq!(v["method"]["bias"], "mis");
-        assert_eq!(v["method"]["shading"], "inputs");
+        assert_eq!(v["method"]["bias"], "pairwise");
+        assert_eq!(v["method"]["shading"], "selected");
+        assert_eq!(v["method"]["visibility"], "shade");
         assert_eq!(v["method"]["m_cap"], 20.0);
         assert_eq!(v["time_budget_s"], 1.5);
         let ris = serde_json::to_value(Method::ris()).unwrap();
-        assert_eq!(ris, serde_json::json!({"name": "ris", "candidates": 32}));
+        assert_eq!(ris, serde_json::json!({"name": "ris", "candidates": 8}));
     }
 }
