@@ -18,46 +18,57 @@ pub struct Pass {
 /// The entry point of every pass.
 pub const ENTRY_POINT: &str = "main";
 
-pub const PRIMARY_RAYS: Pass = Pass {
-    name: "primary_rays",
-    source: crate::pass_source!("primary_rays"),
-    summary: "one camera ray per pixel -> the G-buffer",
-};
-pub const NEE: Pass = Pass {
-    name: "nee",
-    source: crate::pass_source!("nee"),
-    summary: "one power-sampled light sample and a shadow ray per pixel",
-};
-pub const INITIAL_RIS: Pass = Pass {
-    name: "initial_ris",
-    source: crate::pass_source!("initial_ris"),
-    summary: "M light candidates per pixel through a weighted reservoir",
-};
-pub const VISIBILITY: Pass = Pass {
-    name: "visibility",
-    source: crate::pass_source!("visibility"),
-    summary: "a shadow ray for the selected sample; W = 0 when occluded",
-};
-pub const ITERATION_REUSE: Pass = Pass {
-    name: "iteration_reuse",
-    source: crate::pass_source!("iteration_reuse"),
-    summary: "generalised RIS with the previous iteration's final reservoirs",
-};
-pub const SPATIAL_REUSE: Pass = Pass {
-    name: "spatial_reuse",
-    source: crate::pass_source!("spatial_reuse"),
-    summary: "generalised RIS with K random neighbours in a disk",
-};
-pub const SHADE: Pass = Pass {
-    name: "shade",
-    source: crate::pass_source!("shade"),
-    summary: "the pixel's estimate from its final reservoir",
-};
-pub const ACCUMULATE: Pass = Pass {
-    name: "accumulate",
-    source: crate::pass_source!("accumulate"),
-    summary: "running mean and variance of the estimates, and the AOVs",
-};
+/// `pass!(CONST, "name", "summary")`: the descriptor of `shaders/passes/<name>.wgsl`.
+macro_rules! pass {
+    ($constant:ident, $name:literal, $summary:literal) => {
+        pub const $constant: Pass = Pass {
+            name: $name,
+            source: crate::pass_source!($name),
+            summary: $summary,
+        };
+    };
+}
+
+pass!(
+    PRIMARY_RAYS,
+    "primary_rays",
+    "one camera ray per pixel -> the G-buffer"
+);
+pass!(
+    NEE,
+    "nee",
+    "a light sample and a cosine BSDF sample per pixel, combined by MIS"
+);
+pass!(
+    INITIAL_RIS,
+    "initial_ris",
+    "M light candidates per pixel through a weighted reservoir"
+);
+pass!(
+    VISIBILITY,
+    "visibility",
+    "a shadow ray for the selected sample; W = 0 when occluded"
+);
+pass!(
+    ITERATION_REUSE,
+    "iteration_reuse",
+    "generalised RIS with the previous iteration's final reservoirs"
+);
+pass!(
+    SPATIAL_REUSE,
+    "spatial_reuse",
+    "generalised RIS with K random neighbours in a disk"
+);
+pass!(
+    SHADE,
+    "shade",
+    "the pixel's estimate from its final reservoir"
+);
+pass!(
+    ACCUMULATE,
+    "accumulate",
+    "running mean and variance of the estimates, and the AOVs"
+);
 
 /// Every pass, in the order restir records them.
 pub const ALL: &[&Pass] = &[
