@@ -28,6 +28,10 @@ pub struct ResamplingArgs {
     /// RIS candidates per pixel (M).
     #[arg(long, default_value_t = DEFAULT_CANDIDATES)]
     pub candidates: u32,
+    /// BSDF-sampled RIS candidates per pixel beside the light candidates (restir), combined
+    /// with them by MIS; one closest-hit ray each.
+    #[arg(long, default_value_t = restir_defaults().bsdf_candidates)]
+    pub bsdf_candidates: u32,
     /// Spatial reuse passes (restir).
     #[arg(long, default_value_t = restir_defaults().spatial_passes)]
     pub spatial_passes: u32,
@@ -51,6 +55,7 @@ impl ResamplingArgs {
     pub fn restir(&self) -> RestirSettings {
         RestirSettings {
             candidates: self.candidates,
+            bsdf_candidates: self.bsdf_candidates,
             spatial_passes: self.spatial_passes,
             neighbors: self.neighbors,
             radius: self.radius,

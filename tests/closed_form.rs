@@ -180,6 +180,10 @@ fn reference(lights: Lights) -> (Vec<Vec3>, Vec<bool>) {
 }
 
 fn render(lights: Lights, spp: u32) -> RenderOutput {
+    render_with(lights, spp, Method::Nee)
+}
+
+fn render_with(lights: Lights, spp: u32, method: Method) -> RenderOutput {
     let scene = build(lights);
     let table = LightTable::build(&scene);
     let mut renderer = Renderer::new(common::gpu(), &scene, &table).unwrap();
@@ -188,7 +192,7 @@ fn render(lights: Lights, spp: u32) -> RenderOutput {
         height: SIZE,
         spp,
         seed: 7,
-        method: Method::Nee,
+        method,
         ..Default::default()
     };
     renderer.render(&settings, &mut |_| {}).unwrap()
@@ -225,7 +229,11 @@ fn compare(out: &RenderOutput, reference: &[Vec3], mask: &[bool]) -> (f64, f64) 
 }
 
 fn check(lights: Lights, spp: u32, name: &str) {
-    let out = render(lights, spp);
+    check_with(lights, spp, name, Method::Nee);
+}
+
+fn check_with(lights: Lights, spp: u32, name: &str, method: Method) {
+    let out = render_with(lights, spp, method);
     let (reference, mask) = reference(lights);
     let (fraction, ratio) = compare(&out, &reference, &mask);
     eprintln!(
@@ -325,6 +333,34 @@ fn quad_facing_away_gives_exactly_zero() {
 
 /// The planted errors this test is meant to catch: a reference without the receiver's cosine
 /// or with a wrong albedo must fail against the same render.
+/// RIS whose candidates include BSDF samples (restir's initial RIS with no reuse: 4 light
+/// and 2 BSDF candidates, weighted by the MIS of both strategies), against the same closed
+/// forms.
+#[test]
+fn ris_with_bsdf_candidates_matches_the_closed_forms() {
+    let ris = Method::Restir(restir_gpu::RestirSettings {
+        candidates: 4,
+        bsdf_candidates: 2,
+        spatial_passes: 0,
+        reuse_iterations: false,
+        visibility: restir_gpu::Visibility::Reuse,
+        shading: restir_gpu::Shading::Selected,
+        ..Default::default()
+    });
+    let quad = Lights {
+        quad: Some(true),
+        ..NONE
+    };
+    check_with(quad, 256, "quad, ris with BSDF candidates", ris);
+    let all = Lights {
+        point: true,
+        spot: true,
+        sun: true,
+        quad: Some(true),
+    };
+    check_with(all, 1024, "all lights, ris with BSDF candidates", ris);
+}
+
 #[test]
 fn the_comparison_rejects_a_missing_cosine() {
     let lights = Lights {

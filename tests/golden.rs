@@ -158,6 +158,14 @@ fn configurations() -> Vec<(String, RenderSettings)> {
             })),
         ),
         (
+            "restir-pairwise-bsdf-candidates".to_string(),
+            with(Method::Restir(RestirSettings {
+                bias: BiasMode::Pairwise,
+                bsdf_candidates: 2,
+                ..restir
+            })),
+        ),
+        (
             "restir-mis-planted-uniform".to_string(),
             with(Method::Restir(RestirSettings {
                 planted: planted(true, false),

@@ -287,6 +287,33 @@ fn restir_with_visibility_only_in_the_shading_is_unbiased() {
     ));
 }
 
+/// BSDF-sampled candidates beside the light candidates (MIS-weighted initial RIS).
+#[test]
+fn restir_with_bsdf_candidates_is_unbiased() {
+    let with_bsdf = |bias, reuse_iterations, visibility, shading| {
+        settings(Method::Restir(RestirSettings {
+            bias,
+            reuse_iterations,
+            visibility,
+            shading,
+            bsdf_candidates: 2,
+            ..restir_settings()
+        }))
+    };
+    let s = with_bsdf(BiasMode::Pairwise, true, Visibility::Reuse, Shading::Inputs);
+    assert!(passes("restir pairwise + iterations, BSDF candidates", &s));
+    let s = with_bsdf(
+        BiasMode::Pairwise,
+        false,
+        Visibility::Shade,
+        Shading::Selected,
+    );
+    assert!(passes(
+        "restir pairwise, visibility in the shading, BSDF candidates",
+        &s
+    ));
+}
+
 #[test]
 fn restir_hmis_is_unbiased() {
     assert!(passes("restir hmis", &restir(BiasMode::Hmis, false)));

@@ -73,7 +73,7 @@ struct FrameUniforms {
     light_count: u32,
     candidates: u32,
     neighbors: u32,
-    _pad0: u32,
+    bsdf_candidates: u32,           // restir's BSDF-sampled candidates per pixel
     radius: f32,
     m_cap: f32,
     _pad1: u32,

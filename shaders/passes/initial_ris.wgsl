@@ -1,7 +1,11 @@
 // initial_ris: M = frame.candidates light samples per pixel from the power-proportional source
-// pdf p(y) = pmf(light) * (1/area or 1), streamed through a weighted reservoir with
-// w = p_hat(y) / p(y), p_hat = luminance(f * Le * G) unshadowed (Talbot et al. 2005;
-// the founding document, section 2.1). Output W = w_sum / (M p_hat(y)).
+// pdf p_l(y) = pmf(light) * (1/area or 1), streamed through a weighted reservoir with
+// w = p_hat(y) / p_l(y), p_hat = luminance(f * Le * G) unshadowed (Talbot et al. 2005).
+// Output W = w_sum / (M p_hat(y)).
+// With frame.bsdf_candidates = B > 0, B cosine-sampled BSDF rays add the emitter points they
+// hit as candidates, and every candidate's weight is the multi-sample MIS one,
+// w = p_hat(y) / (M p_l(y) + B p_b(y)) in the area measure (p_b of a punctual light is 0);
+// then W = w_sum / p_hat(y) and the reservoir's M is M + B.
 //
 // Reads: the scene, surfaces. Writes: reservoirs_out[pixel] (a pixel without a surface gets an
 // empty reservoir with M = 0). Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
@@ -13,6 +17,8 @@
 #import lights
 #import shading
 #import reservoir
+#import math
+#import bsdf_sampling
 
 const STREAM_INITIAL_RIS: u32 = 2u;
 
@@ -31,17 +37,56 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_INITIAL_RIS);
     var p_hat_selected = 0.0;
+    let m_l = f32(frame.candidates);
+    let m_b = f32(frame.bsdf_candidates);
     for (var c = 0u; c < frame.candidates; c++) {
         let light = sample_light_index(rng_next_f32(&rng), rng_next_f32(&rng));
         let u = rng_next_f32(&rng);
         let v = rng_next_f32(&rng);
-        let pdf = light_source_pdf(light, light_point(light, u, v));
-        let p_hat = target_pdf(s, light, u, v);
-        let w = select(0.0, p_hat / pdf, pdf > 0.0);
+        var w = 0.0;
+        var p_hat = 0.0;
+        if (SPEC_FLAGS & FLAG_BSDF_CANDIDATES) == 0u {
+            let pdf = light_source_pdf(light, light_point(light, u, v));
+            p_hat = target_pdf(s, light, u, v);
+            w = select(0.0, p_hat / pdf, pdf > 0.0);
+        } else {
+            let lp = light_point(light, u, v);
+            let contribution = contribution_at(s, light, lp);
+            p_hat = luminance(contribution.value);
+            let p_b = bsdf_pdf_of_light_point(s, lp, contribution.wi, contribution.distance);
+            let den = m_l * light_source_pdf(light, lp) + m_b * p_b;
+            w = select(0.0, p_hat / den, den > 0.0);
+        }
         if reservoir_update(&r, light, u, v, w, rng_next_f32(&rng)) {
             p_hat_selected = p_hat;
         }
     }
-    reservoir_finalize_ris(&r, p_hat_selected);
+    for (var c = 0u; c < frame.bsdf_candidates; c++) {
+        let wi = sample_cosine(s.normal, rng_next_f32(&rng), rng_next_f32(&rng));
+        var w = 0.0;
+        var p_hat = 0.0;
+        var e: EmitterHit;
+        e.found = false;
+        if dot(wi, s.geometric_normal) > 0.0 && dot(wi, s.normal) > 0.0 {
+            let origin = offset_ray_origin(s.position, s.geometric_normal);
+            e = find_emitter(Ray(origin, wi, 0.0, F32_MAX));
+        }
+        if e.found {
+            let lp = light_point(e.light, e.u, e.v);
+            let contribution = contribution_at(s, e.light, lp);
+            p_hat = luminance(contribution.value);
+            let p_b = bsdf_pdf_of_light_point(s, lp, contribution.wi, contribution.distance);
+            let den = m_l * light_source_pdf(e.light, lp) + m_b * p_b;
+            w = select(0.0, p_hat / den, den > 0.0);
+        }
+        if reservoir_update(&r, e.light, e.u, e.v, w, rng_next_f32(&rng)) {
+            p_hat_selected = p_hat;
+        }
+    }
+    if (SPEC_FLAGS & FLAG_BSDF_CANDIDATES) == 0u {
+        reservoir_finalize_ris(&r, p_hat_selected);
+    } else {
+        reservoir_finalize_gris(&r, p_hat_selected);
+    }
     reservoirs_out[index] = r;
 }

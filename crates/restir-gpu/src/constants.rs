@@ -45,6 +45,9 @@ pub const FLAG_UNSHADOWED: u32 = 16;
 /// Test only: with visibility in the shading, the inputs' estimate takes the canonical
 /// sample as visible (as it would be after a visibility pass).
 pub const FLAG_PLANT_CANONICAL_VISIBLE: u32 = 32;
+/// `RestirSettings::bsdf_candidates` > 0: initial RIS weighs every candidate by the MIS of
+/// light and BSDF sampling.
+pub const FLAG_BSDF_CANDIDATES: u32 = 64;
 
 /// `FrameUniforms.bias_mode` of a bias-correction mode.
 pub fn bias_code(mode: BiasMode) -> u32 {
@@ -110,6 +113,7 @@ pub fn shared() -> Vec<(String, Value)> {
         ("FLAG_SHADE_INPUTS", FLAG_SHADE_INPUTS),
         ("FLAG_UNSHADOWED", FLAG_UNSHADOWED),
         ("FLAG_PLANT_CANONICAL_VISIBLE", FLAG_PLANT_CANONICAL_VISIBLE),
+        ("FLAG_BSDF_CANDIDATES", FLAG_BSDF_CANDIDATES),
     ]
     .into_iter()
     .map(|(n, v)| (n.to_string(), Value::U32(v)))

@@ -96,7 +96,7 @@ pub struct FrameUniforms {
     pub light_count: u32,
     pub candidates: u32,
     pub neighbors: u32,
-    pub _pad0: u32,
+    pub bsdf_candidates: u32,
     pub radius: f32,
     pub m_cap: f32,
     pub _pad1: u32,
@@ -224,7 +224,7 @@ mod tests {
             "camera_up" => camera_up, "camera_forward" => camera_forward,
             "width" => width, "height" => height, "iteration" => iteration, "seed" => seed,
             "light_count" => light_count, "candidates" => candidates, "neighbors" => neighbors,
-            "_pad0" => _pad0, "radius" => radius, "m_cap" => m_cap, "_pad1" => _pad1,
+            "bsdf_candidates" => bsdf_candidates, "radius" => radius, "m_cap" => m_cap, "_pad1" => _pad1,
             "scene_scale" => scene_scale]);
         check_layout!(m, "Surface", Surface, [
             "position" => position, "hit" => hit, "normal" => normal, "depth" => depth,

@@ -194,8 +194,13 @@ impl Renderer {
         if Self::shades_inputs(s, iteration) {
             flags |= constants::FLAG_SHADE_INPUTS;
         }
-        if restir.visibility == Visibility::Shade && s.method.restir_settings().is_some() {
-            flags |= constants::FLAG_UNSHADOWED;
+        if let Some(r) = s.method.restir_settings() {
+            if r.visibility == Visibility::Shade {
+                flags |= constants::FLAG_UNSHADOWED;
+            }
+            if r.bsdf_candidates > 0 {
+                flags |= constants::FLAG_BSDF_CANDIDATES;
+            }
         }
         Specialization {
             bias_mode: bias_code(restir.bias),
@@ -219,6 +224,7 @@ impl Renderer {
             light_count: self.scene.light_count,
             candidates: s.method.candidates().unwrap_or(restir.candidates),
             neighbors: restir.neighbors,
+            bsdf_candidates: s.method.restir_settings().map_or(0, |r| r.bsdf_candidates),
             radius: restir.radius,
             m_cap: restir.m_cap,
             scene_scale: self.scene.scene_scale,

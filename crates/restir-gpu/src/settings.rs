@@ -89,6 +89,9 @@ impl std::str::FromStr for Method {
 pub struct RestirSettings {
     /// RIS candidates per pixel (M).
     pub candidates: u32,
+    /// BSDF-sampled candidates per pixel beside the light candidates, combined by MIS (one
+    /// closest-hit ray each).
+    pub bsdf_candidates: u32,
     pub spatial_passes: u32,
     /// Neighbours per reuse pass, at most [`MAX_NEIGHBORS`].
     pub neighbors: u32,
@@ -130,6 +133,7 @@ impl Default for RestirSettings {
     fn default() -> Self {
         Self {
             candidates: DEFAULT_CANDIDATES,
+            bsdf_candidates: 0,
             spatial_passes: 1,
             neighbors: 4,
             radius: 30.0,
