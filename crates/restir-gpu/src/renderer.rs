@@ -107,19 +107,18 @@ impl Pipelines {
         pass: &'static Pass,
         spec: Specialization,
     ) -> Result<&Pipeline, GpuError> {
-        let key = (pass.name, spec);
-        if !self.0.contains_key(&key) {
-            let p = Pipeline::new(
+        use std::collections::btree_map::Entry;
+        Ok(match self.0.entry((pass.name, spec)) {
+            Entry::Occupied(e) => e.into_mut(),
+            Entry::Vacant(e) => e.insert(Pipeline::new(
                 device,
                 pass.name,
                 pass.source,
                 passes::ENTRY_POINT,
                 &spec,
                 &dynamic_uniform,
-            )?;
-            self.0.insert(key, p);
-        }
-        Ok(&self.0[&key])
+            )?),
+        })
     }
 
     fn get(&self, key: &(&'static str, Specialization)) -> &Pipeline {
