@@ -163,13 +163,14 @@ fn mis_weight(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32, x
     for (var j = 0u; j < w.count; j++) {
         w.m[j] = (*inputs).m[j];
     }
-    if params.uniform_weights {
-    } else if params.bias_mode == BIAS_PAIRWISE && i != 0u {
-        w.p[i] = known_weight_target(inputs, params, i, i, x, lp, p_q);
-        w.p[0] = known_weight_target(inputs, params, 0u, i, x, lp, p_q);
-    } else {
-        for (var j = 0u; j < w.count; j++) {
-            w.p[j] = known_weight_target(inputs, params, j, i, x, lp, p_q);
+    if !params.uniform_weights {
+        if params.bias_mode == BIAS_PAIRWISE && i != 0u {
+            w.p[i] = known_weight_target(inputs, params, i, i, x, lp, p_q);
+            w.p[0] = known_weight_target(inputs, params, 0u, i, x, lp, p_q);
+        } else {
+            for (var j = 0u; j < w.count; j++) {
+                w.p[j] = known_weight_target(inputs, params, j, i, x, lp, p_q);
+            }
         }
     }
     return weight_of(params.bias_mode, params.uniform_weights, &w, i);

@@ -32,8 +32,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let light = sample_light_index(rng_next_f32(&rng), rng_next_f32(&rng));
         let u = rng_next_f32(&rng);
         let v = rng_next_f32(&rng);
-        let c = unshadowed_contribution(s, light, u, v);
         let lp = light_point(light, u, v);
+        let c = contribution_at(s, light, lp);
         let pdf = light_source_pdf(light, lp);
         if pdf > 0.0 && any(c.value > vec3<f32>(0.0)) && visible(s, c.wi, c.distance) {
             let p_b = bsdf_pdf_of_light_point(s, lp, c.wi, c.distance);
