@@ -66,18 +66,25 @@ fn methods() -> [Method; 3] {
             reuse_iterations: true,
             shading: Shading::Inputs,
             visibility: Visibility::Reuse,
+            light_tiles: false,
             ..Default::default()
         }),
     ]
 }
 
-/// Every pass with the method whose frame it is timed in (see the header).
+/// Every pass with the method whose frame it is timed in (see the header): the methods of
+/// the frame group, then restir with light tiles for the light_tiles pass.
 fn timed_passes() -> Vec<(&'static str, Method)> {
+    let tiled = Method::Restir(RestirSettings {
+        light_tiles: true,
+        ..RestirSettings::default()
+    });
     passes::ALL
         .iter()
         .map(|pass| {
             let method = methods()
                 .into_iter()
+                .chain([tiled])
                 .find(|&method| {
                     let s = RenderSettings {
                         method,

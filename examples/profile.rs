@@ -50,6 +50,13 @@ fn main() {
         ("restir mis", restir(BiasMode::Mis)),
         ("cheap pairwise", cheap(BiasMode::Pairwise)),
         ("cheap post-mis", cheap(BiasMode::PostMis)),
+        ("cheap pairwise, light tiles", {
+            let mut m = cheap(BiasMode::Pairwise);
+            if let Method::Restir(r) = &mut m {
+                r.light_tiles = true;
+            }
+            m
+        }),
     ];
     for (name, method) in configs {
         let s = RenderSettings {

@@ -32,6 +32,10 @@ pub struct ResamplingArgs {
     /// with them by MIS; one closest-hit ray each.
     #[arg(long, default_value_t = restir_defaults().bsdf_candidates)]
     pub bsdf_candidates: u32,
+    /// Draw restir's light candidates from presampled light tiles, one per 8 x 8 block
+    /// (`--light-tiles false` draws them from the power pmf directly).
+    #[arg(long, default_value_t = restir_defaults().light_tiles, action = clap::ArgAction::Set)]
+    pub light_tiles: bool,
     /// Spatial reuse passes (restir).
     #[arg(long, default_value_t = restir_defaults().spatial_passes)]
     pub spatial_passes: u32,
@@ -56,6 +60,7 @@ impl ResamplingArgs {
         RestirSettings {
             candidates: self.candidates,
             bsdf_candidates: self.bsdf_candidates,
+            light_tiles: self.light_tiles,
             spatial_passes: self.spatial_passes,
             neighbors: self.neighbors,
             radius: self.radius,

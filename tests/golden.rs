@@ -166,6 +166,14 @@ fn configurations() -> Vec<(String, RenderSettings)> {
             })),
         ),
         (
+            "restir-pairwise-light-tiles".to_string(),
+            with(Method::Restir(RestirSettings {
+                bias: BiasMode::Pairwise,
+                light_tiles: true,
+                ..restir
+            })),
+        ),
+        (
             "restir-mis-planted-uniform".to_string(),
             with(Method::Restir(RestirSettings {
                 planted: planted(true, false),

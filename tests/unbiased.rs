@@ -381,3 +381,26 @@ fn planted_weights_without_visibility_are_caught() {
     }));
     assert!(!passes("planted weights without visibility", &s));
 }
+
+/// Light candidates from presampled light tiles (dependent within a block, each drawn from
+/// the source pdf), alone and with BSDF candidates.
+#[test]
+fn restir_with_light_tiles_is_unbiased() {
+    let tiled = |bsdf_candidates, reuse_iterations| {
+        settings(Method::Restir(RestirSettings {
+            bias: BiasMode::Pairwise,
+            light_tiles: true,
+            bsdf_candidates,
+            reuse_iterations,
+            ..restir_settings()
+        }))
+    };
+    assert!(passes(
+        "restir pairwise + iterations, light tiles",
+        &tiled(0, true)
+    ));
+    assert!(passes(
+        "restir pairwise, light tiles and BSDF candidates",
+        &tiled(1, false)
+    ));
+}

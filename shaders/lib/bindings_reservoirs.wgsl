@@ -8,3 +8,5 @@
 @group(2) @binding(1) var<storage, read> reservoirs_canonical: array<Reservoir>;
 @group(2) @binding(2) var<storage, read> reservoirs_neighbors: array<Reservoir>;
 @group(2) @binding(3) var<uniform> pass_uniforms: PassUniforms;
+// This iteration's presampled light tiles (light_tiles writes them, initial_ris reads them).
+@group(2) @binding(4) var<storage, read_write> light_tiles: array<LightTileSample>;

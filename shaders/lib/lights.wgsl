@@ -69,6 +69,18 @@ fn light_point(light_index: u32, u: f32, v: f32) -> LightPoint {
     return lp;
 }
 
+// The light point a light tile stored.
+fn tile_light_point(t: LightTileSample) -> LightPoint {
+    var lp: LightPoint;
+    lp.position = t.position.xyz;
+    lp.is_delta = t.position.w != 0.0;
+    lp.normal = t.normal.xyz;
+    lp.is_directional = t.position.w == 2.0;
+    lp.emission = t.emission.rgb;
+    lp.area_pdf = t.normal.w;
+    return lp;
+}
+
 // Source pdf of a light sample in its measure: pmf x (1/area or 1).
 fn light_source_pdf(light_index: u32, lp: LightPoint) -> f32 {
     return lights[light_index].pmf * lp.area_pdf;

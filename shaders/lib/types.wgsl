@@ -136,6 +136,18 @@ struct Reservoir {
     _pad1: u32,
 }
 
+// A presampled light sample of a light tile: the sample (light, u, v), its source pdf, and
+// its light point, so that a candidate drawn from a tile needs no lookup in the scene.
+struct LightTileSample {
+    light: u32,
+    u: f32,
+    v: f32,
+    pdf: f32,
+    position: vec4<f32>,        // w: 1 for a punctual light, 2 for a directional one, else 0
+    normal: vec4<f32>,          // w: area pdf (1/area, 1 for punctual lights)
+    emission: vec4<f32>,
+}
+
 // Per-pass constants of the reuse passes (one small uniform per prebuilt bind group).
 struct PassUniforms {
     pass_index: u32,

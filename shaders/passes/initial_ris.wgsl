@@ -7,7 +7,10 @@
 // w = p_hat(y) / (M p_l(y) + B p_b(y)) in the area measure (p_b of a punctual light is 0);
 // then W = w_sum / p_hat(y) and the reservoir's M is M + B.
 //
-// Reads: the scene, surfaces. Writes: reservoirs_out[pixel] (a pixel without a surface gets an
+// With FLAG_LIGHT_TILES the light candidates of an 8 x 8 block come from one presampled tile
+// (light_tiles), each drawn uniformly from it (one uniform instead of four, no scene lookup).
+//
+// Reads: the scene, surfaces, light_tiles. Writes: reservoirs_out[pixel] (a pixel without a surface gets an
 // empty reservoir with M = 0). Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
 #import types
 #import rng
@@ -39,22 +42,45 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var p_hat_selected = 0.0;
     let m_l = f32(frame.candidates);
     let m_b = f32(frame.bsdf_candidates);
+    // The block's light tile (FLAG_LIGHT_TILES).
+    let blocks_x = (frame.width + WORKGROUP_X - 1u) / WORKGROUP_X;
+    let block = (p.y / WORKGROUP_Y) * blocks_x + p.x / WORKGROUP_X;
+    let tile = pcg_hash(block ^ pcg_hash(frame.iteration ^ frame.seed)) % LIGHT_TILE_COUNT;
     for (var c = 0u; c < frame.candidates; c++) {
-        let light = sample_light_index(rng_next_f32(&rng), rng_next_f32(&rng));
-        let u = rng_next_f32(&rng);
-        let v = rng_next_f32(&rng);
+        var light: u32;
+        var u: f32;
+        var v: f32;
+        var lp: LightPoint;
+        var pdf: f32;
+        if (SPEC_FLAGS & FLAG_LIGHT_TILES) != 0u {
+            let k = min(u32(rng_next_f32(&rng) * f32(LIGHT_TILE_SIZE)), LIGHT_TILE_SIZE - 1u);
+            let t = light_tiles[tile * LIGHT_TILE_SIZE + k];
+            light = t.light;
+            u = t.u;
+            v = t.v;
+            lp = tile_light_point(t);
+            pdf = t.pdf;
+        } else {
+            light = sample_light_index(rng_next_f32(&rng), rng_next_f32(&rng));
+            u = rng_next_f32(&rng);
+            v = rng_next_f32(&rng);
+            lp = light_point(light, u, v);
+            pdf = light_source_pdf(light, lp);
+        }
         var w = 0.0;
         var p_hat = 0.0;
-        if (SPEC_FLAGS & FLAG_BSDF_CANDIDATES) == 0u {
-            let pdf = light_source_pdf(light, light_point(light, u, v));
+        if (SPEC_FLAGS & (FLAG_BSDF_CANDIDATES | FLAG_LIGHT_TILES)) == 0u {
+            // Light candidates alone: the original arithmetic, operation for operation.
             p_hat = target_pdf(s, light, u, v);
             w = select(0.0, p_hat / pdf, pdf > 0.0);
         } else {
-            let lp = light_point(light, u, v);
             let contribution = contribution_at(s, light, lp);
             p_hat = luminance(contribution.value);
-            let p_b = bsdf_pdf_of_light_point(s, lp, contribution.wi, contribution.distance);
-            let den = m_l * light_source_pdf(light, lp) + m_b * p_b;
+            var den = pdf;
+            if (SPEC_FLAGS & FLAG_BSDF_CANDIDATES) != 0u {
+                let p_b = bsdf_pdf_of_light_point(s, lp, contribution.wi, contribution.distance);
+                den = m_l * pdf + m_b * p_b;
+            }
             w = select(0.0, p_hat / den, den > 0.0);
         }
         if reservoir_update(&r, light, u, v, w, rng_next_f32(&rng)) {

@@ -53,7 +53,8 @@ pub fn scene_from_triangles(triangles: &[[Vec3; 3]]) -> Scene {
 /// The restir configuration the tests were written for, spelled out so that they do not
 /// follow the renderer's defaults (chosen by equal-time measurement, and free to change):
 /// 32 candidates, 2 spatial passes x 5 neighbours in a 30-pixel radius, mis, reuse across
-/// iterations with M cap 20, shading the inputs, visibility in the reuse.
+/// iterations with M cap 20, shading the inputs, visibility in the reuse, light candidates
+/// drawn from the power pmf directly.
 pub fn classic_restir() -> restir_gpu::RestirSettings {
     restir_gpu::RestirSettings {
         candidates: 32,
@@ -65,6 +66,8 @@ pub fn classic_restir() -> restir_gpu::RestirSettings {
         m_cap: 20.0,
         shading: restir_gpu::Shading::Inputs,
         visibility: restir_gpu::Visibility::Reuse,
+        bsdf_candidates: 0,
+        light_tiles: false,
         ..Default::default()
     }
 }

@@ -15,6 +15,10 @@ pub const MAX_INPUTS: u32 = MAX_NEIGHBORS + 1;
 /// Entries of the BVH traversal stack (restir-bvh checks the tree's depth against it).
 pub const BVH_STACK_SIZE: u32 = restir_bvh::GPU_STACK_SIZE as u32;
 
+/// Presampled light tiles (Wyman and Panteleev 2021): tiles per iteration, samples per tile.
+pub const LIGHT_TILE_COUNT: u32 = 128;
+pub const LIGHT_TILE_SIZE: u32 = 512;
+
 /// `Reservoir.light` of an empty reservoir.
 pub const NO_LIGHT: u32 = u32::MAX;
 /// A material without that texture.
@@ -48,6 +52,8 @@ pub const FLAG_PLANT_CANONICAL_VISIBLE: u32 = 32;
 /// `RestirSettings::bsdf_candidates` > 0: initial RIS weighs every candidate by the MIS of
 /// light and BSDF sampling.
 pub const FLAG_BSDF_CANDIDATES: u32 = 64;
+/// `RestirSettings::light_tiles`: initial RIS takes its light candidates from a tile.
+pub const FLAG_LIGHT_TILES: u32 = 128;
 
 /// `FrameUniforms.bias_mode` of a bias-correction mode.
 pub fn bias_code(mode: BiasMode) -> u32 {
@@ -114,6 +120,9 @@ pub fn shared() -> Vec<(String, Value)> {
         ("FLAG_UNSHADOWED", FLAG_UNSHADOWED),
         ("FLAG_PLANT_CANONICAL_VISIBLE", FLAG_PLANT_CANONICAL_VISIBLE),
         ("FLAG_BSDF_CANDIDATES", FLAG_BSDF_CANDIDATES),
+        ("FLAG_LIGHT_TILES", FLAG_LIGHT_TILES),
+        ("LIGHT_TILE_COUNT", LIGHT_TILE_COUNT),
+        ("LIGHT_TILE_SIZE", LIGHT_TILE_SIZE),
     ]
     .into_iter()
     .map(|(n, v)| (n.to_string(), Value::U32(v)))

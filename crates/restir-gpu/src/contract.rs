@@ -79,6 +79,11 @@ pub fn covering_settings() -> Vec<RenderSettings> {
         restir(true, 2),
         restir(false, 3),
         restir(true, 0),
+        Method::Restir(RestirSettings {
+            light_tiles: true,
+            bsdf_candidates: 1,
+            ..Default::default()
+        }),
     ]
     .into_iter()
     .map(|method| RenderSettings {

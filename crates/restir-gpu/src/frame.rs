@@ -8,7 +8,9 @@ use wgpu::util::DeviceExt;
 
 use crate::{
     context::{GpuContext, GpuError},
-    layout::{Accumulator, FrameUniforms, PassUniforms, Reservoir, Status, Surface},
+    layout::{
+        Accumulator, FrameUniforms, LightTileSample, PassUniforms, Reservoir, Status, Surface,
+    },
     pipeline::{Resource, ResourceKind},
     schedule::Res,
 };
@@ -44,6 +46,7 @@ pub struct Frame {
     accumulators: Named,
     status: Named,
     reservoirs: [Named; 3],
+    light_tiles: Named,
     pass_uniforms: Vec<wgpu::Buffer>,
 }
 
@@ -95,6 +98,19 @@ impl Frame {
             storage("reservoirs_b", reservoir)?,
             storage("reservoirs_history", reservoir)?,
         ];
+        let tile_bytes = (crate::constants::LIGHT_TILE_COUNT * crate::constants::LIGHT_TILE_SIZE)
+            as u64
+            * std::mem::size_of::<LightTileSample>() as u64;
+        let light_tiles = Named {
+            label: "light_tiles",
+            buffer: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("light_tiles"),
+                size: tile_bytes,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            }),
+            element_size: std::mem::size_of::<LightTileSample>() as u32,
+        };
         let status = Named {
             label: "status",
             buffer: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -129,6 +145,7 @@ impl Frame {
             accumulators,
             status,
             reservoirs,
+            light_tiles,
             pass_uniforms,
         })
     }
@@ -151,6 +168,7 @@ impl Frame {
             Res::ReservoirsA => self.reservoirs[0].storage(),
             Res::ReservoirsB => self.reservoirs[1].storage(),
             Res::ReservoirsHistory => self.reservoirs[2].storage(),
+            Res::LightTiles => self.light_tiles.storage(),
             Res::PassUniforms(k) => Resource {
                 label: "pass_uniforms",
                 buffer: self.pass_uniforms.get(k as usize)?,

@@ -156,6 +156,19 @@ assert_size!(Reservoir, 32);
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct LightTileSample {
+    pub light: u32,
+    pub u: f32,
+    pub v: f32,
+    pub pdf: f32,
+    pub position: [f32; 4],
+    pub normal: [f32; 4],
+    pub emission: [f32; 4],
+}
+assert_size!(LightTileSample, 64);
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct PassUniforms {
     pub pass_index: u32,
     pub _pad0: u32,
@@ -238,6 +251,9 @@ mod tests {
         check_layout!(m, "Reservoir", Reservoir, [
             "light" => light, "u" => u, "v" => v, "w_sum" => w_sum, "m" => m, "big_w" => big_w,
             "_pad0" => _pad0, "_pad1" => _pad1]);
+        check_layout!(m, "LightTileSample", LightTileSample, [
+            "light" => light, "u" => u, "v" => v, "pdf" => pdf, "position" => position,
+            "normal" => normal, "emission" => emission]);
         check_layout!(m, "PassUniforms", PassUniforms,
             ["pass_index" => pass_index, "_pad0" => _pad0, "_pad1" => _pad1, "_pad2" => _pad2]);
     }

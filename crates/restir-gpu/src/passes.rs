@@ -13,6 +13,17 @@ pub struct Pass {
     pub source: &'static str,
     /// What it computes, in a line (the WGSL file's header has the equation).
     pub summary: &'static str,
+    pub dispatch: Dispatch,
+}
+
+/// How many invocations a pass runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dispatch {
+    /// One per pixel of the image.
+    PerPixel,
+    /// This many, in 1-D rows of workgroups (the shader indexes them by workgroup and
+    /// local invocation index).
+    Threads(u32),
 }
 
 /// The entry point of every pass.
@@ -25,6 +36,7 @@ macro_rules! pass {
             name: $name,
             source: crate::pass_source!($name),
             summary: $summary,
+            dispatch: Dispatch::PerPixel,
         };
     };
 }
@@ -70,10 +82,20 @@ pass!(
     "running mean and variance of the estimates, and the AOVs"
 );
 
+pub const LIGHT_TILES: Pass = Pass {
+    name: "light_tiles",
+    source: crate::pass_source!("light_tiles"),
+    summary: "presampled tiles of light samples from the power pmf",
+    dispatch: Dispatch::Threads(
+        crate::constants::LIGHT_TILE_COUNT * crate::constants::LIGHT_TILE_SIZE,
+    ),
+};
+
 /// Every pass, in the order restir records them.
 pub const ALL: &[&Pass] = &[
     &PRIMARY_RAYS,
     &NEE,
+    &LIGHT_TILES,
     &INITIAL_RIS,
     &VISIBILITY,
     &ITERATION_REUSE,

@@ -11,7 +11,7 @@ use crate::{
     context::{GpuContext, GpuError},
     frame::{Frame, MAX_BATCH},
     layout::{Accumulator, FrameUniforms, Status},
-    passes::{self, Pass},
+    passes::{self, Dispatch, Pass},
     pipeline::{BindGroups, Pipeline},
     scene_buffers::SceneBuffers,
     schedule::{self, Res, Step},
@@ -131,6 +131,7 @@ enum Recorded {
     Dispatch {
         key: (&'static str, Specialization),
         groups: [BindGroups; 2],
+        dispatch: Dispatch,
     },
     Copy {
         from: Res,
@@ -200,6 +201,9 @@ impl Renderer {
             if r.bsdf_candidates > 0 {
                 flags |= constants::FLAG_BSDF_CANDIDATES;
             }
+            if r.light_tiles {
+                flags |= constants::FLAG_LIGHT_TILES;
+            }
         }
         Specialization {
             bias_mode: bias_code(restir.bias),
@@ -263,6 +267,7 @@ impl Renderer {
                     Ok(Recorded::Dispatch {
                         key: (pass.name, spec),
                         groups: [groups(0)?, groups(1)?],
+                        dispatch: pass.dispatch,
                     })
                 }
                 Step::Copy { from, to } => Ok(Recorded::Copy {
@@ -286,7 +291,11 @@ impl Renderer {
         let parity = (iteration % 2) as usize;
         for step in steps {
             match step {
-                Recorded::Dispatch { key, groups } => {
+                Recorded::Dispatch {
+                    key,
+                    groups,
+                    dispatch,
+                } => {
                     let pipeline = self.pipelines.get(key);
                     let name = key.0;
                     let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -295,12 +304,17 @@ impl Renderer {
                     });
                     pass.set_pipeline(&pipeline.pipeline);
                     groups[parity].set(&mut pass, uniform_offset);
-                    let [wx, wy, _] = pipeline.entry.workgroup_size;
-                    pass.dispatch_workgroups(
-                        frame.width.div_ceil(wx),
-                        frame.height.div_ceil(wy),
-                        1,
-                    );
+                    let [wx, wy, wz] = pipeline.entry.workgroup_size;
+                    match dispatch {
+                        Dispatch::PerPixel => pass.dispatch_workgroups(
+                            frame.width.div_ceil(wx),
+                            frame.height.div_ceil(wy),
+                            1,
+                        ),
+                        Dispatch::Threads(n) => {
+                            pass.dispatch_workgroups(n.div_ceil(wx * wy * wz), 1, 1)
+                        }
+                    }
                 }
                 Recorded::Copy { from, to } => {
                     let from = frame.buffer(*from, parity).expect("a frame buffer");

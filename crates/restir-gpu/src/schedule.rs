@@ -38,6 +38,7 @@ pub enum Res {
     ReservoirsA,
     ReservoirsB,
     ReservoirsHistory,
+    LightTiles,
     /// The constants of spatial pass k.
     PassUniforms(u32),
 }
@@ -71,6 +72,7 @@ impl Res {
             Res::ReservoirsA | Res::ReservoirsB | Res::ReservoirsHistory => {
                 (ResourceKind::Storage, size(size_of::<Reservoir>()))
             }
+            Res::LightTiles => (ResourceKind::Storage, size(size_of::<LightTileSample>())),
             Res::PassUniforms(_) => (
                 ResourceKind::Uniform { dynamic: false },
                 size(size_of::<PassUniforms>()),
@@ -117,6 +119,7 @@ pub fn default_resource(name: &str) -> Option<Res> {
         "radiance" => Res::Radiance,
         "accumulators" => Res::Accumulators,
         "status" => Res::Status,
+        "light_tiles" => Res::LightTiles,
         _ => return None,
     })
 }
@@ -168,6 +171,9 @@ pub fn schedule(s: &RenderSettings, iteration: u32) -> Vec<Step> {
     match &s.method {
         Method::Nee => steps.push(Step::dispatch(&passes::NEE, &[])),
         Method::Ris { .. } | Method::Restir(_) => {
+            if matches!(&s.method, Method::Restir(r) if r.light_tiles) {
+                steps.push(Step::dispatch(&passes::LIGHT_TILES, &[]));
+            }
             steps.push(Step::dispatch(
                 &passes::INITIAL_RIS,
                 &[("reservoirs_out", ReservoirsA)],

@@ -92,6 +92,8 @@ pub struct RestirSettings {
     /// BSDF-sampled candidates per pixel beside the light candidates, combined by MIS (one
     /// closest-hit ray each).
     pub bsdf_candidates: u32,
+    /// Draw the light candidates from presampled light tiles (one tile per 8 x 8 block).
+    pub light_tiles: bool,
     pub spatial_passes: u32,
     /// Neighbours per reuse pass, at most [`MAX_NEIGHBORS`].
     pub neighbors: u32,
@@ -127,13 +129,15 @@ impl RestirSettings {
 /// 256 x 256, lavapipe on 2 cores) over the bundled many-light scenes, the stage and the
 /// city, from the search in the README ("Choosing the defaults"): 8 candidates, one spatial
 /// pass of 4 neighbours, pairwise MIS, no reuse across iterations, visibility only in the
-/// shading of the selected sample. On a CPU rasteriser a shadow ray costs about a third of a
+/// shading of the selected sample, light candidates from presampled light tiles (which
+/// halve initial_ris's cost on lavapipe). On a CPU rasteriser a shadow ray costs about a third of a
 /// frame of nee, so the modes that trace rays in the reuse lose there.
 impl Default for RestirSettings {
     fn default() -> Self {
         Self {
             candidates: DEFAULT_CANDIDATES,
             bsdf_candidates: 0,
+            light_tiles: true,
             spatial_passes: 1,
             neighbors: 4,
             radius: 30.0,
