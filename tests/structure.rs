@@ -165,6 +165,13 @@ fn no_crate_has_an_import_cycle_between_its_modules() {
     assert!(find_cycle(&planted).is_some());
 }
 
+/// What a reference to the (unshipped) background folder beside the repository looks like;
+/// built at run time so that this file does not itself contain one.
+fn outside_needles() -> Vec<String> {
+    let folder = ["sha", "red"].concat();
+    vec![format!("{folder}/"), format!("../{folder}")]
+}
+
 #[test]
 fn nothing_refers_outside_the_repository() {
     let mut all = Vec::new();
@@ -175,12 +182,11 @@ fn nothing_refers_outside_the_repository() {
     );
     let outside: Vec<String> = all
         .iter()
-        .filter(|p| !p.ends_with("tests/structure.rs"))
         .filter_map(|p| {
             let text = fs::read_to_string(p).ok()?;
             let hit = text
                 .lines()
-                .position(|l| l.contains("shared/") || l.contains("../shared"))?;
+                .position(|l| outside_needles().iter().any(|n| l.contains(n.as_str())))?;
             Some(format!("{}:{}", p.display(), hit + 1))
         })
         .collect();
