@@ -142,19 +142,20 @@ fn known_weight_target(inputs: ptr<function, ReuseInputs>, params: ReuseParams, 
 // f * Le * G at the canonical surface of input i's sample x, times V except in the biased
 // mode (whose target is unshadowed); its luminance is the resampling target p_hat_q. The
 // canonical input's own sample needs no shadow ray: with W > 0 it is visible from q.
-fn canonical_contribution(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32, x: Reservoir, lp: LightPoint) -> vec3<f32> {
+// Returned with the direction and distance, for a visibility test of the estimate.
+fn canonical_contribution(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32, x: Reservoir, lp: LightPoint) -> Contribution {
     let s = input_surface(inputs, 0u);
-    let c = contribution_at(s, x.light, lp);
+    var c = contribution_at(s, x.light, lp);
     if !params.target_uses_visibility || i == 0u || luminance(c.value) <= 0.0 {
-        return c.value;
+        return c;
     }
-    if visible(s, c.wi, c.distance) {
-        return c.value;
+    if !visible(s, c.wi, c.distance) {
+        c.value = vec3<f32>(0.0);
     }
-    return vec3<f32>(0.0);
+    return c;
 }
 
-// m_i(X_i) for input i whose sample is x; p_q = luminance(canonical_contribution(i, x)).
+// m_i(X_i) for input i whose sample is x; p_q = luminance(canonical_contribution(i, x).value).
 // Evaluates only the targets the mode needs: none for the uniform weights, two for a pairwise
 // neighbour, every input's for the canonical pairwise weight and the balance modes.
 fn mis_weight(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32, x: Reservoir, lp: LightPoint, p_q: f32) -> f32 {
@@ -241,7 +242,8 @@ fn resample(inputs: ptr<function, ReuseInputs>, params: ReuseParams, rng: ptr<fu
         var p_q = 0.0;
         if x.light != NO_LIGHT && x.big_w > 0.0 {
             let lp = light_point(x.light, x.u, x.v);
-            let f = canonical_contribution(inputs, params, i, x, lp);
+            let c = canonical_contribution(inputs, params, i, x, lp);
+            let f = c.value;
             p_q = luminance(f);
             if p_q > 0.0 {
                 weight = mis_weight(inputs, params, i, x, lp, p_q) * p_q * x.big_w;
@@ -250,9 +252,7 @@ fn resample(inputs: ptr<function, ReuseInputs>, params: ReuseParams, rng: ptr<fu
                 var shaded = f;
                 let planted = i == 0u && (SPEC_FLAGS & FLAG_PLANT_CANONICAL_VISIBLE) != 0u;
                 if shades_inputs() && !params.target_uses_visibility && !planted {
-                    let s = input_surface(inputs, 0u);
-                    let c = contribution_at(s, x.light, lp);
-                    if !visible(s, c.wi, c.distance) {
+                    if !visible(input_surface(inputs, 0u), c.wi, c.distance) {
                         shaded = vec3<f32>(0.0);
                     }
                 }
