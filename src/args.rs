@@ -8,7 +8,7 @@ use std::{path::PathBuf, time::Duration};
 use anyhow::Result;
 use clap::Args;
 use restir_gpu::{
-    constants::MAX_NEIGHBORS, settings::DEFAULT_CANDIDATES, BiasMode, Method, RenderSettings,
+    constants::{BvhLayout, MAX_NEIGHBORS}, settings::DEFAULT_CANDIDATES, BiasMode, Method, RenderSettings,
     RestirSettings, Shading, Visibility,
 };
 
@@ -180,6 +180,17 @@ pub struct RenderArgs {
     /// Write timings, GPU ms per pass, the adapter and every setting as JSON.
     #[arg(long)]
     pub stats_json: Option<PathBuf>,
+    #[command(flatten)]
+    pub bvh: BvhArgs,
+}
+
+/// The scene's acceleration structure.
+#[derive(Args, Debug, Clone, Copy)]
+pub struct BvhArgs {
+    /// BVH layout the GPU traverses: cwbvh (compressed 8-wide, the default: faster on
+    /// lavapipe, see `restir bench-rays`) or bvh2 (binary).
+    #[arg(long = "bvh", default_value_t = BvhLayout::default())]
+    pub layout: BvhLayout,
 }
 
 impl RenderArgs {

@@ -3,11 +3,12 @@
 //!
 //! - [`cli`]: the parser and the dispatch; [`args`]: the arguments of `render` and
 //!   `experiments`, and the resampling arguments `compare` shares;
-//! - one module per subcommand: [`render`], [`compare`], [`experiments`];
+//! - one module per subcommand: [`render`], [`compare`], [`experiments`], [`bench_rays`];
 //! - [`scene`]: loading the scene; [`output`]: EXR, PNG and JSON files; [`plots`]: the
 //!   experiments' histograms.
 
 pub mod args;
+pub mod bench_rays;
 pub mod cli;
 pub mod compare;
 pub mod experiments;

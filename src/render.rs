@@ -18,12 +18,22 @@ struct Stats<'a> {
     /// Rays traced, counted on the GPU: in all, and per pixel per iteration.
     rays: restir_gpu::RayCounts,
     rays_per_pixel_iteration: RaysPerPixel,
+    bvh: BvhStats,
     adapter: String,
     triangles: u32,
     lights: u32,
     scene: String,
     output: String,
     settings: &'a RenderSettings,
+}
+
+/// The acceleration structure the render traversed.
+#[derive(Serialize)]
+struct BvhStats {
+    layout: restir_gpu::constants::BvhLayout,
+    nodes: usize,
+    depth: usize,
+    build_seconds: f64,
 }
 
 #[derive(Serialize)]
@@ -68,7 +78,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
 
     let ctx = Arc::new(GpuContext::new()?);
     let t1 = Instant::now();
-    let mut renderer = Renderer::new(ctx.clone(), &scene, &lights)?;
+    let mut renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, args.bvh.layout)?;
     let setup_s = t1.elapsed().as_secs_f64();
 
     let bar = progress_bar(settings.spp);
@@ -102,7 +112,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
             iterations: out.iterations,
             seconds: Seconds {
                 load: load_s,
-                bvh_build: renderer.scene.bvh_build_seconds,
+                bvh_build: renderer.scene.bvh.build_seconds,
                 gpu_setup: setup_s,
                 render: out.render_seconds,
                 write: write_s,
@@ -115,6 +125,15 @@ pub fn run(args: RenderArgs) -> Result<()> {
                 RaysPerPixel {
                     closest: out.rays.closest as f64 / n,
                     shadow: out.rays.shadow as f64 / n,
+                }
+            },
+            bvh: {
+                let b = &renderer.scene.bvh;
+                BvhStats {
+                    layout: b.layout,
+                    nodes: b.nodes.len() + b.cwbvh_nodes.len(),
+                    depth: b.max_depth,
+                    build_seconds: b.build_seconds,
                 }
             },
             adapter: ctx.adapter_description(),

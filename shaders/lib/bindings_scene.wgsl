@@ -9,3 +9,5 @@
 @group(0) @binding(5) var<storage, read> alias_table: array<AliasEntry>;
 @group(0) @binding(6) var<storage, read> texels: array<u32>;
 @group(0) @binding(7) var<storage, read> texture_infos: array<TextureInfo>;
+// The scene's BVH is one of the two layouts: only the traversal of that layout binds its nodes.
+@group(0) @binding(8) var<storage, read> cwbvh_nodes: array<CwbvhNode>;

@@ -28,6 +28,19 @@ struct BvhNode {
     count: u32,
 }
 
+// CWBVH node (restir_bvh::GpuCwbvhNode, obvhs' CwBvhNode byte for byte). Byte k of a
+// two-word pair is child k's; child boxes are (min lo, min hi, max lo, max hi) per axis.
+struct CwbvhNode {
+    origin: vec3<f32>,          // origin of the child-box grid
+    exponents_imask: u32,       // bytes 0-2: cell size exponents; byte 3: inner-child mask
+    child_base: u32,            // first child node
+    primitive_base: u32,        // first triangle of the leaves
+    child_meta: vec2<u32>,      // per child: 0 empty; inner 001 + slot+24; leaf unary count + offset
+    x: vec4<u32>,
+    y: vec4<u32>,
+    z: vec4<u32>,
+}
+
 struct Material {
     base_color: vec4<f32>,      // linear RGBA
     emission: vec4<f32>,        // linear radiance (emissiveFactor x strength), w unused

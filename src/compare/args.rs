@@ -47,6 +47,8 @@ pub struct CompareArgs {
     pub only: Vec<String>,
     #[command(flatten)]
     pub resampling: ResamplingArgs,
+    #[command(flatten)]
+    pub bvh: crate::args::BvhArgs,
     /// Seed of the test renders (the reference uses seed + 0x5EED0000).
     #[arg(long, default_value_t = 1)]
     pub seed: u32,

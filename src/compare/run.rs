@@ -214,7 +214,7 @@ pub fn run(args: CompareArgs) -> Result<()> {
     let scene = scene::load_scene(args.scene.as_deref())?;
     let lights = LightTable::build(&scene);
     let ctx = Arc::new(GpuContext::new()?);
-    let mut renderer = Renderer::new(ctx.clone(), &scene, &lights)?;
+    let mut renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, args.bvh.layout)?;
 
     let reference = match &args.reference {
         Some(path) => {

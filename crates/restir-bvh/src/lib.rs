@@ -1,24 +1,98 @@
-//! The scene's BVH for the GPU: an obvhs BVH2 built on the host, flattened to 32-byte Pod
-//! nodes, with the triangles reordered so that a leaf's primitives are contiguous and need no
-//! index indirection on the GPU.
+//! The scene's BVH for the GPU, built on the host by obvhs in one of two layouts
+//! ([`BvhLayout`]), with the triangles reordered so that a leaf's primitives are contiguous
+//! and need no index indirection on the GPU:
 //!
-//! `shaders/lib/bvh.wgsl` walks these nodes with the same front-to-back stack scheme as
-//! obvhs' `Bvh2::ray_traverse_dynamic`; the traversal test compares the two hit for hit.
+//! - BVH2: obvhs' `Bvh2` flattened to 32-byte nodes, walked by `shaders/lib/bvh2.wgsl` with
+//!   the front-to-back stack scheme of obvhs' `Bvh2::ray_traverse_dynamic`;
+//! - CWBVH (Ylitie et al. 2017): obvhs' compressed 8-wide BVH, 80-byte nodes with child boxes
+//!   quantised to 8 bits, walked by `shaders/lib/cwbvh.wgsl` in the order of obvhs'
+//!   `traverse!` macro.
+//!
+//! The traversal test compares each GPU traversal with obvhs' CPU traversal of the same tree,
+//! hit for hit.
 
-use std::time::Duration;
+use std::{fmt, str::FromStr, time::Duration};
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Vec3, Vec3A};
 use obvhs::{
     bvh2::builder::build_bvh2_from_tris,
+    cwbvh::{builder::build_cwbvh_from_tris, CwBvh},
     ray::{Ray, RayHit},
     triangle::Triangle as BvhTriangle,
     BvhBuildParams,
 };
 
-/// Depth of the fixed-size traversal stack in `shaders/lib/bvh.wgsl`. A BVH deeper than this
-/// is rejected on the host ([`GpuBvh::check_stack`]); the shader also counts overflows.
+/// Entries of the fixed-size BVH2 traversal stack in `shaders/lib/bvh2.wgsl`. A BVH deeper
+/// than its layout's stack is rejected on the host ([`GpuBvh::fits_gpu_stack`]); the shaders
+/// also count overflows.
 pub const GPU_STACK_SIZE: usize = 64;
+/// Entries of the CWBVH traversal stack in `shaders/lib/cwbvh.wgsl`: one node group (a
+/// `vec2<u32>`) per level at most, of a tree about a third as deep as the BVH2. obvhs' own
+/// CPU traversal uses 32 as well.
+pub const GPU_CWBVH_STACK_SIZE: usize = 32;
+
+/// Which tree the GPU walks.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum BvhLayout {
+    /// Binary BVH, 32-byte nodes with full-precision boxes.
+    Bvh2,
+    /// Compressed wide BVH8, 80-byte nodes, eight 8-bit quantised child boxes each.
+    #[default]
+    Cwbvh,
+}
+
+impl BvhLayout {
+    pub const ALL: [BvhLayout; 2] = [BvhLayout::Bvh2, BvhLayout::Cwbvh];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Bvh2 => "bvh2",
+            Self::Cwbvh => "cwbvh",
+        }
+    }
+}
+
+impl fmt::Display for BvhLayout {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for BvhLayout {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|l| l.name() == s)
+            .ok_or_else(|| format!("unknown BVH layout `{s}`: expected bvh2 or cwbvh"))
+    }
+}
+
+/// One CWBVH node as the WGSL traversal reads it: obvhs' `CwBvhNode`, byte for byte, with its
+/// byte arrays read as little-endian words.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuCwbvhNode {
+    /// Origin of the child-box grid.
+    pub origin: [f32; 3],
+    /// The three exponents of the grid's cell size in bytes 0-2, the inner-child mask in 3.
+    pub exponents_imask: u32,
+    pub child_base: u32,
+    pub primitive_base: u32,
+    /// `child_meta`, 8 bytes.
+    pub child_meta: [u32; 2],
+    /// Quantised child boxes: (min lo, min hi, max lo, max hi) per axis, a byte per child.
+    pub x: [u32; 4],
+    pub y: [u32; 4],
+    pub z: [u32; 4],
+}
+const _: () = assert!(std::mem::size_of::<GpuCwbvhNode>() == 80);
+const _: () =
+    assert!(std::mem::size_of::<GpuCwbvhNode>() == std::mem::size_of::<obvhs::cwbvh::node::CwBvhNode>());
 
 /// One BVH2 node as the WGSL traversal reads it (two `vec4`s).
 /// Inner node: `count == 0`, children at `first` and `first + 1`.
@@ -44,6 +118,17 @@ pub enum BuildQuality {
 }
 
 impl BuildQuality {
+    pub const ALL: [BuildQuality; 4] = [Self::Fastest, Self::Fast, Self::Medium, Self::Slow];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Fastest => "fastest",
+            Self::Fast => "fast",
+            Self::Medium => "medium",
+            Self::Slow => "slow",
+        }
+    }
+
     fn params(self) -> BvhBuildParams {
         match self {
             Self::Fastest => BvhBuildParams::fastest_build(),
@@ -59,55 +144,93 @@ impl BuildQuality {
     }
 }
 
+/// The obvhs tree itself, kept for CPU traversal (tests, benchmarks, validation).
+#[derive(Clone)]
+pub enum CpuBvh {
+    Bvh2(obvhs::bvh2::Bvh2),
+    Cwbvh(CwBvh),
+}
+
 /// A BVH ready for upload.
 #[derive(Clone)]
 pub struct GpuBvh {
+    pub layout: BvhLayout,
+    /// BVH2 nodes (empty for a CWBVH).
     pub nodes: Vec<GpuBvhNode>,
+    /// CWBVH nodes (empty for a BVH2).
+    pub cwbvh_nodes: Vec<GpuCwbvhNode>,
     /// GPU triangle index -> index of the triangle in the input slice. Upload the triangles in
     /// this order.
     pub order: Vec<u32>,
     /// Depth of the tree in nodes (a root-only tree has depth 1). The traversal stack holds at
-    /// most `max_depth - 1` deferred nodes.
+    /// most `max_depth - 1` deferred entries.
     pub max_depth: usize,
-    /// The obvhs tree itself, kept for CPU traversal (tests, validation).
-    pub bvh2: obvhs::bvh2::Bvh2,
+    /// Seconds obvhs took to build it (from the triangles' boxes to the final nodes).
+    pub build_seconds: f64,
+    pub cpu: CpuBvh,
 }
 
 impl GpuBvh {
     /// Builds over world-space triangles (vertex positions).
-    pub fn build(triangles: &[[Vec3; 3]], quality: BuildQuality) -> Self {
+    pub fn build(triangles: &[[Vec3; 3]], layout: BvhLayout, quality: BuildQuality) -> Self {
         let tris: Vec<BvhTriangle> = triangles.iter().map(to_obvhs).collect();
+        let mut bvh = Self {
+            layout,
+            nodes: Vec::new(),
+            cwbvh_nodes: Vec::new(),
+            order: Vec::new(),
+            max_depth: 0,
+            build_seconds: 0.0,
+            cpu: match layout {
+                BvhLayout::Bvh2 => CpuBvh::Bvh2(Default::default()),
+                BvhLayout::Cwbvh => CpuBvh::Cwbvh(Default::default()),
+            },
+        };
         if tris.is_empty() {
-            return Self {
-                nodes: Vec::new(),
-                order: Vec::new(),
-                max_depth: 0,
-                bvh2: obvhs::bvh2::Bvh2::default(),
-            };
+            return bvh;
         }
         let mut build_time = Duration::ZERO;
-        let bvh2 = build_bvh2_from_tris(&tris, quality.params(), &mut build_time);
-        let nodes: Vec<GpuBvhNode> = bvh2
-            .nodes
-            .iter()
-            .map(|n| GpuBvhNode {
-                aabb_min: n.aabb().min.to_array(),
-                first: n.first_index,
-                aabb_max: n.aabb().max.to_array(),
-                count: n.prim_count,
-            })
-            .collect();
-        Self {
-            max_depth: tree_depth(&nodes),
-            nodes,
-            order: bvh2.primitive_indices.clone(),
-            bvh2,
+        let start = std::time::Instant::now();
+        match layout {
+            BvhLayout::Bvh2 => {
+                let bvh2 = build_bvh2_from_tris(&tris, quality.params(), &mut build_time);
+                bvh.nodes = bvh2
+                    .nodes
+                    .iter()
+                    .map(|n| GpuBvhNode {
+                        aabb_min: n.aabb().min.to_array(),
+                        first: n.first_index,
+                        aabb_max: n.aabb().max.to_array(),
+                        count: n.prim_count,
+                    })
+                    .collect();
+                bvh.max_depth = tree_depth(&bvh.nodes);
+                bvh.order = bvh2.primitive_indices.clone();
+                bvh.cpu = CpuBvh::Bvh2(bvh2);
+            }
+            BvhLayout::Cwbvh => {
+                let cwbvh = build_cwbvh_from_tris(&tris, quality.params(), &mut build_time);
+                bvh.cwbvh_nodes = cwbvh.nodes.iter().map(|n| bytemuck::cast(*n)).collect();
+                bvh.max_depth = cwbvh_depth(&cwbvh);
+                bvh.order = cwbvh.primitive_indices.clone();
+                bvh.cpu = CpuBvh::Cwbvh(cwbvh);
+            }
         }
+        bvh.build_seconds = start.elapsed().as_secs_f64();
+        bvh
     }
 
     /// Whether the GPU's fixed-size stack is deep enough for this tree.
     pub fn fits_gpu_stack(&self) -> bool {
-        self.max_depth <= GPU_STACK_SIZE + 1
+        self.max_depth <= self.stack_size() + 1
+    }
+
+    /// Entries of the GPU traversal stack of this layout.
+    pub fn stack_size(&self) -> usize {
+        match self.layout {
+            BvhLayout::Bvh2 => GPU_STACK_SIZE,
+            BvhLayout::Cwbvh => GPU_CWBVH_STACK_SIZE,
+        }
     }
 
     /// CPU closest hit with obvhs' traversal over the triangles in GPU order (`gpu_tris`
@@ -121,9 +244,11 @@ impl GpuBvh {
     ) -> Option<(u32, f32)> {
         let ray = Ray::new(origin.into(), direction.into(), 0.0, tmax);
         let mut hit = RayHit::none();
-        let found = self.bvh2.ray_traverse(ray, &mut hit, |ray, id| {
-            to_obvhs(&gpu_tris[id]).intersect(ray)
-        });
+        let intersect = |ray: &Ray, id: usize| to_obvhs(&gpu_tris[id]).intersect(ray);
+        let found = match &self.cpu {
+            CpuBvh::Bvh2(b) => b.ray_traverse(ray, &mut hit, intersect),
+            CpuBvh::Cwbvh(b) => b.ray_traverse(ray, &mut hit, intersect),
+        };
         found.then_some((hit.primitive_id, hit.t))
     }
 
@@ -136,9 +261,11 @@ impl GpuBvh {
         tmax: f32,
     ) -> bool {
         let ray = Ray::new(origin.into(), direction.into(), 0.0, tmax);
-        !self
-            .bvh2
-            .ray_traverse_miss(ray, |ray, id| to_obvhs(&gpu_tris[id]).intersect(ray))
+        let intersect = |ray: &Ray, id: usize| to_obvhs(&gpu_tris[id]).intersect(ray);
+        !match &self.cpu {
+            CpuBvh::Bvh2(b) => b.ray_traverse_miss(ray, intersect),
+            CpuBvh::Cwbvh(b) => b.ray_traverse_miss(ray, intersect),
+        }
     }
 }
 
@@ -156,6 +283,25 @@ fn tree_depth(nodes: &[GpuBvhNode]) -> usize {
         if n.count == 0 {
             pending.push((n.first as usize, depth + 1));
             pending.push((n.first as usize + 1, depth + 1));
+        }
+    }
+    deepest
+}
+
+/// Depth of a CWBVH in nodes: the traversal defers at most one node group per level.
+fn cwbvh_depth(bvh: &CwBvh) -> usize {
+    if bvh.nodes.is_empty() {
+        return 0;
+    }
+    let mut deepest = 0;
+    let mut pending = vec![(0usize, 1usize)];
+    while let Some((i, depth)) = pending.pop() {
+        deepest = deepest.max(depth);
+        let n = &bvh.nodes[i];
+        for child in 0..8 {
+            if !n.is_child_empty(child) && !n.is_leaf(child) {
+                pending.push((n.child_node_index(child) as usize, depth + 1));
+            }
         }
     }
     deepest
@@ -185,7 +331,7 @@ mod tests {
     #[test]
     fn leaves_cover_every_triangle_once_in_order() {
         let tris = grid(1000);
-        let bvh = GpuBvh::build(&tris, BuildQuality::Medium);
+        let bvh = GpuBvh::build(&tris, BvhLayout::Bvh2, BuildQuality::Medium);
         let mut seen = vec![0u32; tris.len()];
         for n in bvh.nodes.iter().filter(|n| n.count > 0) {
             for g in n.first..n.first + n.count {
@@ -212,8 +358,41 @@ mod tests {
 
     #[test]
     fn depth_of_a_single_leaf_is_one() {
-        let bvh = GpuBvh::build(&grid(1), BuildQuality::Medium);
+        let bvh = GpuBvh::build(&grid(1), BvhLayout::Bvh2, BuildQuality::Medium);
         assert_eq!(bvh.max_depth, 1);
         assert_eq!(bvh.nodes.len(), 1);
+        let bvh = GpuBvh::build(&grid(1), BvhLayout::Cwbvh, BuildQuality::Medium);
+        assert_eq!(bvh.max_depth, 1);
+        assert_eq!(bvh.cwbvh_nodes.len(), 1);
+    }
+
+    #[test]
+    fn cwbvh_leaves_cover_every_triangle_once_and_match_obvhs_bytes() {
+        let tris = grid(1000);
+        let bvh = GpuBvh::build(&tris, BvhLayout::Cwbvh, BuildQuality::Medium);
+        let CpuBvh::Cwbvh(cw) = &bvh.cpu else {
+            panic!("a CWBVH")
+        };
+        let mut seen = vec![0u32; tris.len()];
+        for n in &cw.nodes {
+            for child in 0..8 {
+                if !n.is_child_empty(child) && n.is_leaf(child) {
+                    let (first, count) = n.child_primitives(child);
+                    for g in first..first + count {
+                        seen[g as usize] += 1;
+                    }
+                }
+            }
+        }
+        assert!(seen.iter().all(|&c| c == 1), "every triangle in one leaf");
+        // The GPU twin reads the same bytes: origin, then the packed exponents and mask.
+        let (gpu, cpu) = (&bvh.cwbvh_nodes[0], &cw.nodes[0]);
+        assert_eq!(gpu.origin, cpu.p.to_array());
+        assert_eq!(gpu.exponents_imask >> 24, cpu.imask as u32);
+        assert_eq!(gpu.x[2] & 0xff, cpu.child_max_x[0] as u32);
+        assert_eq!(gpu.z[1] >> 24, cpu.child_min_z[7] as u32);
+        assert!(bvh.max_depth >= 3 && bvh.fits_gpu_stack(), "depth {}", bvh.max_depth);
+        assert_eq!("cwbvh".parse::<BvhLayout>(), Ok(BvhLayout::Cwbvh));
+        assert!("bvh4".parse::<BvhLayout>().unwrap_err().contains("bvh2 or cwbvh"));
     }
 }

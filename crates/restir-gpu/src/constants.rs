@@ -3,6 +3,7 @@
 //! between C++ and HLSL. No WGSL file defines one of these names itself (naga rejects a second
 //! definition), so a shader cannot disagree with the host about a code, a limit or a size.
 
+pub use restir_bvh::BvhLayout;
 use restir_math::gris::BiasMode;
 
 /// Workgroup shape of the per-pixel passes (`@workgroup_size(WORKGROUP_X, WORKGROUP_Y, 1)`).
@@ -12,8 +13,9 @@ pub const WORKGROUP: [u32; 3] = [8, 8, 1];
 pub const MAX_NEIGHBORS: u32 = 16;
 /// Inputs of one resampling step: the canonical reservoir and the neighbours'.
 pub const MAX_INPUTS: u32 = MAX_NEIGHBORS + 1;
-/// Entries of the BVH traversal stack (restir-bvh checks the tree's depth against it).
+/// Entries of the BVH traversal stacks (restir-bvh checks the tree's depth against them).
 pub const BVH_STACK_SIZE: u32 = restir_bvh::GPU_STACK_SIZE as u32;
+pub const CWBVH_STACK_SIZE: u32 = restir_bvh::GPU_CWBVH_STACK_SIZE as u32;
 
 /// Presampled light tiles (Wyman and Panteleev 2021): tiles per iteration, samples per tile.
 pub const LIGHT_TILE_COUNT: u32 = 128;
@@ -68,13 +70,15 @@ pub fn bias_code(mode: BiasMode) -> u32 {
 }
 
 /// What a pipeline is compiled for: the bias-correction mode and the FLAG_* bits, as the
-/// prelude constants `SPEC_BIAS_MODE` and `SPEC_FLAGS`. On a SIMD CPU rasteriser (llvmpipe) a
-/// branch on a uniform still runs both sides under a mask; a branch on a constant is removed
-/// at compile time, which made the reuse passes about 5x faster there.
+/// prelude constants `SPEC_BIAS_MODE` and `SPEC_FLAGS`, and the scene's BVH layout, whose
+/// traversal module the composer puts in place of `#import bvh_layout`. On a SIMD CPU
+/// rasteriser (llvmpipe) a branch on a uniform still runs both sides under a mask; a branch on
+/// a constant is removed at compile time, which made the reuse passes about 5x faster there.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Specialization {
     pub bias_mode: u32,
     pub flags: u32,
+    pub bvh: BvhLayout,
 }
 
 impl Specialization {
@@ -102,6 +106,7 @@ pub fn shared() -> Vec<(String, Value)> {
         ("MAX_NEIGHBORS", MAX_NEIGHBORS),
         ("MAX_INPUTS", MAX_INPUTS),
         ("BVH_STACK_SIZE", BVH_STACK_SIZE),
+        ("CWBVH_STACK_SIZE", CWBVH_STACK_SIZE),
         ("NO_LIGHT", NO_LIGHT),
         ("NO_TEXTURE", NO_TEXTURE),
         ("NO_HIT", NO_HIT),

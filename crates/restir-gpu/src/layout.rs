@@ -5,7 +5,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-pub use restir_bvh::GpuBvhNode as BvhNode;
+pub use restir_bvh::{GpuBvhNode as BvhNode, GpuCwbvhNode as CwbvhNode};
 
 macro_rules! assert_size {
     ($t:ty, $n:expr) => {
@@ -222,6 +222,10 @@ mod tests {
             ["n0" => n0, "n1" => n1, "n2" => n2, "uv01" => uv01, "uv2" => uv2]);
         check_layout!(m, "BvhNode", BvhNode,
             ["aabb_min" => aabb_min, "first" => first, "aabb_max" => aabb_max, "count" => count]);
+        check_layout!(m, "CwbvhNode", CwbvhNode, [
+            "origin" => origin, "exponents_imask" => exponents_imask, "child_base" => child_base,
+            "primitive_base" => primitive_base, "child_meta" => child_meta,
+            "x" => x, "y" => y, "z" => z]);
         check_layout!(m, "Material", Material, [
             "base_color" => base_color, "emission" => emission,
             "base_color_texture" => base_color_texture, "emissive_texture" => emissive_texture,

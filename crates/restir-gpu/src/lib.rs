@@ -9,6 +9,7 @@ pub mod frame;
 pub mod layout;
 pub mod passes;
 pub mod pipeline;
+pub mod raytrace;
 pub mod reflect;
 pub mod renderer;
 pub mod scene_buffers;

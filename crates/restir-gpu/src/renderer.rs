@@ -7,7 +7,7 @@ use std::{collections::BTreeMap, sync::Arc, time::Instant};
 use restir_scene::{lights::LightTable, Camera, Scene};
 
 use crate::{
-    constants::{self, bias_code, Specialization},
+    constants::{self, bias_code, BvhLayout, Specialization},
     context::{GpuContext, GpuError},
     frame::{Frame, MAX_BATCH},
     layout::{Accumulator, FrameUniforms, Status},
@@ -149,8 +149,19 @@ pub struct Renderer {
 }
 
 impl Renderer {
+    /// The renderer of `scene` with the default BVH layout.
     pub fn new(ctx: Arc<GpuContext>, scene: &Scene, lights: &LightTable) -> Result<Self, GpuError> {
-        let scene_buffers = SceneBuffers::new(&ctx, scene, lights)?;
+        Self::with_bvh(ctx, scene, lights, BvhLayout::default())
+    }
+
+    /// The renderer of `scene`, traced through a BVH of `layout`.
+    pub fn with_bvh(
+        ctx: Arc<GpuContext>,
+        scene: &Scene,
+        lights: &LightTable,
+        layout: BvhLayout,
+    ) -> Result<Self, GpuError> {
+        let scene_buffers = SceneBuffers::new(&ctx, scene, lights, layout)?;
         Ok(Self {
             ctx,
             scene: scene_buffers,
@@ -208,6 +219,7 @@ impl Renderer {
         Specialization {
             bias_mode: bias_code(restir.bias),
             flags,
+            bvh: BvhLayout::default(),
         }
     }
 
@@ -240,7 +252,10 @@ impl Renderer {
         let device = &self.ctx.device;
         let frame = self.frame.as_ref().expect("the frame is built first");
         let scene = &self.scene;
-        let spec = Self::specialization(s, iteration);
+        let spec = Specialization {
+            bvh: scene.bvh.layout,
+            ..Self::specialization(s, iteration)
+        };
         let steps = schedule::schedule(s, iteration);
         // Only the last reuse pass writes the estimate that Shading::Inputs shades.
         let is_reuse = |st: &Step| {

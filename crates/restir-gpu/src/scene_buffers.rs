@@ -1,11 +1,12 @@
 //! The scene on the GPU, uploaded once; passes find its buffers by binding name.
 //!
 //! Triangles go up in BVH order (leaves index them directly); light records refer to the GPU
-//! triangle index. Empty lists get one zeroed element, since a storage binding cannot be empty;
+//! triangle index. Only the nodes of the scene's BVH layout go up: the pipelines of that
+//! layout bind only those. Empty lists get one zeroed element, since a storage binding cannot be empty;
 //! the counts in [`FrameUniforms`](crate::layout::FrameUniforms) keep them unread.
 
 use glam::Vec3;
-use restir_bvh::{BuildQuality, GpuBvh, GPU_STACK_SIZE};
+use restir_bvh::{BuildQuality, BvhLayout, GpuBvh};
 use restir_scene::{lights::LightSource, lights::LightTable, PunctualKind, Scene};
 use wgpu::util::DeviceExt;
 
@@ -30,8 +31,6 @@ pub struct SceneBuffers {
     pub light_count: u32,
     /// Largest absolute coordinate of the geometry.
     pub scene_scale: f32,
-    /// Seconds spent building the BVH.
-    pub bvh_build_seconds: f64,
     pub bvh: GpuBvh,
     /// Triangles in GPU (BVH) order, positions only: for CPU reference traversal.
     pub gpu_triangles: Vec<[Vec3; 3]>,
@@ -41,7 +40,6 @@ pub struct SceneBuffers {
 pub struct SceneArrays {
     pub triangles: Vec<layout::Triangle>,
     pub attributes: Vec<layout::TriangleAttributes>,
-    pub nodes: Vec<layout::BvhNode>,
     pub materials: Vec<layout::Material>,
     pub lights: Vec<layout::Light>,
     pub alias: Vec<layout::AliasEntry>,
@@ -49,7 +47,6 @@ pub struct SceneArrays {
     pub texture_infos: Vec<layout::TextureInfo>,
     pub scene_scale: f32,
     pub bvh: GpuBvh,
-    pub bvh_build_seconds: f64,
 }
 
 fn v4(v: Vec3, w: f32) -> [f32; 4] {
@@ -57,11 +54,14 @@ fn v4(v: Vec3, w: f32) -> [f32; 4] {
 }
 
 impl SceneArrays {
-    pub fn build(scene: &Scene, lights: &LightTable) -> Self {
+    pub fn build(
+        scene: &Scene,
+        lights: &LightTable,
+        layout: BvhLayout,
+        quality: BuildQuality,
+    ) -> Self {
         let positions: Vec<[Vec3; 3]> = scene.triangles.iter().map(|t| t.positions).collect();
-        let start = std::time::Instant::now();
-        let bvh = GpuBvh::build(&positions, BuildQuality::Medium);
-        let bvh_build_seconds = start.elapsed().as_secs_f64();
+        let bvh = GpuBvh::build(&positions, layout, quality);
 
         // original triangle index -> GPU index
         let mut gpu_index = vec![0u32; scene.triangles.len()];
@@ -187,7 +187,6 @@ impl SceneArrays {
         Self {
             triangles,
             attributes,
-            nodes: bvh.nodes.clone(),
             materials,
             lights: gpu_lights,
             alias,
@@ -195,7 +194,6 @@ impl SceneArrays {
             texture_infos,
             scene_scale,
             bvh,
-            bvh_build_seconds,
         }
     }
 }
@@ -224,25 +222,49 @@ fn upload<T: bytemuck::Pod + Default>(
 }
 
 impl SceneBuffers {
-    pub fn new(ctx: &GpuContext, scene: &Scene, lights: &LightTable) -> Result<Self, GpuError> {
+    /// Uploads `scene` with a BVH of `layout`, built with the default preset.
+    pub fn new(
+        ctx: &GpuContext,
+        scene: &Scene,
+        lights: &LightTable,
+        layout: BvhLayout,
+    ) -> Result<Self, GpuError> {
+        Self::with_quality(ctx, scene, lights, layout, BuildQuality::default())
+    }
+
+    /// Uploads `scene` with a BVH of `layout` built with obvhs' preset `quality`.
+    pub fn with_quality(
+        ctx: &GpuContext,
+        scene: &Scene,
+        lights: &LightTable,
+        layout: BvhLayout,
+        quality: BuildQuality,
+    ) -> Result<Self, GpuError> {
         if scene.triangles.is_empty() {
             // A zeroed placeholder BVH node would read as an inner node: refuse instead.
             return Err(GpuError::EmptyScene);
         }
-        let arrays = SceneArrays::build(scene, lights);
+        let arrays = SceneArrays::build(scene, lights, layout, quality);
         if !arrays.bvh.fits_gpu_stack() {
             return Err(GpuError::BvhTooDeep {
                 depth: arrays.bvh.max_depth,
-                limit: GPU_STACK_SIZE,
+                limit: arrays.bvh.stack_size(),
             });
         }
+        let nodes = match layout {
+            BvhLayout::Bvh2 => (Res::BvhNodes, upload(ctx, "bvh_nodes", &arrays.bvh.nodes)?),
+            BvhLayout::Cwbvh => (
+                Res::CwbvhNodes,
+                upload(ctx, "cwbvh_nodes", &arrays.bvh.cwbvh_nodes)?,
+            ),
+        };
         let buffers = vec![
             (Res::Triangles, upload(ctx, "triangles", &arrays.triangles)?),
             (
                 Res::TriangleAttributes,
                 upload(ctx, "triangle_attributes", &arrays.attributes)?,
             ),
-            (Res::BvhNodes, upload(ctx, "bvh_nodes", &arrays.nodes)?),
+            nodes,
             (Res::Materials, upload(ctx, "materials", &arrays.materials)?),
             (Res::Lights, upload(ctx, "lights", &arrays.lights)?),
             (Res::AliasTable, upload(ctx, "alias_table", &arrays.alias)?),
@@ -268,7 +290,6 @@ impl SceneBuffers {
                 0
             },
             scene_scale: arrays.scene_scale,
-            bvh_build_seconds: arrays.bvh_build_seconds,
             bvh: arrays.bvh,
             gpu_triangles,
         })

@@ -24,6 +24,7 @@ pub enum Res {
     Triangles,
     TriangleAttributes,
     BvhNodes,
+    CwbvhNodes,
     Materials,
     Lights,
     AliasTable,
@@ -54,6 +55,7 @@ impl Res {
                 (ResourceKind::Storage, size(size_of::<TriangleAttributes>()))
             }
             Res::BvhNodes => (ResourceKind::Storage, size(size_of::<BvhNode>())),
+            Res::CwbvhNodes => (ResourceKind::Storage, size(size_of::<CwbvhNode>())),
             Res::Materials => (ResourceKind::Storage, size(size_of::<Material>())),
             Res::Lights => (ResourceKind::Storage, size(size_of::<Light>())),
             Res::AliasTable => (ResourceKind::Storage, size(size_of::<AliasEntry>())),
@@ -87,6 +89,7 @@ impl Res {
             Res::Triangles
                 | Res::TriangleAttributes
                 | Res::BvhNodes
+                | Res::CwbvhNodes
                 | Res::Materials
                 | Res::Lights
                 | Res::AliasTable
@@ -108,6 +111,7 @@ pub fn default_resource(name: &str) -> Option<Res> {
         "triangles" => Res::Triangles,
         "triangle_attributes" => Res::TriangleAttributes,
         "bvh_nodes" => Res::BvhNodes,
+        "cwbvh_nodes" => Res::CwbvhNodes,
         "materials" => Res::Materials,
         "lights" => Res::Lights,
         "alias_table" => Res::AliasTable,

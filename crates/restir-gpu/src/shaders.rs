@@ -21,7 +21,8 @@ macro_rules! wgsl_table {
 
 /// Shared modules, `shaders/lib/*.wgsl`.
 pub const LIBRARY: &[(&str, &str)] = wgsl_table!("lib":
-    "types", "math", "rng", "bindings_scene", "bindings_frame", "bindings_reservoirs", "bvh",
+    "types", "math", "rng", "bindings_scene", "bindings_frame", "bindings_reservoirs", "ray",
+    "bvh2", "cwbvh", "bvh",
     "texture", "brdf", "lights", "shading", "bsdf_sampling", "camera", "reservoir", "mis", "resampling",
 );
 
@@ -86,25 +87,36 @@ pub fn compose_specialized(
     let mut out = crate::constants::prelude();
     out.push_str(&spec.prelude());
     let mut included = HashSet::new();
-    append(name, source, &mut included, &mut out)?;
+    append(name, source, spec, &mut included, &mut out)?;
     Ok(out)
+}
+
+/// The library module an import names: `bvh_layout` is the traversal of the specialization's
+/// BVH layout.
+fn resolve_import<'a>(module: &'a str, spec: &Specialization) -> &'a str {
+    if module == "bvh_layout" {
+        spec.bvh.name()
+    } else {
+        module
+    }
 }
 
 fn append(
     file: &str,
     source: &str,
+    spec: &Specialization,
     included: &mut HashSet<String>,
     out: &mut String,
 ) -> Result<(), ShaderError> {
     for line in source.lines() {
         if let Some(module) = line.trim().strip_prefix("#import ") {
-            let module = module.trim();
+            let module = resolve_import(module.trim(), spec);
             if included.insert(module.to_string()) {
                 let text = library_module(module).ok_or_else(|| ShaderError::UnknownImport {
                     file: file.to_string(),
                     module: module.to_string(),
                 })?;
-                append(module, text, included, out)?;
+                append(module, text, spec, included, out)?;
             }
         } else {
             out.push_str(line);
@@ -141,12 +153,34 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_pass_composes_and_validates() {
-        for pass in crate::passes::ALL {
-            let wgsl = compose_source(pass.name, pass.source).unwrap();
-            if let Err(e) = validate(pass.name, &wgsl) {
-                panic!("{e}");
+    fn every_pass_composes_and_validates_with_every_bvh_layout() {
+        for bvh in restir_bvh::BvhLayout::ALL {
+            let spec = Specialization {
+                bvh,
+                ..Default::default()
+            };
+            for pass in crate::passes::ALL {
+                let wgsl = compose_specialized(pass.name, pass.source, &spec).unwrap();
+                if let Err(e) = validate(pass.name, &wgsl) {
+                    panic!("{bvh}: {e}");
+                }
             }
+        }
+    }
+
+    #[test]
+    fn the_bvh_layout_picks_the_traversal() {
+        let source = "#import bvh\n";
+        for (bvh, nodes, other) in [
+            (restir_bvh::BvhLayout::Bvh2, "bvh_nodes[", "cwbvh_nodes["),
+            (restir_bvh::BvhLayout::Cwbvh, "cwbvh_nodes[", "bvh_nodes[current"),
+        ] {
+            let spec = Specialization {
+                bvh,
+                ..Default::default()
+            };
+            let wgsl = compose_specialized("x", source, &spec).unwrap();
+            assert!(wgsl.contains(nodes) && !wgsl.contains(other), "{bvh}");
         }
     }
 

@@ -9,6 +9,7 @@ use restir_scene::{lights::LightTable, Scene};
 use wgpu::util::DeviceExt;
 
 use crate::{
+    constants::{BvhLayout, Specialization},
     context::{GpuContext, GpuError},
     frame::Frame,
     layout::{FrameUniforms, Status},
@@ -28,7 +29,17 @@ pub struct KernelRunner {
 
 impl KernelRunner {
     pub fn new(ctx: Arc<GpuContext>, scene: &Scene, lights: &LightTable) -> Result<Self, GpuError> {
-        let scene_buffers = SceneBuffers::new(&ctx, scene, lights)?;
+        Self::with_bvh(ctx, scene, lights, BvhLayout::default())
+    }
+
+    /// A runner whose scene is traced through a BVH of `layout`.
+    pub fn with_bvh(
+        ctx: Arc<GpuContext>,
+        scene: &Scene,
+        lights: &LightTable,
+        layout: BvhLayout,
+    ) -> Result<Self, GpuError> {
+        let scene_buffers = SceneBuffers::new(&ctx, scene, lights, layout)?;
         let frame = Frame::new(&ctx, 1, 1, 0)?;
         ctx.queue.write_buffer(
             &frame.uniforms,
@@ -63,7 +74,10 @@ impl KernelRunner {
             entry,
             source,
             entry,
-            &Default::default(),
+            &Specialization {
+                bvh: self.scene.bvh.layout,
+                ..Default::default()
+            },
             &dynamic_uniform,
         )?;
         let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {

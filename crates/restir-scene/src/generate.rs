@@ -14,8 +14,10 @@ pub use crate::gltf_writer::{
 use crate::lights::luminance;
 
 mod city;
+mod dense;
 
 pub use city::{city, CITY_SEED};
+pub use dense::{dense_stage, SPHERE_TRIANGLES};
 
 /// Which emitter set [`cornell_box`] hangs under the ceiling.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

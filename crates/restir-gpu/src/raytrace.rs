@@ -1,0 +1,265 @@
+//! Ray queries in bulk, for the ray-throughput benchmarks (`restir bench-rays`, `cargo bench
+//! --bench traversal`): a list of rays laid out as an image goes up once, and
+//! `shaders/tools/trace_rays.wgsl` answers every ray with the scene's traversal, the same
+//! `trace_closest`/`trace_occluded` the render passes call.
+
+use std::{collections::BTreeMap, sync::Arc, time::Instant};
+
+use bytemuck::{Pod, Zeroable};
+use restir_bvh::BuildQuality;
+use restir_scene::{lights::LightTable, Scene};
+use wgpu::util::DeviceExt;
+
+use crate::{
+    constants::{BvhLayout, Specialization},
+    context::{GpuContext, GpuError},
+    frame::Frame,
+    layout::{FrameUniforms, Status},
+    pipeline::{Pipeline, Resource, ResourceKind},
+    renderer::dynamic_uniform,
+    scene_buffers::SceneBuffers,
+    schedule::default_resource,
+};
+
+const SOURCE: &str = include_str!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../shaders/tools/trace_rays.wgsl"
+));
+
+/// The kernel's source for a workgroup shape.
+fn source(workgroup: [u32; 2]) -> String {
+    format!(
+        "const TRACE_WORKGROUP_X: u32 = {}u;\nconst TRACE_WORKGROUP_Y: u32 = {}u;\n{SOURCE}",
+        workgroup[0], workgroup[1]
+    )
+}
+
+/// One ray of a list: `origin.w` = tmin, `direction.w` = tmax; a negative tmax marks a pixel
+/// without a ray.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TraceRay {
+    pub origin: [f32; 4],
+    pub direction: [f32; 4],
+}
+
+impl TraceRay {
+    /// A pixel without a ray.
+    pub const NONE: TraceRay = TraceRay {
+        origin: [0.0; 4],
+        direction: [0.0, 0.0, 1.0, -1.0],
+    };
+
+    pub fn is_some(&self) -> bool {
+        self.direction[3] >= 0.0
+    }
+}
+
+/// The query each ray asks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Query {
+    /// The nearest triangle (GPU triangle index, or `NO_HIT`).
+    Closest,
+    /// Whether anything blocks the ray (1) or not (0).
+    Occluded,
+}
+
+impl Query {
+    fn entry(self) -> &'static str {
+        match self {
+            Query::Closest => "closest",
+            Query::Occluded => "occluded",
+        }
+    }
+}
+
+/// A ray list on the GPU, laid out `width` rays to a row.
+pub struct RayList {
+    buffer: wgpu::Buffer,
+    output: wgpu::Buffer,
+    pub width: u32,
+    pub height: u32,
+    /// Rays that are not [`TraceRay::NONE`].
+    pub active: usize,
+}
+
+/// The scene on the GPU with the kernels that trace ray lists through it.
+pub struct RayTracer {
+    pub ctx: Arc<GpuContext>,
+    pub scene: SceneBuffers,
+    frame: Frame,
+    pipelines: BTreeMap<(Query, [u32; 2]), Pipeline>,
+}
+
+impl RayTracer {
+    pub fn new(
+        ctx: Arc<GpuContext>,
+        scene: &Scene,
+        lights: &LightTable,
+        layout: BvhLayout,
+    ) -> Result<Self, GpuError> {
+        Self::with_quality(ctx, scene, lights, layout, BuildQuality::default())
+    }
+
+    /// A tracer whose BVH is built with obvhs' preset `quality`.
+    pub fn with_quality(
+        ctx: Arc<GpuContext>,
+        scene: &Scene,
+        lights: &LightTable,
+        layout: BvhLayout,
+        quality: BuildQuality,
+    ) -> Result<Self, GpuError> {
+        let scene = SceneBuffers::with_quality(&ctx, scene, lights, layout, quality)?;
+        let frame = Frame::new(&ctx, 1, 1, 0)?;
+        Ok(Self {
+            ctx,
+            scene,
+            frame,
+            pipelines: BTreeMap::new(),
+        })
+    }
+
+    /// Uploads `rays`, `width` to a row.
+    pub fn upload(&self, rays: &[TraceRay], width: u32) -> Result<RayList, GpuError> {
+        let device = &self.ctx.device;
+        let bytes = std::mem::size_of_val(rays) as u64;
+        self.ctx.check_storage_size("trace rays", bytes)?;
+        let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("trace_input"),
+            contents: bytemuck::cast_slice(rays),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let output = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("trace_output"),
+            size: (rays.len() as u64 * 4).max(16),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        Ok(RayList {
+            buffer,
+            output,
+            width,
+            height: (rays.len() as u32).div_ceil(width.max(1)),
+            active: rays.iter().filter(|r| r.is_some()).count(),
+        })
+    }
+
+    /// Compiles the kernel of `query` for `workgroup` unless it already is.
+    fn prepare(&mut self, query: Query, workgroup: [u32; 2]) -> Result<(), GpuError> {
+        if !self.pipelines.contains_key(&(query, workgroup)) {
+            let pipeline = Pipeline::new(
+                &self.ctx.device,
+                "trace_rays",
+                &source(workgroup),
+                query.entry(),
+                &Specialization {
+                    bvh: self.scene.bvh.layout,
+                    ..Default::default()
+                },
+                &dynamic_uniform,
+            )?;
+            self.pipelines.insert((query, workgroup), pipeline);
+        }
+        Ok(())
+    }
+
+    /// Answers every ray of `list` `repeats` times in one submission, after one untimed run
+    /// (shader compilation, caches): the answers and the wall seconds of one run.
+    pub fn trace(
+        &mut self,
+        list: &RayList,
+        query: Query,
+        workgroup: [u32; 2],
+        repeats: u32,
+    ) -> Result<(Vec<u32>, f64), GpuError> {
+        self.ctx.queue.write_buffer(
+            &self.frame.uniforms,
+            0,
+            bytemuck::bytes_of(&FrameUniforms {
+                width: list.width,
+                height: list.height,
+                scene_scale: self.scene.scene_scale,
+                ..Default::default()
+            }),
+        );
+        self.prepare(query, workgroup)?;
+        let pipeline = &self.pipelines[&(query, workgroup)];
+        let io = |label, buffer| Resource {
+            label,
+            buffer,
+            kind: ResourceKind::Storage,
+            element_size: 0,
+        };
+        let groups = pipeline.bind_groups(&self.ctx.device, &|name| match name {
+            "trace_input" => Some(Resource {
+                element_size: std::mem::size_of::<TraceRay>() as u32,
+                ..io("trace_input", &list.buffer)
+            }),
+            "trace_output" => Some(Resource {
+                element_size: 4,
+                ..io("trace_output", &list.output)
+            }),
+            _ => {
+                let res = default_resource(name)?;
+                self.scene
+                    .resource(res)
+                    .or_else(|| self.frame.resource(res, 0))
+            }
+        })?;
+        let dispatch = [
+            list.width.div_ceil(workgroup[0]),
+            list.height.div_ceil(workgroup[1]),
+        ];
+        let run = |times: u32| -> Result<f64, GpuError> {
+            let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+            for _ in 0..times {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("trace_rays"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&pipeline.pipeline);
+                groups.set(&mut pass, 0);
+                pass.dispatch_workgroups(dispatch[0], dispatch[1], 1);
+            }
+            let start = Instant::now();
+            self.ctx.queue.submit([enc.finish()]);
+            self.ctx.wait()?;
+            Ok(start.elapsed().as_secs_f64())
+        };
+        run(1)?;
+        self.ctx.queue.write_buffer(
+            self.frame.status(),
+            0,
+            bytemuck::bytes_of(&Status::default()),
+        );
+        let seconds = run(repeats.max(1))? / repeats.max(1) as f64;
+        let status: Vec<Status> = self.ctx.read_buffer(self.frame.status())?;
+        if status[0].stack_overflows > 0 {
+            return Err(GpuError::StackOverflow(status[0].stack_overflows));
+        }
+        let out = self.ctx.read_buffer(&list.output)?;
+        Ok((out, seconds))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shaders;
+
+    #[test]
+    fn the_kernel_validates_for_every_layout_and_shape() {
+        for bvh in BvhLayout::ALL {
+            for shape in [[8, 8], [64, 1], [32, 1]] {
+                let spec = Specialization {
+                    bvh,
+                    ..Default::default()
+                };
+                let wgsl = shaders::compose_specialized("trace_rays", &source(shape), &spec).unwrap();
+                let (module, _) = shaders::validate("trace_rays", &wgsl).unwrap();
+                let entry = module.entry_points.iter().find(|e| e.name == "closest").unwrap();
+                assert_eq!(entry.workgroup_size, [shape[0], shape[1], 1]);
+            }
+        }
+    }
+}
