@@ -28,10 +28,9 @@ fn cwbvh_inverse(x: f32) -> f32 {
     return 1.0 / x;
 }
 
-// The 8 bytes of (lo, hi) as two vec4s of floats: bytes 0-3 and 4-7.
-fn cwbvh_bytes(lo: u32, hi: u32, which: u32) -> vec4<f32> {
-    let w = select(lo, hi, which == 1u);
-    return vec4<f32>(vec4<u32>(w, w >> 8u, w >> 16u, w >> 24u) & vec4<u32>(0xffu));
+// The 4 bytes of a word as floats.
+fn cwbvh_bytes(w: u32) -> vec4<f32> {
+    return vec4<f32>((vec4<u32>(w) >> vec4<u32>(0u, 8u, 16u, 24u)) & vec4<u32>(0xffu));
 }
 
 // Hit children of `node` as obvhs' CwBvhNode::intersect_ray encodes them: inner children in
@@ -56,39 +55,32 @@ fn cwbvh_intersect_node(
     // Per child byte: its traversal priority (inner) or triangle offset (leaf), and a 1 (inner)
     // or its unary triangle count (leaf) to shift by it. obvhs' get_child_and_index_bits, a
     // 32-bit half at a time (no term crosses a byte).
-    var child_bits: array<u32, 2>;
-    var bit_index: array<u32, 2>;
-    for (var h = 0u; h < 2u; h++) {
-        let child_meta = node.child_meta[h];
-        let is_inner = (child_meta & (child_meta << 1u)) & 0x10101010u;
-        let inner_mask = (is_inner >> 4u) * 0xffu;
-        bit_index[h] = (child_meta ^ (oct_inv4 & inner_mask)) & 0x1f1f1f1fu;
-        child_bits[h] = (child_meta >> 5u) & 0x07070707u;
-    }
+    let child_meta = node.child_meta;
+    let is_inner = (child_meta & (child_meta << vec2<u32>(1u))) & vec2<u32>(0x10101010u);
+    let inner_mask = (is_inner >> vec2<u32>(4u)) * 0xffu;
+    let bit_index = (child_meta ^ (vec2<u32>(oct_inv4) & inner_mask)) & vec2<u32>(0x1f1f1f1fu);
+    let child_bits = (child_meta >> vec2<u32>(5u)) & vec2<u32>(0x07070707u);
 
     // Near and far planes per axis: min before max along a positive direction.
-    let near_x = select(0u, 2u, negative.x);
-    let near_y = select(0u, 2u, negative.y);
-    let near_z = select(0u, 2u, negative.z);
+    let x = select(node.x, node.x.zwxy, negative.x);
+    let y = select(node.y, node.y.zwxy, negative.y);
+    let z = select(node.z, node.z.zwxy, negative.z);
+    let shifts = vec4<u32>(0u, 8u, 16u, 24u);
     var hit_mask = 0u;
     for (var h = 0u; h < 2u; h++) {
-        let tx0 = cwbvh_bytes(node.x[near_x], node.x[near_x + 1u], h) * scale.x + offset.x;
-        let tx1 = cwbvh_bytes(node.x[2u - near_x], node.x[3u - near_x], h) * scale.x + offset.x;
-        let ty0 = cwbvh_bytes(node.y[near_y], node.y[near_y + 1u], h) * scale.y + offset.y;
-        let ty1 = cwbvh_bytes(node.y[2u - near_y], node.y[3u - near_y], h) * scale.y + offset.y;
-        let tz0 = cwbvh_bytes(node.z[near_z], node.z[near_z + 1u], h) * scale.z + offset.z;
-        let tz1 = cwbvh_bytes(node.z[2u - near_z], node.z[3u - near_z], h) * scale.z + offset.z;
+        let tx0 = cwbvh_bytes(x[h]) * scale.x + offset.x;
+        let tx1 = cwbvh_bytes(x[2u + h]) * scale.x + offset.x;
+        let ty0 = cwbvh_bytes(y[h]) * scale.y + offset.y;
+        let ty1 = cwbvh_bytes(y[2u + h]) * scale.y + offset.y;
+        let tz0 = cwbvh_bytes(z[h]) * scale.z + offset.z;
+        let tz1 = cwbvh_bytes(z[2u + h]) * scale.z + offset.z;
         // obvhs clamps the entry at 1e-4 (its EPSILON), not at the ray's tmin.
         let t_enter = max(max(tx0, ty0), max(tz0, vec4<f32>(0.0001)));
         let t_exit = min(min(tx1, ty1), min(tz1, vec4<f32>(tmax)));
-        let hit = t_enter <= t_exit;
-        for (var j = 0u; j < 4u; j++) {
-            if hit[j] {
-                let bits = (child_bits[h] >> (8u * j)) & 0xffu;
-                let index = (bit_index[h] >> (8u * j)) & 0xffu;
-                hit_mask |= bits << index;
-            }
-        }
+        let bits = (vec4<u32>(child_bits[h]) >> shifts) & vec4<u32>(0xffu);
+        let index = (vec4<u32>(bit_index[h]) >> shifts) & vec4<u32>(0xffu);
+        let hits = select(vec4<u32>(0u), bits << index, t_enter <= t_exit);
+        hit_mask |= hits.x | hits.y | hits.z | hits.w;
     }
     return hit_mask;
 }
