@@ -8,8 +8,9 @@ use std::{path::PathBuf, time::Duration};
 use anyhow::Result;
 use clap::Args;
 use restir_gpu::{
-    constants::{BvhLayout, MAX_NEIGHBORS}, settings::DEFAULT_CANDIDATES, BiasMode, Method, RenderSettings,
-    RestirSettings, Shading, Visibility,
+    constants::{BvhLayout, MAX_NEIGHBORS},
+    settings::DEFAULT_CANDIDATES,
+    BiasMode, Method, RenderSettings, RestirSettings, Shading, Visibility,
 };
 
 /// Every restir default.

@@ -123,7 +123,10 @@ fn light_direction(scene: &Scene, source: LightSource, p: Vec3, u: Vec2) -> (Vec
             let l = &scene.punctual_lights[index as usize];
             match l.kind {
                 PunctualKind::Directional => (-l.direction.normalize_or_zero(), f32::MAX),
-                _ => ((l.position - p).normalize_or_zero(), (l.position - p).length()),
+                _ => (
+                    (l.position - p).normalize_or_zero(),
+                    (l.position - p).length(),
+                ),
             }
         }
     }
@@ -289,7 +292,11 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let shapes: &[[u32; 2]] = if args.workgroups { &SHAPES } else { &SHAPES[..1] };
+    let shapes: &[[u32; 2]] = if args.workgroups {
+        &SHAPES
+    } else {
+        &SHAPES[..1]
+    };
 
     let mut rows = Vec::new();
     let mut ray_sets = None;
@@ -300,7 +307,15 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
         let tris = tracer.scene.gpu_triangles.clone();
         // One set of rays for every row: generated once, from the first tree.
         let sets = ray_sets.get_or_insert_with(|| {
-            generate_rays(&scene, &lights, bvh, &tris, args.width, args.height, args.seed)
+            generate_rays(
+                &scene,
+                &lights,
+                bvh,
+                &tris,
+                args.width,
+                args.height,
+                args.seed,
+            )
         });
         let mut cpu = [0.0; 3];
         let mut cpu_answers = Vec::new();
@@ -398,7 +413,9 @@ pub fn table(r: &Report) -> String {
     if !r.build_presets.is_empty() {
         s.push_str("\n| BVH | obvhs preset | build s | WGSL shadow Mrays/s |\n|---|---|---|---|\n");
         for (layout, preset, build, mrays) in &r.build_presets {
-            s.push_str(&format!("| {layout} | {preset} | {build:.3} | {mrays:.2} |\n"));
+            s.push_str(&format!(
+                "| {layout} | {preset} | {build:.3} | {mrays:.2} |\n"
+            ));
         }
     }
     s

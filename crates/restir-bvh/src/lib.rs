@@ -33,9 +33,7 @@ pub const GPU_STACK_SIZE: usize = 64;
 pub const GPU_CWBVH_STACK_SIZE: usize = 32;
 
 /// Which tree the GPU walks.
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize,
-)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum BvhLayout {
     /// Binary BVH, 32-byte nodes with full-precision boxes.
@@ -91,8 +89,9 @@ pub struct GpuCwbvhNode {
     pub z: [u32; 4],
 }
 const _: () = assert!(std::mem::size_of::<GpuCwbvhNode>() == 80);
-const _: () =
-    assert!(std::mem::size_of::<GpuCwbvhNode>() == std::mem::size_of::<obvhs::cwbvh::node::CwBvhNode>());
+const _: () = assert!(
+    std::mem::size_of::<GpuCwbvhNode>() == std::mem::size_of::<obvhs::cwbvh::node::CwBvhNode>()
+);
 
 /// One BVH2 node as the WGSL traversal reads it (two `vec4`s).
 /// Inner node: `count == 0`, children at `first` and `first + 1`.
@@ -391,8 +390,15 @@ mod tests {
         assert_eq!(gpu.exponents_imask >> 24, cpu.imask as u32);
         assert_eq!(gpu.x[2] & 0xff, cpu.child_max_x[0] as u32);
         assert_eq!(gpu.z[1] >> 24, cpu.child_min_z[7] as u32);
-        assert!(bvh.max_depth >= 3 && bvh.fits_gpu_stack(), "depth {}", bvh.max_depth);
+        assert!(
+            bvh.max_depth >= 3 && bvh.fits_gpu_stack(),
+            "depth {}",
+            bvh.max_depth
+        );
         assert_eq!("cwbvh".parse::<BvhLayout>(), Ok(BvhLayout::Cwbvh));
-        assert!("bvh4".parse::<BvhLayout>().unwrap_err().contains("bvh2 or cwbvh"));
+        assert!("bvh4"
+            .parse::<BvhLayout>()
+            .unwrap_err()
+            .contains("bvh2 or cwbvh"));
     }
 }

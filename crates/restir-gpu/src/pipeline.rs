@@ -110,6 +110,17 @@ impl Pipeline {
         dynamic: &dyn Fn(&str) -> bool,
     ) -> Result<Self, GpuError> {
         let wgsl = shaders::compose_specialized(label, source, spec)?;
+        Self::from_wgsl(device, label, wgsl, entry, dynamic)
+    }
+
+    /// A pipeline of already composed WGSL.
+    pub fn from_wgsl(
+        device: &wgpu::Device,
+        label: &str,
+        wgsl: String,
+        entry: &str,
+        dynamic: &dyn Fn(&str) -> bool,
+    ) -> Result<Self, GpuError> {
         let (module, info) = shaders::validate(label, &wgsl)?;
         let reflected = reflect::reflect(label, &module, &info, entry)?;
         let groups = reflected.group_count();

@@ -255,9 +255,14 @@ mod tests {
                     bvh,
                     ..Default::default()
                 };
-                let wgsl = shaders::compose_specialized("trace_rays", &source(shape), &spec).unwrap();
+                let wgsl =
+                    shaders::compose_specialized("trace_rays", &source(shape), &spec).unwrap();
                 let (module, _) = shaders::validate("trace_rays", &wgsl).unwrap();
-                let entry = module.entry_points.iter().find(|e| e.name == "closest").unwrap();
+                let entry = module
+                    .entry_points
+                    .iter()
+                    .find(|e| e.name == "closest")
+                    .unwrap();
                 assert_eq!(entry.workgroup_size, [shape[0], shape[1], 1]);
             }
         }

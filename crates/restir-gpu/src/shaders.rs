@@ -173,7 +173,11 @@ mod tests {
         let source = "#import bvh\n";
         for (bvh, nodes, other) in [
             (restir_bvh::BvhLayout::Bvh2, "bvh_nodes[", "cwbvh_nodes["),
-            (restir_bvh::BvhLayout::Cwbvh, "cwbvh_nodes[", "bvh_nodes[current"),
+            (
+                restir_bvh::BvhLayout::Cwbvh,
+                "cwbvh_nodes[",
+                "bvh_nodes[current",
+            ),
         ] {
             let spec = Specialization {
                 bvh,

@@ -63,23 +63,43 @@ impl KernelRunner {
         output_len: usize,
         workgroups: u32,
     ) -> Result<Vec<O>, GpuError> {
+        self.run_with_stack(shader, entry, input, output_len, workgroups, None)
+    }
+
+    /// [`run`](Self::run) with the traversal stacks cut to `stack_size` entries (tests of
+    /// the overflow detection on trees that fit the real stack).
+    pub fn run_with_stack<I: bytemuck::Pod, O: bytemuck::Pod>(
+        &self,
+        shader: &str,
+        entry: &str,
+        input: &[I],
+        output_len: usize,
+        workgroups: u32,
+        stack_size: Option<u32>,
+    ) -> Result<Vec<O>, GpuError> {
         let device = &self.ctx.device;
         let source = shaders::TEST_KERNELS
             .iter()
             .find(|(n, _)| *n == shader)
             .map(|(_, s)| *s)
             .ok_or_else(|| shaders::ShaderError::Unknown(shader.to_string()))?;
-        let pipeline = Pipeline::new(
-            device,
-            entry,
-            source,
-            entry,
-            &Specialization {
-                bvh: self.scene.bvh.layout,
-                ..Default::default()
-            },
-            &dynamic_uniform,
-        )?;
+        let spec = Specialization {
+            bvh: self.scene.bvh.layout,
+            ..Default::default()
+        };
+        let mut wgsl = shaders::compose_specialized(shader, source, &spec)?;
+        if let Some(n) = stack_size {
+            for (name, size) in [
+                ("BVH_STACK_SIZE", crate::constants::BVH_STACK_SIZE),
+                ("CWBVH_STACK_SIZE", crate::constants::CWBVH_STACK_SIZE),
+            ] {
+                wgsl = wgsl.replace(
+                    &format!("const {name}: u32 = {size}u;"),
+                    &format!("const {name}: u32 = {n}u;"),
+                );
+            }
+        }
+        let pipeline = Pipeline::from_wgsl(device, entry, wgsl, entry, &dynamic_uniform)?;
         let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("test_input"),
             contents: bytemuck::cast_slice(input),

@@ -33,11 +33,8 @@ pub fn dense_stage(min_triangles: usize) -> Result<Scene, SceneError> {
             -3.5 + (j as f32 + 0.5) * pitch.z,
         );
         let base = positions.len() as u32;
-        let to_world = Mat4::from_scale_rotation_translation(
-            Vec3::splat(radius),
-            Default::default(),
-            centre,
-        );
+        let to_world =
+            Mat4::from_scale_rotation_translation(Vec3::splat(radius), Default::default(), centre);
         positions.extend(unit_positions.iter().map(|&p| to_world.transform_point3(p)));
         indices.extend(unit_indices.iter().map(|&i| base + i));
     }
@@ -90,7 +87,10 @@ mod tests {
         let stage = crate::load_slice(&many_lights_stage().to_glb(), None).unwrap();
         let scene = dense_stage(20_000).unwrap();
         let added = scene.triangles.len() - stage.triangles.len();
-        assert!((20_000..20_000 + SPHERE_TRIANGLES).contains(&added), "{added}");
+        assert!(
+            (20_000..20_000 + SPHERE_TRIANGLES).contains(&added),
+            "{added}"
+        );
         assert!(scene.triangles.iter().all(|t| t.area() > 0.0));
     }
 }
