@@ -36,6 +36,9 @@
 //! `RESTIR_BENCH_SIZE=1920x1080 cargo bench --bench passes`. After criterion's own report the
 //! bench prints a summary table: the mean per unit over every sample it took (warm-up included).
 //!
+//! `RESTIR_BENCH_BVH=bvh2|cwbvh` picks the BVH layout the renderers traverse [default: the
+//! renderer's default, cwbvh].
+//!
 //! No Vulkan adapter, or an adapter without timestamp queries, is a loud failure, never a skip
 //! and never a table of zeros.
 
@@ -114,6 +117,18 @@ const NEIGHBORS: u32 = 5;
 /// warm-up of its own.
 const PRE_WARM_ITERATIONS: u32 = 3;
 
+/// The BVH layout the renderers traverse: `RESTIR_BENCH_BVH=bvh2|cwbvh` [default: the
+/// renderer's default], so that two runs give the per-pass times of both.
+fn bvh_layout() -> restir_gpu::constants::BvhLayout {
+    std::env::var("RESTIR_BENCH_BVH").map_or_else(
+        |_| Default::default(),
+        |s| {
+            s.parse()
+                .unwrap_or_else(|e| panic!("RESTIR_BENCH_BVH: {e}"))
+        },
+    )
+}
+
 fn main() {
     let mut criterion = Criterion::default()
         .sample_size(10)
@@ -136,9 +151,10 @@ fn main() {
         );
     }
     eprintln!(
-        "adapter: {}\nsize: {width}x{height}, restir: {:?} bias, {SPATIAL_PASSES} spatial \
+        "adapter: {}, BVH: {}\nsize: {width}x{height}, restir: {:?} bias, {SPATIAL_PASSES} spatial \
          passes x {NEIGHBORS} neighbours, reuse across iterations",
         ctx.adapter_description(),
+        bvh_layout(),
         BiasMode::Mis,
     );
 
@@ -149,7 +165,7 @@ fn main() {
             let scene = restir::cli::load_scene(Some(&path))
                 .unwrap_or_else(|e| panic!("loading {}: {e:#}", path.display()));
             let lights = LightTable::build(&scene);
-            let mut renderer = Renderer::new(ctx.clone(), &scene, &lights)
+            let mut renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, bvh_layout())
                 .unwrap_or_else(|e| panic!("building the renderer for {name}: {e}"));
             for method in methods() {
                 render(&mut renderer, width, height, method, PRE_WARM_ITERATIONS);

@@ -47,10 +47,11 @@ pub struct BenchRaysArgs {
     pub width: u32,
     #[arg(long, default_value_t = 256)]
     pub height: u32,
-    /// Timed runs of each GPU measurement (after an untimed one); the CPU traces each set
-    /// once.
-    #[arg(long, default_value_t = 4)]
-    pub repeats: u32,
+    /// Rounds of measurement: each round traces every set once with every traversal, in
+    /// turn, so that a drift of the machine's speed affects every row alike; the table shows
+    /// the median round.
+    #[arg(long, default_value_t = 7)]
+    pub rounds: u32,
     /// CPU threads of the obvhs rows [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
@@ -298,73 +299,89 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
         &SHAPES[..1]
     };
 
-    let mut rows = Vec::new();
-    let mut ray_sets = None;
-    let mut cpu_rows = Vec::new();
-    for layout in BvhLayout::ALL {
-        let mut tracer = RayTracer::new(ctx.clone(), &scene, &lights, layout)?;
-        let bvh = &tracer.scene.bvh;
-        let tris = tracer.scene.gpu_triangles.clone();
-        // One set of rays for every row: generated once, from the first tree.
-        let sets = ray_sets.get_or_insert_with(|| {
-            generate_rays(
-                &scene,
-                &lights,
-                bvh,
-                &tris,
-                args.width,
-                args.height,
-                args.seed,
-            )
-        });
-        let mut cpu = [0.0; 3];
-        let mut cpu_answers = Vec::new();
-        for (k, (_, rays, query)) in sets.sets().into_iter().enumerate() {
-            let (answers, seconds) = cpu_trace(bvh, &tris, rays, query, threads);
-            cpu[k] = active(rays) as f64 / seconds / 1e6;
-            cpu_answers.push(answers);
-        }
-        let build_seconds = bvh.build_seconds;
-        cpu_rows.push(Row {
-            traversal: format!("obvhs CPU, {threads} threads"),
-            layout,
-            mrays_per_s: cpu,
-            mismatches: None,
-            build_seconds,
-        });
-        for &shape in shapes {
-            let mut mrays = [0.0; 3];
-            let mut mismatches = 0;
-            for (k, (_, rays, query)) in sets.sets().into_iter().enumerate() {
-                let list = tracer.upload(rays, sets.width)?;
-                let (answers, seconds) = tracer.trace(&list, query, shape, args.repeats)?;
-                mrays[k] = list.active as f64 / seconds / 1e6;
-                mismatches += answers
-                    .iter()
-                    .zip(&cpu_answers[k])
-                    .filter(|(a, b)| a != b)
-                    .count();
+    let mut tracers = BvhLayout::ALL
+        .iter()
+        .map(|&layout| RayTracer::new(ctx.clone(), &scene, &lights, layout))
+        .collect::<Result<Vec<_>, _>>()?;
+    // One set of rays for every row, generated from the first tree.
+    let sets = generate_rays(
+        &scene,
+        &lights,
+        &tracers[0].scene.bvh,
+        &tracers[0].scene.gpu_triangles,
+        args.width,
+        args.height,
+        args.seed,
+    );
+    let rays_per_set = sets.sets().map(|(_, r, _)| active(r));
+    // The rows: (tracer, Some(workgroup shape)) for the GPU, (tracer, None) for the CPU.
+    let mut plan: Vec<(usize, Option<[u32; 2]>)> = Vec::new();
+    for t in 0..tracers.len() {
+        plan.extend(shapes.iter().map(|&s| (t, Some(s))));
+    }
+    plan.extend((0..tracers.len()).map(|t| (t, None)));
+    // seconds[row][set]: one entry per round.
+    let mut seconds = vec![[Vec::new(), Vec::new(), Vec::new()]; plan.len()];
+    let mut mismatches = vec![0usize; plan.len()];
+    for (k, (_, rays, query)) in sets.sets().into_iter().enumerate() {
+        let lists = tracers
+            .iter()
+            .map(|t| t.upload(rays, sets.width))
+            .collect::<Result<Vec<_>, _>>()?;
+        let cpu_answers: Vec<Vec<u32>> = tracers
+            .iter()
+            .map(|t| cpu_trace(&t.scene.bvh, &t.scene.gpu_triangles, rays, query, threads).0)
+            .collect();
+        for round in 0..args.rounds.max(1) {
+            for (row, &(t, shape)) in plan.iter().enumerate() {
+                let tracer = &mut tracers[t];
+                let (answers, s) = match shape {
+                    Some(shape) => tracer.trace(&lists[t], query, shape, 1)?,
+                    None => cpu_trace(
+                        &tracer.scene.bvh,
+                        &tracer.scene.gpu_triangles,
+                        rays,
+                        query,
+                        threads,
+                    ),
+                };
+                if round == 0 && shape.is_some() {
+                    mismatches[row] += answers
+                        .iter()
+                        .zip(&cpu_answers[t])
+                        .filter(|(a, b)| a != b)
+                        .count();
+                }
+                seconds[row][k].push(s);
             }
-            rows.push(Row {
-                traversal: format!("WGSL, {}x{}", shape[0], shape[1]),
-                layout,
-                mrays_per_s: mrays,
-                mismatches: Some(mismatches),
-                build_seconds,
-            });
         }
     }
-    rows.extend(cpu_rows);
+    let rows: Vec<Row> = plan
+        .iter()
+        .enumerate()
+        .map(|(row, &(t, shape))| Row {
+            traversal: match shape {
+                Some(s) => format!("WGSL, {}x{}", s[0], s[1]),
+                None => format!("obvhs CPU, {threads} threads"),
+            },
+            layout: tracers[t].scene.bvh.layout,
+            mrays_per_s: std::array::from_fn(|k| {
+                rays_per_set[k] as f64 / median(&seconds[row][k]) / 1e6
+            }),
+            mismatches: shape.map(|_| mismatches[row]),
+            build_seconds: tracers[t].scene.bvh.build_seconds,
+        })
+        .collect();
 
     let mut build_presets = Vec::new();
     if args.build_presets {
-        let sets = ray_sets.as_ref().expect("the rays are generated");
         for layout in BvhLayout::ALL {
             for quality in BuildQuality::ALL {
                 let mut tracer =
                     RayTracer::with_quality(ctx.clone(), &scene, &lights, layout, quality)?;
                 let list = tracer.upload(&sets.shadow, sets.width)?;
-                let (_, seconds) = tracer.trace(&list, Query::Occluded, SHAPES[0], args.repeats)?;
+                let (_, seconds) =
+                    tracer.trace(&list, Query::Occluded, SHAPES[0], args.rounds.max(1))?;
                 build_presets.push((
                     layout,
                     quality.name(),
@@ -374,16 +391,21 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
             }
         }
     }
-    let sets = ray_sets.expect("the rays are generated");
     Ok(Report {
         scene: name,
         triangles: scene.triangles.len(),
-        rays_per_set: sets.sets().map(|(_, r, _)| active(r)),
+        rays_per_set,
         adapter: ctx.adapter_description(),
         cpu_threads: threads,
         rows,
         build_presets,
     })
+}
+
+fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
 }
 
 fn active(rays: &[TraceRay]) -> usize {

@@ -111,7 +111,7 @@ fn traverse(ray_in: Ray, any_hit: bool) -> Hit {
             triangles_left.y &= ~(1u << local);
             let index = triangles_left.x + local;
             var bary: vec2<f32>;
-            let t = intersect_triangle(triangles[index], ray, &bary);
+            let t = intersect_triangle_at(index, ray, &bary);
             if t < ray.tmax {
                 ray.tmax = t;
                 hit = Hit(index, t, bary);

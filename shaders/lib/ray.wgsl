@@ -4,6 +4,7 @@
 // sign-bit test of the barycentrics), so that the traversal test can demand identical hits.
 #import types
 #import math
+#import bindings_scene
 
 struct Ray {
     origin: vec3<f32>,
@@ -20,9 +21,28 @@ struct Hit {
 
 // Ray/triangle distance in [tmin, tmax], or F32_MAX; barycentrics in `bary`.
 fn intersect_triangle(tri: Triangle, ray: Ray, bary: ptr<function, vec2<f32>>) -> f32 {
-    let v0 = tri.p0.xyz;
-    let v1 = tri.p1.xyz;
-    let v2 = tri.p2.xyz;
+    return intersect_vertices(tri.p0.xyz, tri.p1.xyz, tri.p2.xyz, ray, bary);
+}
+
+// The same test on triangle `index` of the scene, reading only its 9 coordinates (on a CPU
+// rasteriser every word a lane loads costs a scalar load of its own).
+fn intersect_triangle_at(index: u32, ray: Ray, bary: ptr<function, vec2<f32>>) -> f32 {
+    return intersect_vertices(
+        triangles[index].p0.xyz,
+        triangles[index].p1.xyz,
+        triangles[index].p2.xyz,
+        ray,
+        bary,
+    );
+}
+
+fn intersect_vertices(
+    v0: vec3<f32>,
+    v1: vec3<f32>,
+    v2: vec3<f32>,
+    ray: Ray,
+    bary: ptr<function, vec2<f32>>,
+) -> f32 {
     let e1 = v0 - v1;
     let e2 = v2 - v0;
     let n = cross(e1, e2);

@@ -15,7 +15,20 @@ use crate::{
 
 /// The reflected interface of `main` of a pass source.
 pub fn reflect_source(name: &str, source: &str) -> Result<EntryPoint, String> {
-    let wgsl = shaders::compose_source(name, source).map_err(|e| e.to_string())?;
+    reflect_source_for(name, source, Default::default())
+}
+
+/// The reflected interface of `main` of a pass source traversing a BVH of `bvh`.
+pub fn reflect_source_for(
+    name: &str,
+    source: &str,
+    bvh: crate::constants::BvhLayout,
+) -> Result<EntryPoint, String> {
+    let spec = crate::constants::Specialization {
+        bvh,
+        ..Default::default()
+    };
+    let wgsl = shaders::compose_specialized(name, source, &spec).map_err(|e| e.to_string())?;
     let (module, info) = shaders::validate(name, &wgsl).map_err(|e| e.to_string())?;
     reflect::reflect(name, &module, &info, passes::ENTRY_POINT).map_err(|e| e.to_string())
 }
@@ -166,13 +179,15 @@ mod tests {
     #[test]
     fn every_binding_of_every_step_gets_a_buffer_of_its_type() {
         let mut checked = 0;
-        for s in covering_settings() {
-            for iteration in [0, 1] {
-                for step in schedule::schedule(&s, iteration) {
-                    let Some(pass) = step.pass() else { continue };
-                    let entry = reflect_source(pass.name, pass.source).unwrap();
-                    assert_eq!(step_mismatches(&entry, &step), Vec::<String>::new());
-                    checked += entry.bindings.len();
+        for bvh in crate::constants::BvhLayout::ALL {
+            for s in covering_settings() {
+                for iteration in [0, 1] {
+                    for step in schedule::schedule(&s, iteration) {
+                        let Some(pass) = step.pass() else { continue };
+                        let entry = reflect_source_for(pass.name, pass.source, bvh).unwrap();
+                        assert_eq!(step_mismatches(&entry, &step), Vec::<String>::new());
+                        checked += entry.bindings.len();
+                    }
                 }
             }
         }
