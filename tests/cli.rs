@@ -129,6 +129,7 @@ fn bad_settings_are_clear_errors() {
         (vec!["--method", "magic"], "magic"),
         (vec!["--shading", "smooth"], "expected inputs or selected"),
         (vec!["--time-budget=-1"], "--time-budget"),
+        (vec!["--bvh", "bvh4"], "expected bvh2 or cwbvh"),
     ] {
         let out = restir()
             .args(["render", "-o"])
@@ -289,6 +290,10 @@ fn stats_json_reports_every_pass_and_the_settings() {
     for skipped in ["visibility", "iteration_reuse"] {
         assert!(v["gpu_ms_per_pass"][skipped].is_null(), "{skipped} ran");
     }
+    // The default BVH, with its build time.
+    assert_eq!(v["bvh"]["layout"], "cwbvh");
+    assert!(v["bvh"]["nodes"].as_u64().unwrap() > 0 && v["bvh"]["depth"].as_u64().unwrap() > 0);
+    assert!(v["bvh"]["build_seconds"].as_f64().unwrap() >= 0.0);
     // Rays counted on the GPU: one camera ray per pixel, one shadow ray at most.
     let per_pixel = &v["rays_per_pixel_iteration"];
     assert_eq!(per_pixel["closest"], 1.0);
@@ -561,4 +566,49 @@ fn compare_prints_a_table_and_writes_json() {
         !bad.status.success() && err.contains("restir-bogus") && err.contains("restir-mis"),
         "{err}"
     );
+}
+
+#[test]
+fn bench_rays_prints_every_traversal_and_the_gpu_agrees_with_obvhs() {
+    let dir = scratch("bench-rays");
+    let json = dir.join("rays.json");
+    let out = restir()
+        .args([
+            "bench-rays",
+            "--width",
+            "24",
+            "--height",
+            "16",
+            "--rounds",
+            "1",
+            "--json",
+        ])
+        .arg(&json)
+        .output()
+        .unwrap();
+    let table = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        out.status.success(),
+        "{table}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for row in [
+        "| WGSL, 8x8 | bvh2 |",
+        "| WGSL, 8x8 | cwbvh |",
+        "| obvhs CPU,",
+    ] {
+        assert!(table.contains(row), "no row {row}:\n{table}");
+    }
+    let v = read_json(&json);
+    assert_eq!(v["rays_per_set"][0], 24 * 16);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    for r in rows {
+        for k in 0..3 {
+            assert!(r["mrays_per_s"][k].as_f64().unwrap() > 0.0, "{r}");
+        }
+        if r["traversal"].as_str().unwrap().starts_with("WGSL") {
+            assert_eq!(r["mismatches"], 0, "{r}");
+        }
+    }
 }
