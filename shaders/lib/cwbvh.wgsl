@@ -100,6 +100,10 @@ fn traverse(ray_in: Ray, any_hit: bool) -> Hit {
         | select(0x02020202u, 0u, negative.y)
         | select(0x01010101u, 0u, negative.z);
 
+    // In private memory: measured against an array per invocation in workgroup memory
+    // (indexed by local_invocation_index) on lavapipe, 512 x 512 rays on the stage, private
+    // gave 3.35 / 1.52 / 2.23 Mrays/s (primary / shadow / incoherent), workgroup 3.35 /
+    // 1.45 / 2.10.
     var stack: array<vec2<u32>, CWBVH_STACK_SIZE>;
     var stack_len = 0u;
     // The root: node 0, as the only (inner, highest-priority) child of a virtual group.

@@ -20,6 +20,10 @@ struct Hit {
 }
 
 // Ray/triangle distance in [tmin, tmax], or F32_MAX; barycentrics in `bary`.
+// Möller-Trumbore, measured against the watertight test of Woop, Benthin and Wald (2013) on
+// lavapipe (512 x 512 rays on the stage, CWBVH): the watertight test gave 2.80-2.89 / 1.30-
+// 1.50 / 2.16 Mrays/s (primary / shadow / incoherent) against 3.10-3.35 / 1.52 / 2.21, and
+// answers that differ from obvhs' on edges; Möller-Trumbore stays.
 fn intersect_triangle(tri: Triangle, ray: Ray, bary: ptr<function, vec2<f32>>) -> f32 {
     return intersect_vertices(tri.p0.xyz, tri.p1.xyz, tri.p2.xyz, ray, bary);
 }

@@ -106,7 +106,12 @@ pub struct GpuBvhNode {
 }
 const _: () = assert!(std::mem::size_of::<GpuBvhNode>() == 32);
 
-/// Build quality presets (obvhs' `BvhBuildParams`).
+/// Build quality presets (obvhs' `BvhBuildParams`). `Medium` is the default by measurement on
+/// the generated million-triangle stage (`restir bench-rays --generated-triangles 1000000
+/// --build-presets`, lavapipe, 2 cores): the CWBVH builds in 0.8 s and gives 1.21 Mrays/s of
+/// shadow rays, against 0.63 s / 0.85 for fastest, 0.67 s / 1.10 for fast and 1.48 s / 0.92
+/// for slow (a second run: 1.36 s / 0.94 against 0.72 / 0.82, 1.10 / 0.86, 1.80 / 1.05); the
+/// BVH2 builds in 0.54 s and traces the same at every preset but fastest.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BuildQuality {
     Fastest,

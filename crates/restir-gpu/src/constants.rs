@@ -7,6 +7,10 @@ pub use restir_bvh::BvhLayout;
 use restir_math::gris::BiasMode;
 
 /// Workgroup shape of the per-pixel passes (`@workgroup_size(WORKGROUP_X, WORKGROUP_Y, 1)`).
+/// Measured on lavapipe (`restir bench-rays --workgroups --width 512 --height 512`, CWBVH,
+/// Mrays/s primary / shadow / incoherent): 8 x 8 3.35 / 1.52 / 2.21, 64 x 1 3.40 / 1.52 /
+/// 2.19, 32 x 1 3.41 / 1.52 / 2.15: within noise, so 8 x 8 stays (it is also the block that
+/// shares a light tile).
 pub const WORKGROUP: [u32; 3] = [8, 8, 1];
 
 /// Largest number of neighbours a reuse pass takes.
