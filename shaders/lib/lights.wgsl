@@ -57,14 +57,24 @@ fn light_point(light_index: u32, u: f32, v: f32) -> LightPoint {
     lp.position = light.position.xyz;
     lp.normal = light.direction.xyz;
     if light.kind == LIGHT_TRIANGLE {
-        let tri = triangles[light.triangle];
+        // The record's copies of the triangle's vertices and emission (the same values as
+        // triangles[light.triangle] and its material's).
+        let p0 = light.position.xyz;
+        let p1 = light.direction.xyz;
+        let p2 = light.intensity.xyz;
         let b = uniform_triangle_barycentrics(u, v);
-        lp.position = b.x * tri.p0.xyz + b.y * tri.p1.xyz + b.z * tri.p2.xyz;
-        let c = cross(tri.p1.xyz - tri.p0.xyz, tri.p2.xyz - tri.p0.xyz);
+        lp.position = b.x * p0 + b.y * p1 + b.z * p2;
+        let c = cross(p1 - p0, p2 - p0);
         let len = length(c);
         lp.normal = c / len;
         lp.area_pdf = 2.0 / len;
-        lp.emission = triangle_emission(light.triangle, b);
+        var le = vec3<f32>(light.position.w, light.direction.w, light.intensity.w);
+        if light.emissive_texture != NO_TEXTURE {
+            let a = triangle_attributes[light.triangle];
+            let uv = b.x * a.uv01.xy + b.y * a.uv01.zw + b.z * a.uv2.xy;
+            le *= sample_texture(light.emissive_texture, uv).rgb;
+        }
+        lp.emission = le;
     }
     return lp;
 }

@@ -58,14 +58,20 @@ struct TextureInfo {
     _pad: u32,
 }
 
+// A light of the light table. An emissive triangle carries copies of its vertices and its
+// material's emission, so that rebuilding a light sample reads this record alone (plus the
+// texture of a textured emitter): on a CPU rasteriser every word a lane loads costs a scalar
+// load, and the reuse passes rebuild a light point per input.
 struct Light {
     kind: u32,
     triangle: u32,              // LIGHT_TRIANGLE: index into triangles
     pmf: f32,                   // probability the alias table picks this light
-    _pad: u32,
-    position: vec4<f32>,        // point/spot position; w = cos(inner cone)
-    direction: vec4<f32>,       // spot/directional: direction the light travels; w = cos(outer cone)
-    intensity: vec4<f32>,       // point/spot: radiant intensity; directional: irradiance
+    emissive_texture: u32,      // LIGHT_TRIANGLE: its material's emissive texture or NO_TEXTURE
+    position: vec4<f32>,        // point/spot position, w = cos(inner cone); triangle: p0, w = Le.r
+    direction: vec4<f32>,       // spot/directional: direction of travel, w = cos(outer cone);
+                                // triangle: p1, w = Le.g
+    intensity: vec4<f32>,       // point/spot: radiant intensity; directional: irradiance;
+                                // triangle: p2, w = Le.b
 }
 
 struct AliasEntry {

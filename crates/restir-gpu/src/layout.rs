@@ -63,11 +63,13 @@ pub struct Light {
     pub kind: u32,
     pub triangle: u32,
     pub pmf: f32,
-    pub _pad: u32,
-    /// xyz position, w = cos(inner cone).
+    /// A triangle's emissive texture, `NO_TEXTURE` otherwise.
+    pub emissive_texture: u32,
+    /// xyz position, w = cos(inner cone); a triangle's p0, w = Le.r.
     pub position: [f32; 4],
-    /// xyz direction of travel, w = cos(outer cone).
+    /// xyz direction of travel, w = cos(outer cone); a triangle's p1, w = Le.g.
     pub direction: [f32; 4],
+    /// Intensity or irradiance; a triangle's p2, w = Le.b.
     pub intensity: [f32; 4],
 }
 assert_size!(Light, 64);
@@ -233,7 +235,8 @@ mod tests {
         check_layout!(m, "TextureInfo", TextureInfo,
             ["offset" => offset, "width" => width, "height" => height, "_pad" => _pad]);
         check_layout!(m, "Light", Light, [
-            "kind" => kind, "triangle" => triangle, "pmf" => pmf, "_pad" => _pad,
+            "kind" => kind, "triangle" => triangle, "pmf" => pmf,
+            "emissive_texture" => emissive_texture,
             "position" => position, "direction" => direction, "intensity" => intensity]);
         check_layout!(m, "AliasEntry", AliasEntry, ["prob" => prob, "alias_index" => alias_index]);
         check_layout!(m, "FrameUniforms", FrameUniforms, [

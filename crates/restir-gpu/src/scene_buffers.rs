@@ -129,12 +129,20 @@ impl SceneArrays {
             .iter()
             .enumerate()
             .map(|(i, source)| match *source {
-                LightSource::Triangle { triangle } => layout::Light {
-                    kind: constants::LIGHT_TRIANGLE,
-                    triangle: gpu_index[triangle as usize],
-                    pmf: pmf(i),
-                    ..Default::default()
-                },
+                LightSource::Triangle { triangle } => {
+                    let t = &scene.triangles[triangle as usize];
+                    let m = &scene.materials[t.material as usize];
+                    let e = m.emission;
+                    layout::Light {
+                        kind: constants::LIGHT_TRIANGLE,
+                        triangle: gpu_index[triangle as usize],
+                        pmf: pmf(i),
+                        emissive_texture: m.emissive_texture.unwrap_or(constants::NO_TEXTURE),
+                        position: v4(t.positions[0], e.x),
+                        direction: v4(t.positions[1], e.y),
+                        intensity: v4(t.positions[2], e.z),
+                    }
+                }
                 LightSource::Punctual { index } => {
                     let l = &scene.punctual_lights[index as usize];
                     let (kind, cos_inner, cos_outer) = match l.kind {
@@ -149,7 +157,7 @@ impl SceneArrays {
                         kind,
                         triangle: 0,
                         pmf: pmf(i),
-                        _pad: 0,
+                        emissive_texture: constants::NO_TEXTURE,
                         position: v4(l.position, cos_inner),
                         direction: v4(l.direction.normalize_or_zero(), cos_outer),
                         intensity: v4(l.intensity, 0.0),
