@@ -42,17 +42,14 @@
 //! No Vulkan adapter, or an adapter without timestamp queries, is a loud failure, never a skip
 //! and never a table of zeros.
 
-use std::{
-    collections::BTreeMap,
-    path::{Path, PathBuf},
-    sync::Arc,
-    time::Duration,
-};
+mod common;
+
+use std::{collections::BTreeMap, time::Duration};
 
 use criterion::{BenchmarkId, Criterion, SamplingMode};
 use restir_gpu::{
-    passes, schedule::schedule, BiasMode, GpuContext, Method, RenderOutput, RenderSettings,
-    Renderer, RestirSettings, Shading, Visibility,
+    passes, schedule::schedule, BiasMode, Method, RenderOutput, RenderSettings, Renderer,
+    RestirSettings, Shading, Visibility,
 };
 use restir_scene::lights::LightTable;
 
@@ -136,13 +133,8 @@ fn main() {
         .measurement_time(Duration::from_secs(3))
         .configure_from_args();
 
-    let (width, height) = bench_size();
-    let ctx = Arc::new(GpuContext::new().unwrap_or_else(|e| {
-        panic!(
-            "the benches need a Vulkan adapter (install mesa-vulkan-drivers for lavapipe, \
-             the software one): {e}"
-        )
-    }));
+    let (width, height) = common::bench_size(DEFAULT_SIZE);
+    let ctx = common::gpu();
     if !ctx.timestamps {
         panic!(
             "the adapter `{}` has no timestamp queries (wgpu::Features::TIMESTAMP_QUERY): the \
@@ -161,7 +153,7 @@ fn main() {
     let mut scenes: Vec<(&'static str, Renderer)> = SCENES
         .iter()
         .map(|&(name, file)| {
-            let path = asset(file);
+            let path = common::asset(file);
             let scene = restir::cli::load_scene(Some(&path))
                 .unwrap_or_else(|e| panic!("loading {}: {e:#}", path.display()));
             let lights = LightTable::build(&scene);
@@ -220,27 +212,6 @@ fn main() {
 
     criterion.final_summary();
     print_summary(&summary, &size);
-}
-
-/// `RESTIR_BENCH_SIZE=WxH`, else 128x128.
-fn bench_size() -> (u32, u32) {
-    let Ok(value) = std::env::var("RESTIR_BENCH_SIZE") else {
-        return DEFAULT_SIZE;
-    };
-    let parsed = value.split_once(['x', 'X']).and_then(|(w, h)| {
-        let (w, h) = (w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?);
-        (w > 0 && h > 0).then_some((w, h))
-    });
-    parsed.unwrap_or_else(|| {
-        panic!(
-            "RESTIR_BENCH_SIZE must be WIDTHxHEIGHT, both at least 1, e.g. 1920x1080 \
-             (got `{value}`)"
-        )
-    })
-}
-
-fn asset(file: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(file)
 }
 
 fn settings(width: u32, height: u32, method: Method, spp: u32) -> RenderSettings {

@@ -12,23 +12,15 @@
 //!
 //! No Vulkan adapter is a loud failure, never a skip.
 
-use std::{sync::Arc, time::Duration};
+mod common;
+
+use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput};
 use restir::bench_rays::{cpu_trace, generate_rays};
 use restir_bvh::BvhLayout;
-use restir_gpu::{raytrace::RayTracer, GpuContext};
+use restir_gpu::raytrace::RayTracer;
 use restir_scene::{lights::LightTable, Scene};
-
-fn bench_size() -> (u32, u32) {
-    std::env::var("RESTIR_BENCH_SIZE")
-        .ok()
-        .and_then(|s| {
-            let (w, h) = s.split_once('x')?;
-            Some((w.parse().ok()?, h.parse().ok()?))
-        })
-        .unwrap_or((256, 256))
-}
 
 fn main() {
     let mut criterion = Criterion::default()
@@ -36,23 +28,15 @@ fn main() {
         .warm_up_time(Duration::from_millis(300))
         .measurement_time(Duration::from_secs(2))
         .configure_from_args();
-    let (width, height) = bench_size();
-    let ctx = Arc::new(GpuContext::new().unwrap_or_else(|e| {
-        panic!(
-            "the benches need a Vulkan adapter (install mesa-vulkan-drivers for lavapipe, \
-             the software one): {e}"
-        )
-    }));
+    let (width, height) = common::bench_size((256, 256));
+    let ctx = common::gpu();
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     eprintln!(
         "adapter: {}, CPU threads: {threads}",
         ctx.adapter_description()
     );
-    let stage = restir::cli::load_scene(Some(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/assets/many-lights.gltf"
-    ))))
-    .expect("the bundled stage");
+    let stage = restir::cli::load_scene(Some(&common::asset("assets/many-lights.gltf")))
+        .expect("the bundled stage");
     let dense = restir_scene::generate::dense_stage(1_000_000).expect("the generated scene");
     let scenes: [(&str, Scene); 2] = [("stage", stage), ("1m-triangles", dense)];
 
@@ -66,12 +50,12 @@ fn main() {
             eprintln!(
                 "{name}: {} triangles, {} BVH built in {:.3} s, {} levels",
                 scene.triangles.len(),
-                t.scene.bvh.layout,
-                t.scene.bvh.build_seconds,
-                t.scene.bvh.max_depth
+                t.scene().bvh.layout,
+                t.scene().bvh.build_seconds,
+                t.scene().bvh.max_depth
             );
         }
-        let first = &tracers[0].scene;
+        let first = &tracers[0].scene();
         let sets = generate_rays(
             scene,
             &lights,
@@ -87,7 +71,7 @@ fn main() {
             group.sampling_mode(SamplingMode::Flat);
             group.throughput(Throughput::Elements(active as u64));
             for tracer in tracers.iter_mut() {
-                let layout = tracer.scene.bvh.layout;
+                let layout = tracer.scene().bvh.layout;
                 let list = tracer.upload(rays, sets.width).expect("upload the rays");
                 group.bench_function(BenchmarkId::new("wgsl", layout), |b| {
                     b.iter_custom(|n| {
@@ -97,7 +81,7 @@ fn main() {
                         Duration::from_secs_f64(s * n as f64)
                     })
                 });
-                let (bvh, tris) = (&tracer.scene.bvh, &tracer.scene.gpu_triangles);
+                let (bvh, tris) = (&tracer.scene().bvh, &tracer.scene().gpu_triangles);
                 group.bench_function(
                     BenchmarkId::new(format!("obvhs-cpu-{threads}-threads"), layout),
                     |b| {

@@ -307,8 +307,8 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
     let sets = generate_rays(
         &scene,
         &lights,
-        &tracers[0].scene.bvh,
-        &tracers[0].scene.gpu_triangles,
+        &tracers[0].scene().bvh,
+        &tracers[0].scene().gpu_triangles,
         args.width,
         args.height,
         args.seed,
@@ -330,7 +330,16 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
             .collect::<Result<Vec<_>, _>>()?;
         let cpu_answers: Vec<Vec<u32>> = tracers
             .iter()
-            .map(|t| cpu_trace(&t.scene.bvh, &t.scene.gpu_triangles, rays, query, threads).0)
+            .map(|t| {
+                cpu_trace(
+                    &t.scene().bvh,
+                    &t.scene().gpu_triangles,
+                    rays,
+                    query,
+                    threads,
+                )
+                .0
+            })
             .collect();
         for round in 0..args.rounds.max(1) {
             for (row, &(t, shape)) in plan.iter().enumerate() {
@@ -338,8 +347,8 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
                 let (answers, s) = match shape {
                     Some(shape) => tracer.trace(&lists[t], query, shape, 1)?,
                     None => cpu_trace(
-                        &tracer.scene.bvh,
-                        &tracer.scene.gpu_triangles,
+                        &tracer.scene().bvh,
+                        &tracer.scene().gpu_triangles,
                         rays,
                         query,
                         threads,
@@ -364,12 +373,12 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
                 Some(s) => format!("WGSL, {}x{}", s[0], s[1]),
                 None => format!("obvhs CPU, {threads} threads"),
             },
-            layout: tracers[t].scene.bvh.layout,
+            layout: tracers[t].scene().bvh.layout,
             mrays_per_s: std::array::from_fn(|k| {
                 rays_per_set[k] as f64 / median(&seconds[row][k]) / 1e6
             }),
             mismatches: shape.map(|_| mismatches[row]),
-            build_seconds: tracers[t].scene.bvh.build_seconds,
+            build_seconds: tracers[t].scene().bvh.build_seconds,
         })
         .collect();
 
@@ -385,7 +394,7 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
                 build_presets.push((
                     layout,
                     quality.name(),
-                    tracer.scene.bvh.build_seconds,
+                    tracer.scene().bvh.build_seconds,
                     list.active as f64 / seconds / 1e6,
                 ));
             }

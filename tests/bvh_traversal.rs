@@ -73,8 +73,8 @@ fn agreement(tris: &[[Vec3; 3]], rays: &[TestRay], layout: BvhLayout) -> Agreeme
     let scene = common::scene_from_triangles(tris);
     let runner =
         KernelRunner::with_bvh(common::gpu(), &scene, &LightTable::build(&scene), layout).unwrap();
-    assert_eq!(runner.scene.triangle_count as usize, tris.len());
-    assert_eq!(runner.scene.bvh.layout, layout);
+    assert_eq!(runner.scene().triangle_count as usize, tris.len());
+    assert_eq!(runner.scene().bvh.layout, layout);
     let hits: Vec<TestHit> = runner
         .run(
             "traverse",
@@ -84,8 +84,8 @@ fn agreement(tris: &[[Vec3; 3]], rays: &[TestRay], layout: BvhLayout) -> Agreeme
             (rays.len() as u32).div_ceil(64),
         )
         .unwrap();
-    let bvh = &runner.scene.bvh;
-    let gpu_tris = &runner.scene.gpu_triangles;
+    let bvh = &runner.scene().bvh;
+    let gpu_tris = &runner.scene().gpu_triangles;
     let mut a = Agreement::default();
     for (i, (ray, gpu)) in rays.iter().zip(&hits).enumerate() {
         let o = Vec3::from_slice(&ray.origin[..3]);

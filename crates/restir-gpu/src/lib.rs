@@ -6,6 +6,7 @@ pub mod constants;
 pub mod context;
 pub mod contract;
 pub mod frame;
+pub mod kernel;
 pub mod layout;
 pub mod passes;
 pub mod pipeline;

@@ -8,17 +8,15 @@ use std::{collections::BTreeMap, sync::Arc, time::Instant};
 use bytemuck::{Pod, Zeroable};
 use restir_bvh::BuildQuality;
 use restir_scene::{lights::LightTable, Scene};
-use wgpu::util::DeviceExt;
 
 use crate::{
     constants::{BvhLayout, Specialization},
     context::{GpuContext, GpuError},
-    frame::Frame,
-    layout::{FrameUniforms, Status},
-    pipeline::{Pipeline, Resource, ResourceKind},
+    kernel::KernelHost,
+    layout::FrameUniforms,
+    pipeline::Pipeline,
     renderer::dynamic_uniform,
     scene_buffers::SceneBuffers,
-    schedule::default_resource,
 };
 
 const SOURCE: &str = include_str!(concat!(
@@ -85,9 +83,7 @@ pub struct RayList {
 
 /// The scene on the GPU with the kernels that trace ray lists through it.
 pub struct RayTracer {
-    pub ctx: Arc<GpuContext>,
-    pub scene: SceneBuffers,
-    frame: Frame,
+    host: KernelHost,
     pipelines: BTreeMap<(Query, [u32; 2]), Pipeline>,
 }
 
@@ -109,35 +105,25 @@ impl RayTracer {
         layout: BvhLayout,
         quality: BuildQuality,
     ) -> Result<Self, GpuError> {
-        let scene = SceneBuffers::with_quality(&ctx, scene, lights, layout, quality)?;
-        let frame = Frame::new(&ctx, 1, 1, 0)?;
         Ok(Self {
-            ctx,
-            scene,
-            frame,
+            host: KernelHost::new(ctx, scene, lights, layout, quality)?,
             pipelines: BTreeMap::new(),
         })
     }
 
+    /// The scene's buffers (and its BVH, for CPU reference traversal).
+    pub fn scene(&self) -> &SceneBuffers {
+        &self.host.scene
+    }
+
     /// Uploads `rays`, `width` to a row.
     pub fn upload(&self, rays: &[TraceRay], width: u32) -> Result<RayList, GpuError> {
-        let device = &self.ctx.device;
-        let bytes = std::mem::size_of_val(rays) as u64;
-        self.ctx.check_storage_size("trace rays", bytes)?;
-        let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("trace_input"),
-            contents: bytemuck::cast_slice(rays),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
-        let output = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("trace_output"),
-            size: (rays.len() as u64 * 4).max(16),
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
+        self.host
+            .ctx
+            .check_storage_size("trace rays", std::mem::size_of_val(rays) as u64)?;
         Ok(RayList {
-            buffer,
-            output,
+            buffer: self.host.storage("trace_input", rays),
+            output: self.host.output("trace_output", rays.len() as u64 * 4),
             width,
             height: (rays.len() as u32).div_ceil(width.max(1)),
             active: rays.iter().filter(|r| r.is_some()).count(),
@@ -148,12 +134,12 @@ impl RayTracer {
     fn prepare(&mut self, query: Query, workgroup: [u32; 2]) -> Result<(), GpuError> {
         if !self.pipelines.contains_key(&(query, workgroup)) {
             let pipeline = Pipeline::new(
-                &self.ctx.device,
+                &self.host.ctx.device,
                 "trace_rays",
                 &source(workgroup),
                 query.entry(),
                 &Specialization {
-                    bvh: self.scene.bvh.layout,
+                    bvh: self.host.scene.bvh.layout,
                     ..Default::default()
                 },
                 &dynamic_uniform,
@@ -172,73 +158,37 @@ impl RayTracer {
         workgroup: [u32; 2],
         repeats: u32,
     ) -> Result<(Vec<u32>, f64), GpuError> {
-        self.ctx.queue.write_buffer(
-            &self.frame.uniforms,
-            0,
-            bytemuck::bytes_of(&FrameUniforms {
-                width: list.width,
-                height: list.height,
-                scene_scale: self.scene.scene_scale,
-                ..Default::default()
-            }),
-        );
+        let h = &self.host;
+        h.write_uniforms(&FrameUniforms {
+            width: list.width,
+            height: list.height,
+            scene_scale: h.scene.scene_scale,
+            ..Default::default()
+        });
         self.prepare(query, workgroup)?;
-        let pipeline = &self.pipelines[&(query, workgroup)];
-        let io = |label, buffer| Resource {
-            label,
-            buffer,
-            kind: ResourceKind::Storage,
-            element_size: 0,
-        };
-        let groups = pipeline.bind_groups(&self.ctx.device, &|name| match name {
-            "trace_input" => Some(Resource {
-                element_size: std::mem::size_of::<TraceRay>() as u32,
-                ..io("trace_input", &list.buffer)
-            }),
-            "trace_output" => Some(Resource {
-                element_size: 4,
-                ..io("trace_output", &list.output)
-            }),
-            _ => {
-                let res = default_resource(name)?;
-                self.scene
-                    .resource(res)
-                    .or_else(|| self.frame.resource(res, 0))
-            }
-        })?;
-        let dispatch = [
+        let (h, pipeline) = (&self.host, &self.pipelines[&(query, workgroup)]);
+        let groups = h.bind(
+            pipeline,
+            &[
+                ("trace_input", &list.buffer, size_of::<TraceRay>() as u32),
+                ("trace_output", &list.output, 4),
+            ],
+        )?;
+        let workgroups = [
             list.width.div_ceil(workgroup[0]),
             list.height.div_ceil(workgroup[1]),
         ];
         let run = |times: u32| -> Result<f64, GpuError> {
-            let mut enc = self.ctx.device.create_command_encoder(&Default::default());
-            for _ in 0..times {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("trace_rays"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&pipeline.pipeline);
-                groups.set(&mut pass, 0);
-                pass.dispatch_workgroups(dispatch[0], dispatch[1], 1);
-            }
             let start = Instant::now();
-            self.ctx.queue.submit([enc.finish()]);
-            self.ctx.wait()?;
+            h.dispatch(pipeline, &groups, workgroups, times);
+            h.ctx.wait()?;
             Ok(start.elapsed().as_secs_f64())
         };
         run(1)?;
-        self.ctx.queue.write_buffer(
-            self.frame.status(),
-            0,
-            bytemuck::bytes_of(&Status::default()),
-        );
+        h.reset_status();
         let seconds = run(repeats.max(1))? / repeats.max(1) as f64;
-        let status: Vec<Status> = self.ctx.read_buffer(self.frame.status())?;
-        if status[0].stack_overflows > 0 {
-            return Err(GpuError::StackOverflow(status[0].stack_overflows));
-        }
-        let out = self.ctx.read_buffer(&list.output)?;
-        Ok((out, seconds))
+        h.check_status()?;
+        Ok((h.ctx.read_buffer(&list.output)?, seconds))
     }
 }
 

@@ -6,25 +6,20 @@
 use std::sync::Arc;
 
 use restir_scene::{lights::LightTable, Scene};
-use wgpu::util::DeviceExt;
 
 use crate::{
     constants::{BvhLayout, Specialization},
     context::{GpuContext, GpuError},
-    frame::Frame,
-    layout::{FrameUniforms, Status},
-    pipeline::{Pipeline, Resource, ResourceKind},
+    kernel::KernelHost,
+    pipeline::Pipeline,
     renderer::dynamic_uniform,
     scene_buffers::SceneBuffers,
-    schedule::default_resource,
     shaders,
 };
 
 pub struct KernelRunner {
+    host: KernelHost,
     pub ctx: Arc<GpuContext>,
-    pub scene: SceneBuffers,
-    /// A 1 x 1 frame: the uniforms (zeroed) and the status counters.
-    frame: Frame,
 }
 
 impl KernelRunner {
@@ -39,18 +34,15 @@ impl KernelRunner {
         lights: &LightTable,
         layout: BvhLayout,
     ) -> Result<Self, GpuError> {
-        let scene_buffers = SceneBuffers::new(&ctx, scene, lights, layout)?;
-        let frame = Frame::new(&ctx, 1, 1, 0)?;
-        ctx.queue.write_buffer(
-            &frame.uniforms,
-            0,
-            bytemuck::bytes_of(&FrameUniforms::default()),
-        );
         Ok(Self {
+            host: KernelHost::new(ctx.clone(), scene, lights, layout, Default::default())?,
             ctx,
-            scene: scene_buffers,
-            frame,
         })
+    }
+
+    /// The scene's buffers (and its BVH, for CPU reference traversal).
+    pub fn scene(&self) -> &SceneBuffers {
+        &self.host.scene
     }
 
     /// Runs `entry` of test kernel file `shader` with `workgroups` x-groups over `input`,
@@ -77,14 +69,13 @@ impl KernelRunner {
         workgroups: u32,
         stack_size: Option<u32>,
     ) -> Result<Vec<O>, GpuError> {
-        let device = &self.ctx.device;
         let source = shaders::TEST_KERNELS
             .iter()
             .find(|(n, _)| *n == shader)
             .map(|(_, s)| *s)
             .ok_or_else(|| shaders::ShaderError::Unknown(shader.to_string()))?;
         let spec = Specialization {
-            bvh: self.scene.bvh.layout,
+            bvh: self.host.scene.bvh.layout,
             ..Default::default()
         };
         let mut wgsl = shaders::compose_specialized(shader, source, &spec)?;
@@ -99,54 +90,20 @@ impl KernelRunner {
                 );
             }
         }
-        let pipeline = Pipeline::from_wgsl(device, entry, wgsl, entry, &dynamic_uniform)?;
-        let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("test_input"),
-            contents: bytemuck::cast_slice(input),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
-        let output = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("test_output"),
-            size: (output_len * std::mem::size_of::<O>()).max(16) as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
-        let io = |label, buffer, element_size: usize| Resource {
-            label,
-            buffer,
-            kind: ResourceKind::Storage,
-            element_size: element_size as u32,
-        };
-        let groups = pipeline.bind_groups(device, &|name| match name {
-            "test_input" => Some(io("test_input", &input, std::mem::size_of::<I>())),
-            "test_output" => Some(io("test_output", &output, std::mem::size_of::<O>())),
-            _ => {
-                let res = default_resource(name)?;
-                self.scene
-                    .resource(res)
-                    .or_else(|| self.frame.resource(res, 0))
-            }
-        })?;
-        self.ctx.queue.write_buffer(
-            self.frame.status(),
-            0,
-            bytemuck::bytes_of(&Status::default()),
-        );
-        let mut enc = device.create_command_encoder(&Default::default());
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(entry),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&pipeline.pipeline);
-            groups.set(&mut pass, 0);
-            pass.dispatch_workgroups(workgroups, 1, 1);
-        }
-        self.ctx.queue.submit([enc.finish()]);
-        let status: Vec<Status> = self.ctx.read_buffer(self.frame.status())?;
-        if status[0].stack_overflows > 0 {
-            return Err(GpuError::StackOverflow(status[0].stack_overflows));
-        }
+        let pipeline = Pipeline::from_wgsl(&self.ctx.device, entry, wgsl, entry, &dynamic_uniform)?;
+        let h = &self.host;
+        let input_buffer = h.storage("test_input", input);
+        let output = h.output("test_output", (output_len * size_of::<O>()) as u64);
+        let groups = h.bind(
+            &pipeline,
+            &[
+                ("test_input", &input_buffer, size_of::<I>() as u32),
+                ("test_output", &output, size_of::<O>() as u32),
+            ],
+        )?;
+        h.reset_status();
+        h.dispatch(&pipeline, &groups, [workgroups, 1], 1);
+        h.check_status()?;
         let mut out: Vec<O> = self.ctx.read_buffer(&output)?;
         out.truncate(output_len);
         Ok(out)
