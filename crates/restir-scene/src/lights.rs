@@ -59,9 +59,20 @@ pub const TEXTURED_POWER_FLOOR: f32 = 1.0 / 1024.0;
 impl LightTable {
     /// Lists every triangle whose material has non-zero emission, then every punctual light,
     /// and builds the alias table over their power (formulas in the module docs).
+    ///
+    /// Linear in the scene's size: the one per-texture scan ([`brightest_luminance`]) is made
+    /// once per emissive texture, not once per triangle.
     pub fn build(scene: &Scene) -> LightTable {
+        Self::build_with(scene, brightest_luminance)
+    }
+
+    /// [`LightTable::build`] with the per-texture scan given: `brightest` is called at most
+    /// once per texture of `scene.textures`, the first time an emissive triangle uses it, and
+    /// its result is reused for every other triangle under that texture.
+    pub fn build_with(scene: &Scene, mut brightest: impl FnMut(&Texture) -> f32) -> LightTable {
         let mut sources = Vec::new();
         let mut power = Vec::new();
+        let mut brightest_of: Vec<Option<f32>> = vec![None; scene.textures.len()];
         for (i, triangle) in scene.triangles.iter().enumerate() {
             let Some(material) = scene.materials.get(triangle.material as usize) else {
                 continue;
@@ -69,10 +80,13 @@ impl LightTable {
             if material.emission == Vec3::ZERO {
                 continue;
             }
-            let texture = material
-                .emissive_texture
-                .and_then(|t| scene.textures.get(t as usize));
-            let mean = mean_emission(triangle, material.emission, texture);
+            let texture = material.emissive_texture.and_then(|t| {
+                let texture = scene.textures.get(t as usize)?;
+                let cached = &mut brightest_of[t as usize];
+                let max = *cached.get_or_insert_with(|| brightest(texture));
+                Some((texture, max))
+            });
+            let mean = mean_emission_bounded(triangle, material.emission, texture);
             sources.push(LightSource::Triangle { triangle: i as u32 });
             power.push(sanitize(
                 std::f64::consts::PI * triangle.area() as f64 * luminance(mean) as f64,
@@ -138,8 +152,26 @@ fn sanitize(p: f64) -> f64 {
 /// so the estimate is exact for a texture that varies linearly over the triangle. The texture
 /// is sampled like the shader does: sRGB-decoded, bilinear, REPEAT wrap (the glTF default).
 /// See [`TEXTURED_POWER_FLOOR`] for the lower bound that keeps emitting triangles sampleable.
+///
+/// This scans the whole texture for its brightest texel; for many triangles under one texture
+/// use [`mean_emission_bounded`] with [`brightest_luminance`] computed once (as
+/// [`LightTable::build`] does). Both give exactly the same value.
 pub fn mean_emission(triangle: &Triangle, emission: Vec3, texture: Option<&Texture>) -> Vec3 {
-    let Some(texture) = texture else {
+    mean_emission_bounded(
+        triangle,
+        emission,
+        texture.map(|t| (t, brightest_luminance(t))),
+    )
+}
+
+/// [`mean_emission`] with the texture's [`brightest_luminance`] already known:
+/// `texture` is (the emissive texture, the luminance of its brightest decoded texel).
+pub fn mean_emission_bounded(
+    triangle: &Triangle,
+    emission: Vec3,
+    texture: Option<(&Texture, f32)>,
+) -> Vec3 {
+    let Some((texture, brightest)) = texture else {
         return emission;
     };
     if texture.width == 0 || texture.height == 0 || texture.texels.is_empty() {
@@ -152,11 +184,6 @@ pub fn mean_emission(triangle: &Triangle, emission: Vec3, texture: Option<&Textu
         sum += sample_bilinear(texture, uv).truncate();
     }
     let mean = emission * sum / TEXTURE_MEAN_SAMPLES as f32;
-    let brightest = texture
-        .texels
-        .iter()
-        .map(|t| luminance(decode_texel(*t).truncate()))
-        .fold(0.0f32, f32::max);
     let floor = luminance(emission) * brightest * TEXTURED_POWER_FLOOR;
     if luminance(mean) < floor {
         // Scale the colour up to the floor's luminance (grey when the mean is black).
@@ -169,6 +196,16 @@ pub fn mean_emission(triangle: &Triangle, emission: Vec3, texture: Option<&Textu
     } else {
         mean
     }
+}
+
+/// The luminance of the brightest sRGB-decoded texel of `texture` (0 for an empty one): the
+/// upper bound that [`TEXTURED_POWER_FLOOR`] scales. One pass over the texels.
+pub fn brightest_luminance(texture: &Texture) -> f32 {
+    texture
+        .texels
+        .iter()
+        .map(|t| luminance(decode_texel(*t).truncate()))
+        .fold(0.0f32, f32::max)
 }
 
 /// The barycentric (b1, b2) of the centroids of the N^2 sub-triangles of the subdivision of
@@ -189,20 +226,30 @@ fn stratified_barycentrics<const N: usize>() -> Vec<(f32, f32)> {
     points
 }
 
+/// The sRGB transfer function's inverse for one 8-bit code.
+fn srgb_to_linear(code: u8) -> f32 {
+    let c = code as f32 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// [`srgb_to_linear`] of every code, computed once: the same values, without a `powf` per
+/// channel per texel (a 4096 x 4096 emissive texture is 50 million channels).
+fn srgb_table() -> &'static [f32; 256] {
+    static TABLE: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| std::array::from_fn(|i| srgb_to_linear(i as u8)))
+}
+
 /// sRGB-encoded RGBA8 -> linear RGB (alpha linear).
 pub fn decode_texel(texel: [u8; 4]) -> Vec4 {
-    let decode = |c: u8| {
-        let c = c as f32 / 255.0;
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    };
+    let table = srgb_table();
     Vec4::new(
-        decode(texel[0]),
-        decode(texel[1]),
-        decode(texel[2]),
+        table[texel[0] as usize],
+        table[texel[1] as usize],
+        table[texel[2] as usize],
         texel[3] as f32 / 255.0,
     )
 }
@@ -270,5 +317,17 @@ mod tests {
         );
         // sRGB 188 is linear 0.5029.
         assert!((decode_texel([188, 0, 0, 0]).x - 0.5029).abs() < 1e-3);
+    }
+
+    #[test]
+    fn srgb_table_holds_exactly_the_transfer_function() {
+        for code in 0..=255u8 {
+            let direct = srgb_to_linear(code);
+            assert_eq!(
+                decode_texel([code, code, code, code]).truncate(),
+                Vec3::splat(direct)
+            );
+            assert_eq!(direct.to_bits(), srgb_table()[code as usize].to_bits());
+        }
     }
 }

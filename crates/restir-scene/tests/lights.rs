@@ -3,7 +3,9 @@
 use std::f64::consts::PI;
 
 use glam::{Vec2, Vec3};
-use restir_scene::lights::{luminance, LightSource, LightTable};
+use restir_scene::lights::{
+    brightest_luminance, luminance, mean_emission, LightSource, LightTable,
+};
 use restir_scene::{
     Bounds, Camera, Material, PunctualKind, PunctualLight, Scene, Texture, Triangle,
 };
@@ -248,4 +250,89 @@ fn textured_emitter_that_misses_its_bright_spot_keeps_a_positive_pmf() {
     );
     assert!(table.power[0] < 0.01 * PI * 0.5);
     assert_eq!(table.power[1], 0.0);
+}
+
+/// 20 000 emissive triangles under one 4096 x 4096 emissive texture (and 100 under a small
+/// one): the brightest-texel scan runs once per texture, not once per triangle (which made
+/// such a model take 20 000 x 16.7 M texel visits), and the powers are exactly those of the
+/// per-triangle formula.
+#[test]
+fn light_table_scans_each_emissive_texture_once() {
+    const SIDE: u32 = 4096;
+    let mut big = vec![[40u8, 30, 20, 255]; (SIDE * SIDE) as usize];
+    big[(SIDE * SIDE / 2 + 7) as usize] = [255, 250, 240, 255];
+    let textures = vec![
+        Texture {
+            width: SIDE,
+            height: SIDE,
+            texels: big,
+        },
+        Texture {
+            width: 2,
+            height: 1,
+            texels: vec![[0, 0, 0, 255], [200, 100, 50, 255]],
+        },
+        // Used by no emissive material: never scanned.
+        Texture {
+            width: 1,
+            height: 1,
+            texels: vec![[255; 4]],
+        },
+    ];
+    let mut triangles = Vec::new();
+    for i in 0..20_100u32 {
+        let x = (i % 200) as f32;
+        let y = (i / 200) as f32;
+        let mut t = triangle(
+            [
+                Vec3::new(x, y, 0.0),
+                Vec3::new(x + 1.0, y, 0.0),
+                Vec3::new(x, y + 1.0, 0.0),
+            ],
+            if i < 20_000 { 0 } else { 1 },
+        );
+        let uv = Vec2::new(x / 200.0, y / 101.0);
+        t.uvs = [uv, uv + Vec2::new(0.005, 0.0), uv + Vec2::new(0.0, 0.01)];
+        triangles.push(t);
+    }
+    let mut s = scene(
+        triangles,
+        vec![
+            emissive(Vec3::splat(2.0), Some(0)),
+            emissive(Vec3::new(1.0, 0.5, 0.25), Some(1)),
+            Material {
+                base_color_texture: Some(2),
+                ..Material::default()
+            },
+        ],
+    );
+    s.textures = textures;
+
+    let start = std::time::Instant::now();
+    let mut scanned = Vec::new();
+    let table = LightTable::build_with(&s, |t| {
+        scanned.push((t.width, t.height));
+        brightest_luminance(t)
+    });
+    let seconds = start.elapsed().as_secs_f64();
+    eprintln!("light table of {} emitters in {seconds:.2} s", table.len());
+    assert_eq!(
+        scanned,
+        [(SIDE, SIDE), (2, 1)],
+        "each emissive texture is scanned exactly once"
+    );
+    assert_eq!(table.len(), 20_100);
+    assert_eq!(table, LightTable::build(&s), "build is build_with the scan");
+    // Exactly the per-triangle formula (which scans the texture itself), bit for bit.
+    for i in [0usize, 1, 4321, 19_999, 20_000, 20_099] {
+        let t = &s.triangles[i];
+        let m = &s.materials[t.material as usize];
+        let texture = m.emissive_texture.map(|k| &s.textures[k as usize]);
+        let mean = mean_emission(t, m.emission, texture);
+        let expected = PI * t.area() as f64 * luminance(mean) as f64;
+        assert_eq!(table.power[i].to_bits(), expected.to_bits(), "triangle {i}");
+    }
+    // Once per texture is ~17 M texel visits: seconds even unoptimised, where once per
+    // triangle was hours.
+    assert!(seconds < 60.0, "{seconds} s");
 }
