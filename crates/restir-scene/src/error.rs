@@ -34,6 +34,14 @@ pub enum SceneError {
     )]
     Json(String),
 
+    #[error(
+        "the file requires the glTF extension(s) {names}, which restir does not support, so \
+         it cannot be drawn as meant. restir reads {supported}; re-export the file without \
+         the extension (or drop it from extensionsRequired if the data still renders \
+         acceptably without it)"
+    )]
+    UnsupportedExtensions { names: String, supported: String },
+
     #[error("invalid glTF: {0}. Run the file through the Khronos glTF validator to see details")]
     Invalid(String),
 

@@ -10,5 +10,7 @@ pub mod load;
 pub mod scene;
 
 pub use error::SceneError;
-pub use load::{load_path, load_slice, SUPPORTED_EXTENSIONS};
+pub use load::{
+    load_path, load_path_timed, load_slice, load_slice_timed, LoadTimes, SUPPORTED_EXTENSIONS,
+};
 pub use scene::*;

@@ -463,27 +463,6 @@ fn material_factors_extensions_and_defaults() {
 }
 
 #[test]
-fn unsupported_extensions_warn_once_each_and_still_load() {
-    let b = common::rich_scene();
-    let bytes = edited(&b, |j| {
-        let used = j["extensionsUsed"].as_array_mut().unwrap();
-        used.push("KHR_texture_transform".into());
-        used.push("EXT_made_up".into());
-        j["extensionsRequired"] = serde_json::json!(["EXT_made_up", "KHR_lights_punctual"]);
-    });
-    let scene = load_slice(&bytes, None).expect("unsupported required extensions still load");
-    let w = &scene.warnings;
-    let about = |name: &str| w.iter().filter(|w| w.contains(name)).count();
-    assert_eq!(about("KHR_texture_transform"), 1, "{w:?}");
-    assert_eq!(about("EXT_made_up"), 1, "{w:?}");
-    assert!(w
-        .iter()
-        .any(|w| w.contains("EXT_made_up") && w.contains("required")));
-    assert_eq!(about("KHR_lights_punctual"), 0, "{w:?}");
-    assert_eq!(scene.punctual_lights.len(), 3);
-}
-
-#[test]
 fn texture_with_another_texcoord_set_is_reported() {
     let b = common::rich_scene();
     let bytes = edited(&b, |j| {
@@ -498,4 +477,32 @@ fn texture_with_another_texcoord_set_is_reported() {
         "{:?}",
         scene.warnings
     );
+}
+
+#[test]
+fn timed_loads_give_the_same_scene_and_disjoint_stage_times() {
+    let b = common::rich_scene();
+    let dir = common::TempDir::new();
+    let path = dir.path().join("scene.glb");
+    std::fs::write(&path, b.to_glb()).unwrap();
+    let start = std::time::Instant::now();
+    let (scene, times) = restir_scene::load_path_timed(&path).unwrap();
+    let elapsed = start.elapsed().as_secs_f64();
+    assert_eq!(scene, load_path(&path).unwrap());
+    let parts = [
+        times.read,
+        times.parse,
+        times.buffers,
+        times.images,
+        times.triangles,
+    ];
+    assert!(
+        parts.iter().all(|&t| t >= 0.0 && t.is_finite()),
+        "{times:?}"
+    );
+    assert!(times.parse > 0.0 && times.images > 0.0, "{times:?}");
+    assert!(times.total() <= elapsed, "{times:?} in {elapsed} s");
+    let (from_memory, times) = restir_scene::load_slice_timed(&b.to_glb(), None).unwrap();
+    assert_eq!(from_memory, scene);
+    assert_eq!(times.read, 0.0);
 }

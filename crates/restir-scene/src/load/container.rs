@@ -1,13 +1,13 @@
 //! The container around the glTF JSON: the GLB chunks, the buffers and the URIs they come
-//! from, and the checks made before and after the gltf crate validates the document.
+//! from, and which extensions a file may use.
 
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 use base64::Engine as _;
 use gltf::json;
-use gltf::json::validation::Checked;
 
+use super::usage::Usage;
 use super::{Loader, SUPPORTED_EXTENSIONS};
 use crate::error::SceneError;
 
@@ -82,55 +82,30 @@ pub(super) fn parse_glb(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), SceneErr
     }
 }
 
-/// One warning per unsupported extension, naming it.
-pub(super) fn extension_warnings(root: &json::Root) -> Vec<String> {
+/// One warning per unsupported extension in `extensionsUsed`, naming it; an unsupported
+/// extension in `extensionsRequired` is an error naming it (the file says it cannot be drawn
+/// correctly without it).
+pub(super) fn check_extensions(root: &json::Root) -> Result<Vec<String>, SceneError> {
+    let unsupported = |name: &&String| !SUPPORTED_EXTENSIONS.contains(&name.as_str());
+    let required: Vec<&String> = root
+        .extensions_required
+        .iter()
+        .filter(unsupported)
+        .collect();
+    if !required.is_empty() {
+        let names: Vec<&str> = required.iter().map(|n| n.as_str()).collect();
+        return Err(SceneError::UnsupportedExtensions {
+            names: names.join(", "),
+            supported: SUPPORTED_EXTENSIONS.join(", "),
+        });
+    }
     let mut warnings = Vec::new();
-    for name in &root.extensions_required {
-        if !SUPPORTED_EXTENSIONS.contains(&name.as_str()) {
-            warnings.push(format!(
-                "extension {name} is required by the file but restir does not support it: \
-                 loading anyway, the image may be wrong"
-            ));
-        }
+    for name in root.extensions_used.iter().filter(unsupported) {
+        warnings.push(format!(
+            "extension {name} is not supported: its data is ignored"
+        ));
     }
-    for name in &root.extensions_used {
-        if !SUPPORTED_EXTENSIONS.contains(&name.as_str())
-            && !root.extensions_required.contains(name)
-        {
-            warnings.push(format!(
-                "extension {name} is not supported: its data is ignored"
-            ));
-        }
-    }
-    warnings
-}
-
-/// Checks what the gltf crate's validation indexes without checking (its primitive hook reads
-/// `root.accessors[POSITION]` directly), so a bad index is an error, not a panic.
-pub(super) fn precheck(root: &json::Root) -> Result<(), SceneError> {
-    for (m, mesh) in root.meshes.iter().enumerate() {
-        for (p, primitive) in mesh.primitives.iter().enumerate() {
-            for (semantic, index) in &primitive.attributes {
-                if index.value() >= root.accessors.len() {
-                    let attribute = match semantic {
-                        Checked::Valid(s) => s.to_string(),
-                        Checked::Invalid => "an attribute".to_string(),
-                    };
-                    return Err(SceneError::Accessor {
-                        mesh: mesh_label(m, mesh.name.as_deref()),
-                        primitive: p,
-                        attribute,
-                        reason: format!(
-                            "accessor index {} is out of range (the file has {} accessors)",
-                            index.value(),
-                            root.accessors.len()
-                        ),
-                    });
-                }
-            }
-        }
-    }
-    Ok(())
+    Ok(warnings)
 }
 
 pub(super) fn validation_message(error: gltf::Error) -> SceneError {
@@ -172,14 +147,21 @@ pub(super) fn display_uri(uri: &str) -> String {
     }
 }
 
+/// The bytes of every buffer the scene uses (see [`Usage`]); unused buffers are left empty,
+/// not read.
 pub(super) fn load_buffers<'a>(
     doc: &gltf::Document,
+    usage: &Usage,
     base: Option<&Path>,
     blob: Option<&'a [u8]>,
 ) -> Result<Vec<Cow<'a, [u8]>>, SceneError> {
     let mut buffers = Vec::new();
     for buffer in doc.buffers() {
         let index = buffer.index();
+        if !usage.buffer(index) {
+            buffers.push(Cow::Borrowed(&[][..]));
+            continue;
+        }
         let (data, source_name): (Cow<[u8]>, String) = match buffer.source() {
             gltf::buffer::Source::Bin => (
                 Cow::Borrowed(blob.ok_or(SceneError::MissingBinChunk { index })?),

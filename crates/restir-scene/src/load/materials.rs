@@ -88,10 +88,21 @@ impl Loader<'_> {
             .map(Some)
     }
 
+    /// Every material of the file, in file order (primitives refer to them by index). The
+    /// images of used materials are decoded; an unused material keeps its factors but no
+    /// textures, and an invalid unused one (already warned about) is the default material.
     pub(super) fn load_materials(&mut self) -> Result<(), SceneError> {
         let mut ignored: BTreeMap<&str, usize> = BTreeMap::new();
         for m in self.doc.materials() {
             let index = m.index().unwrap_or(self.materials.len());
+            if !self.usage.material_is_valid(index) {
+                self.materials.push(Material {
+                    name: m.name().map(str::to_owned),
+                    ..Material::default()
+                });
+                continue;
+            }
+            let used = self.usage.material(index);
             let label = match m.name() {
                 Some(name) => format!("material {index} \"{name}\""),
                 None => format!("material {index}"),
@@ -111,10 +122,14 @@ impl Loader<'_> {
                 ));
             }
             let [metallic, roughness, strength, specular] = scalars;
-            let base_color_texture =
-                self.texture_ref(pbr.base_color_texture(), &label, "baseColorTexture")?;
-            let emissive_texture =
-                self.texture_ref(m.emissive_texture(), &label, "emissiveTexture")?;
+            let (base_color_texture, emissive_texture) = if used {
+                (
+                    self.texture_ref(pbr.base_color_texture(), &label, "baseColorTexture")?,
+                    self.texture_ref(m.emissive_texture(), &label, "emissiveTexture")?,
+                )
+            } else {
+                (None, None)
+            };
             for (present, what) in [
                 (m.normal_texture().is_some(), "normal textures"),
                 (m.occlusion_texture().is_some(), "occlusion textures"),

@@ -10,42 +10,78 @@
 //!   KHR_materials_specular, base-colour and emissive textures decoded to RGBA8,
 //!   KHR_lights_punctual lights, the first perspective camera.
 //!
-//! The gltf crate parses and validates the JSON; this module loads the buffers and reads the
-//! accessors itself. Why not `gltf::import` and `gltf::mesh::Reader`: on a malformed file they
-//! can panic (an index-out-of-range in the POSITION validation hook, a `usize` underflow in
-//! the GLB header, debug assertions on accessor component types, an `unwrap` on a
-//! percent-encoded URI, on an image without a source) and their I/O errors do not name the
-//! file. Here every byte range, index and count is checked before use and becomes a
-//! [`SceneError`] that names the mesh, primitive, buffer or image.
+//! The gltf crate parses the JSON; this module checks what the default scene uses (usage.rs:
+//! an invalid object the scene does not use is a warning, not an error, as in glTF viewers),
+//! loads the buffers and reads the accessors itself. Why not `gltf::import` and
+//! `gltf::mesh::Reader`: on a malformed file they can panic (an index-out-of-range in the
+//! POSITION validation hook, a `usize` underflow in the GLB header, debug assertions on
+//! accessor component types, an `unwrap` on a percent-encoded URI, on an image without a
+//! source) and their I/O errors do not name the file. Here every byte range, index and count
+//! is checked before use and becomes a [`SceneError`] that names the mesh, primitive, buffer
+//! or image.
 
 mod accessors;
 mod container;
 mod materials;
 mod nodes;
 mod primitives;
+mod usage;
 
 use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use gltf::json;
 
-use container::{extension_warnings, load_buffers, parse_glb, precheck, validation_message};
+use container::{check_extensions, load_buffers, parse_glb};
+use usage::Usage;
 
 use crate::error::SceneError;
 use crate::scene::{Camera, Material, PunctualLight, Scene, Texture, Triangle};
 
-/// The glTF extensions restir reads. Any other one in `extensionsUsed` or
-/// `extensionsRequired` produces a warning (and the file still loads).
+/// The glTF extensions restir reads. Any other one in `extensionsUsed` produces a warning
+/// (its data is ignored); one in `extensionsRequired` fails the load
+/// ([`SceneError::UnsupportedExtensions`]).
 pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_lights_punctual",
     "KHR_materials_emissive_strength",
     "KHR_materials_specular",
 ];
 
+/// Wall seconds of the loader's stages, in the order they run (`restir render --stats-json`
+/// reports them as `load_parts`). Stages are disjoint intervals, so their sum is at most the
+/// time the whole load took.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoadTimes {
+    /// Reading the .gltf/.glb file (0 for [`load_slice_timed`]).
+    pub read: f64,
+    /// The GLB container, the JSON, and the checks of what the scene uses.
+    pub parse: f64,
+    /// Loading the buffers (data: URIs decoded, external files read).
+    pub buffers: f64,
+    /// Materials and the decoding of their images.
+    pub images: f64,
+    /// Walking the nodes: accessors read, triangles assembled, lights and camera.
+    pub triangles: f64,
+}
+
+impl LoadTimes {
+    /// The sum of the stages.
+    pub fn total(&self) -> f64 {
+        self.read + self.parse + self.buffers + self.images + self.triangles
+    }
+}
+
 /// Loads a .gltf or .glb file (decided by content: a GLB starts with the bytes `glTF`).
 /// External buffers and images are resolved relative to the file's folder.
 pub fn load_path(path: &Path) -> Result<Scene, SceneError> {
+    load_path_timed(path).map(|(scene, _)| scene)
+}
+
+/// [`load_path`], with the time each stage took.
+pub fn load_path_timed(path: &Path) -> Result<(Scene, LoadTimes), SceneError> {
+    let start = Instant::now();
     let bytes = std::fs::read(path).map_err(|source| {
         if source.kind() == std::io::ErrorKind::NotFound {
             SceneError::NotFound {
@@ -58,17 +94,33 @@ pub fn load_path(path: &Path) -> Result<Scene, SceneError> {
             }
         }
     })?;
+    let read = start.elapsed().as_secs_f64();
     let base = match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => parent.to_owned(),
         _ => PathBuf::from("."),
     };
-    load_slice(&bytes, Some(&base))
+    let (scene, times) = load_slice_timed(&bytes, Some(&base))?;
+    Ok((scene, LoadTimes { read, ..times }))
 }
 
 /// Loads a glTF from memory (.gltf JSON or .glb bytes). `base_dir` resolves external
 /// buffer/image files; with `None` only data: URIs and the GLB binary chunk are available
 /// (the Cornell box embedded in the binary is loaded this way).
 pub fn load_slice(bytes: &[u8], base_dir: Option<&Path>) -> Result<Scene, SceneError> {
+    load_slice_timed(bytes, base_dir).map(|(scene, _)| scene)
+}
+
+/// [`load_slice`], with the time each stage took (`read` is 0).
+pub fn load_slice_timed(
+    bytes: &[u8],
+    base_dir: Option<&Path>,
+) -> Result<(Scene, LoadTimes), SceneError> {
+    let mut times = LoadTimes::default();
+    let mut stage = Instant::now();
+    let mut lap = |slot: &mut f64| {
+        *slot = stage.elapsed().as_secs_f64();
+        stage = Instant::now();
+    };
     if bytes.is_empty() {
         return Err(SceneError::Empty);
     }
@@ -79,18 +131,20 @@ pub fn load_slice(bytes: &[u8], base_dir: Option<&Path>) -> Result<Scene, SceneE
     } else {
         (bytes, None)
     };
-    let mut root: json::Root =
+    let root: json::Root =
         json::deserialize::from_slice(json_bytes).map_err(|e| SceneError::Json(e.to_string()))?;
-    let mut warnings = extension_warnings(&root);
-    // Unsupported required extensions are a validation error in the gltf crate; restir loads
-    // the file anyway (the warnings above say what may be wrong), so they are dropped before
-    // validating.
-    root.extensions_required.clear();
-    precheck(&root)?;
-    let document = gltf::Document::from_json(root).map_err(validation_message)?;
-    let buffers = load_buffers(&document, base_dir, blob)?;
+    let mut warnings = check_extensions(&root)?;
+    // Only what the scene uses is validated strictly (usage.rs); the loader below follows
+    // references between used objects only.
+    let mut usage = Usage::of(&root);
+    warnings.append(&mut usage.validate(&root)?);
+    let document = gltf::Document::from_json_without_validation(root);
+    lap(&mut times.parse);
+    let buffers = load_buffers(&document, &usage, base_dir, blob)?;
+    lap(&mut times.buffers);
     let mut loader = Loader {
         doc: &document,
+        usage: &usage,
         buffers: &buffers,
         base: base_dir,
         triangles: Vec::new(),
@@ -105,6 +159,7 @@ pub fn load_slice(bytes: &[u8], base_dir: Option<&Path>) -> Result<Scene, SceneE
         mesh_instances: 0,
     };
     loader.load_materials()?;
+    lap(&mut times.images);
     let camera = loader.walk_scene()?;
     warnings.append(&mut loader.warnings);
     if loader.degenerate > 0 {
@@ -138,7 +193,8 @@ pub fn load_slice(bytes: &[u8], base_dir: Option<&Path>) -> Result<Scene, SceneE
         }
         None => scene.camera = Camera::looking_at(scene.bounds()),
     }
-    Ok(scene)
+    lap(&mut times.triangles);
+    Ok((scene, times))
 }
 
 /// Replaces negative and non-finite components by 0; true when something was replaced.
@@ -155,6 +211,8 @@ fn sanitize(values: &mut [f32]) -> bool {
 
 struct Loader<'a> {
     doc: &'a gltf::Document,
+    /// What the scene uses: the only objects the loader reads.
+    usage: &'a Usage,
     buffers: &'a [Cow<'a, [u8]>],
     base: Option<&'a Path>,
     triangles: Vec<Triangle>,

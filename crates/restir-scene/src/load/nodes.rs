@@ -33,20 +33,16 @@ impl Loader<'_> {
     /// emitting triangles and lights; returns the first perspective camera.
     pub(super) fn walk_scene(&mut self) -> Result<Option<Camera>, SceneError> {
         let doc = self.doc;
-        let roots: Vec<gltf::Node> = match doc.default_scene().or_else(|| doc.scenes().next()) {
-            Some(scene) => scene.nodes().collect(),
-            None => {
-                let mut is_child = vec![false; doc.nodes().len()];
-                for node in doc.nodes() {
-                    for child in node.children() {
-                        is_child[child.index()] = true;
-                    }
-                }
-                self.warnings
-                    .push("the file has no scene: rendering every root node".to_string());
-                doc.nodes().filter(|n| !is_child[n.index()]).collect()
-            }
-        };
+        if self.usage.no_scene {
+            self.warnings
+                .push("the file has no scene: rendering every root node".to_string());
+        }
+        let roots: Vec<gltf::Node> = self
+            .usage
+            .roots
+            .iter()
+            .filter_map(|&n| doc.nodes().nth(n))
+            .collect();
         let mut visited = vec![false; doc.nodes().len()];
         let mut stack: Vec<(gltf::Node, Mat4)> = roots
             .into_iter()
