@@ -6,7 +6,8 @@
 use std::{path::PathBuf, sync::Arc};
 
 use restir_gpu::{
-    constants::BvhLayout, BiasMode, GpuContext, Method, RenderSettings, Renderer, RestirSettings, Shading, Visibility,
+    constants::BvhLayout, BiasMode, GpuContext, Method, RenderSettings, Renderer, RestirSettings,
+    Shading, Visibility,
 };
 use restir_scene::lights::LightTable;
 
