@@ -57,3 +57,49 @@ pub fn run(cli: Cli) -> Result<()> {
         }
     }
 }
+
+/// Mesa's Vulkan drivers (through the Wayland client library they probe for a display) print
+/// "XDG_RUNTIME_DIR is invalid or not set in the environment" on machines without a login
+/// session (containers, CI, a fresh VM). When the variable is unset, empty, relative or not
+/// a directory, this points it at a new private (mode 0700) folder under the temporary
+/// directory, named after the process id, and returns that folder so that `main` can remove
+/// it at exit. It sets an environment variable, so call it first, before any thread starts
+/// (and before the wgpu instance is created).
+pub fn ensure_xdg_runtime_dir() -> Option<PathBuf> {
+    let current = std::env::var_os("XDG_RUNTIME_DIR").map(PathBuf::from);
+    if current.is_some_and(|dir| dir.is_absolute() && dir.is_dir()) {
+        return None;
+    }
+    let base = std::path::absolute(std::env::temp_dir()).ok()?;
+    let pid = std::process::id();
+    for attempt in 0..16 {
+        let name = match attempt {
+            0 => format!("restir-runtime-{pid}"),
+            n => format!("restir-runtime-{pid}-{n}"),
+        };
+        let dir = base.join(name);
+        // `create` (not `create_all`) fails on anything already there, a symlink included,
+        // so the folder is always a new one of ours.
+        let mut builder = std::fs::DirBuilder::new();
+        #[cfg(unix)]
+        std::os::unix::fs::DirBuilderExt::mode(&mut builder, 0o700);
+        match builder.create(&dir) {
+            Ok(()) => {
+                #[cfg(unix)]
+                {
+                    use std::os::unix::fs::PermissionsExt;
+                    let private = std::fs::Permissions::from_mode(0o700);
+                    if std::fs::set_permissions(&dir, private).is_err() {
+                        let _ = std::fs::remove_dir(&dir);
+                        return None;
+                    }
+                }
+                std::env::set_var("XDG_RUNTIME_DIR", &dir);
+                return Some(dir);
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(_) => return None,
+        }
+    }
+    None
+}

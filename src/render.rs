@@ -14,6 +14,8 @@ use crate::{args::RenderArgs, output, scene};
 struct Stats<'a> {
     iterations: u32,
     seconds: Seconds,
+    /// The parts of `seconds.load`.
+    load_parts: LoadParts,
     gpu_ms_per_pass: &'a BTreeMap<String, f64>,
     /// Rays traced, counted on the GPU: in all, and per pixel per iteration.
     rays: restir_gpu::RayCounts,
@@ -52,6 +54,24 @@ struct Seconds {
     write: f64,
 }
 
+/// Wall seconds of the stages of loading, in the order they run; disjoint parts of
+/// `seconds.load`, which also counts printing the warnings.
+#[derive(Serialize)]
+struct LoadParts {
+    /// Reading the scene file (0 for the bundled box, which is in the binary).
+    read: f64,
+    /// GLB container, JSON, and the checks of what the scene uses.
+    parse: f64,
+    /// Buffers: data: URIs decoded, external files read.
+    buffers: f64,
+    /// Materials and the decoding of their images.
+    images: f64,
+    /// The node walk: accessors read, triangles assembled, lights and camera.
+    triangles: f64,
+    /// The light table and its alias table.
+    light_table: f64,
+}
+
 /// A progress bar of `len` iterations on stderr, where it is a terminal.
 fn progress_bar(len: u32) -> Option<indicatif::ProgressBar> {
     std::io::stderr().is_terminal().then(|| {
@@ -72,9 +92,31 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let settings = args.settings()?;
 
     let t0 = Instant::now();
-    let scene = scene::load_scene(args.scene.as_deref())?;
+    let (scene, times) = scene::load_scene_timed(args.scene.as_deref())?;
+    let t_lights = Instant::now();
     let lights = LightTable::build(&scene);
+    let load_parts = LoadParts {
+        read: times.read,
+        parse: times.parse,
+        buffers: times.buffers,
+        images: times.images,
+        triangles: times.triangles,
+        light_table: t_lights.elapsed().as_secs_f64(),
+    };
     let load_s = t0.elapsed().as_secs_f64();
+    eprintln!(
+        "loaded {} in {load_s:.2} s (read {:.3}, parse {:.3}, buffers {:.3}, images {:.3}, \
+         triangles {:.3}, light table {:.3} s): {} triangles, {} lights",
+        scene::scene_name(args.scene.as_deref()),
+        load_parts.read,
+        load_parts.parse,
+        load_parts.buffers,
+        load_parts.images,
+        load_parts.triangles,
+        load_parts.light_table,
+        scene.triangles.len(),
+        lights.len()
+    );
 
     let ctx = Arc::new(GpuContext::new()?);
     let t1 = Instant::now();
@@ -117,6 +159,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
                 render: out.render_seconds,
                 write: write_s,
             },
+            load_parts,
             gpu_ms_per_pass: &out.gpu_ms,
             rays: out.rays,
             rays_per_pixel_iteration: {

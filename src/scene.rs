@@ -3,24 +3,29 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use restir_scene::Scene;
+use restir_scene::{LoadTimes, Scene};
 
 /// The Cornell box that `restir render` draws when given no scene.
 pub const DEFAULT_SCENE: &[u8] = include_bytes!("../assets/cornell-box.gltf");
 
 /// Loads a scene file, or the bundled Cornell box, and prints the loader's warnings.
 pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
-    let scene = match path {
+    load_scene_timed(path).map(|(scene, _)| scene)
+}
+
+/// [`load_scene`], with the time each stage of the loader took.
+pub fn load_scene_timed(path: Option<&Path>) -> Result<(Scene, LoadTimes)> {
+    let (scene, times) = match path {
         Some(p) => {
-            restir_scene::load_path(p).with_context(|| format!("loading {}", p.display()))?
+            restir_scene::load_path_timed(p).with_context(|| format!("loading {}", p.display()))?
         }
-        None => restir_scene::load_slice(DEFAULT_SCENE, None)
+        None => restir_scene::load_slice_timed(DEFAULT_SCENE, None)
             .context("loading the bundled Cornell box")?,
     };
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
-    Ok(scene)
+    Ok((scene, times))
 }
 
 /// The scene's name in reports: its path, or `bundled cornell-box`.

@@ -326,6 +326,72 @@ fn stats_json_reports_every_pass_and_the_settings() {
     for key in ["load", "bvh_build", "gpu_setup", "render", "write"] {
         assert!(v["seconds"][key].as_f64().is_some(), "{key}");
     }
+    // The parts of loading: disjoint stages of it, so they sum to at most the total.
+    let parts = v["load_parts"].as_object().unwrap();
+    let names: Vec<&str> = parts.keys().map(String::as_str).collect();
+    let expected = [
+        "buffers",
+        "images",
+        "light_table",
+        "parse",
+        "read",
+        "triangles",
+    ];
+    assert_eq!(names, expected, "{parts:?}");
+    let sum: f64 = parts.values().map(|p| p.as_f64().unwrap()).sum();
+    assert!(parts.values().all(|p| p.as_f64().unwrap() >= 0.0));
+    let load = v["seconds"]["load"].as_f64().unwrap();
+    assert!(
+        sum > 0.0 && sum <= load + 1e-9,
+        "parts {sum} s, load {load} s"
+    );
+}
+
+/// The bundled Cornell box plus a texture that points at an image that does not exist and
+/// that no material uses (the tutorial's case): a warning naming it, and a normal render.
+#[test]
+fn unused_broken_texture_warns_and_renders() {
+    let dir = scratch("unused-texture");
+    let mut json: Value = serde_json::from_slice(restir::scene::DEFAULT_SCENE).unwrap();
+    json["textures"] = serde_json::json!([{"source": 3}]);
+    let scene = dir.join("box.gltf");
+    std::fs::write(&scene, serde_json::to_vec(&json).unwrap()).unwrap();
+    let out = restir()
+        .args(["render", scene.to_str().unwrap(), "-o"])
+        .arg(dir.join("out.exr"))
+        .args(["--width", "16", "--height", "16", "--spp", "1"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("warning: textures[0] is not used")
+            && err.contains("textures[0].source: Index out of bounds"),
+        "{err}"
+    );
+    assert_eq!(read_exr_layers(&dir.join("out.exr"))[0].2[0].len(), 16 * 16);
+}
+
+/// Without XDG_RUNTIME_DIR (a fresh machine, a container) Mesa would complain on stderr;
+/// restir points it at a private folder of its own, which is gone after the run.
+#[test]
+fn no_xdg_runtime_dir_warning() {
+    let dir = scratch("xdg");
+    let child = restir()
+        .env_remove("XDG_RUNTIME_DIR")
+        .args(["render", "-o"])
+        .arg(dir.join("out.exr"))
+        .args(["--width", "8", "--height", "8", "--spp", "1"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let runtime = std::env::temp_dir().join(format!("restir-runtime-{}", child.id()));
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
+    assert!(err.contains("loaded bundled cornell-box in"), "{err}");
+    assert!(!runtime.exists(), "{} left behind", runtime.display());
 }
 
 #[test]
