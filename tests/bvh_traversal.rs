@@ -278,7 +278,7 @@ fn deep_tree_triangles(growth: f32, range: f32) -> Vec<[Vec3; 3]> {
 
 #[test]
 fn a_tree_deeper_than_the_stack_is_refused() {
-    // 2^-80 to 2^80: a BVH2 over 150 levels deep, a CWBVH over 70.
+    // 2^-80 to 2^80: deeper than either stack.
     let scene = common::scene_from_triangles(&deep_tree_triangles(2.0, 80.0));
     let lights = LightTable::build(&scene);
     for layout in BvhLayout::ALL {
