@@ -4,7 +4,9 @@
 //! pixel's reference is the closed-form radiance averaged over the pixel's square (8 x 8
 //! points: the box filter), and the render must put at least 99% of the plane's pixels within
 //! 3 standard errors of it (the errors from the iterations' own variance) and its mean within
-//! 0.5%. A quad facing away from the plane must give exactly 0.
+//! 0.5%. A quad facing away from the plane must give exactly 0. A glossy plane (the glTF
+//! metallic-roughness BRDF, dielectric and metal, roughness 0.05-1) under the point light
+//! must match f cos I / d^2 the same way, and two planted BRDF errors must not.
 
 mod common;
 
@@ -62,8 +64,12 @@ fn quad_corners(facing_down: bool) -> [Vec3; 4] {
 }
 
 fn build(lights: Lights) -> restir_scene::Scene {
+    build_with(lights, &MaterialDesc::diffuse("plane", Vec3::splat(ALBEDO)))
+}
+
+fn build_with(lights: Lights, plane: &MaterialDesc) -> restir_scene::Scene {
     let mut b = GltfBuilder::new();
-    let plane = b.material(&MaterialDesc::diffuse("plane", Vec3::splat(ALBEDO)));
+    let plane = b.material(plane);
     let h = PLANE_HALF;
     b.quad(
         "plane",
@@ -145,6 +151,12 @@ fn irradiance(lights: Lights, x: Vec3) -> Vec3 {
 /// shadow edge), and a
 /// mask of the pixels whose whole square sees the plane.
 fn reference(lights: Lights) -> (Vec<Vec3>, Vec<bool>) {
+    reference_with(|x| irradiance(lights, x) * (ALBEDO / PI))
+}
+
+/// The reference image of outgoing radiance `radiance(x)` towards the camera from plane
+/// point x, averaged over each pixel, and the mask of pixels that see only the plane.
+fn reference_with(radiance: impl Fn(Vec3) -> Vec3) -> (Vec<Vec3>, Vec<bool>) {
     let forward = (Vec3::ZERO - EYE).normalize();
     let right = forward.cross(Vec3::Y).normalize();
     let up = right.cross(forward);
@@ -169,7 +181,7 @@ fn reference(lights: Lights) -> (Vec<Vec3>, Vec<bool>) {
                         all_plane = false;
                         continue;
                     }
-                    sum += irradiance(lights, x) * (ALBEDO / PI);
+                    sum += radiance(x);
                 }
             }
             image.push(sum / (S * S) as f32);
@@ -184,9 +196,12 @@ fn render(lights: Lights, spp: u32) -> RenderOutput {
 }
 
 fn render_with(lights: Lights, spp: u32, method: Method) -> RenderOutput {
-    let scene = build(lights);
-    let table = LightTable::build(&scene);
-    let mut renderer = Renderer::new(common::gpu(), &scene, &table).unwrap();
+    render_scene(&build(lights), spp, method)
+}
+
+fn render_scene(scene: &restir_scene::Scene, spp: u32, method: Method) -> RenderOutput {
+    let table = LightTable::build(scene);
+    let mut renderer = Renderer::new(common::gpu(), scene, &table).unwrap();
     let settings = RenderSettings {
         width: SIZE,
         height: SIZE,
@@ -378,4 +393,108 @@ fn the_comparison_rejects_a_missing_cosine() {
         fraction < 0.5 && (ratio - 1.0).abs() > 0.005,
         "{fraction} {ratio}"
     );
+}
+
+/// A glossy plane under the point light: each pixel is exactly the pixel's mean of
+/// f(wo, wi) cos I / d^2 with the glTF metallic-roughness BRDF (restir_math::brdf), over
+/// roughness 0.05-1 for a dielectric and a metal. Two planted errors in the closed form must
+/// fail the same test: the Fresnel term missing (f = diffuse + D V for the dielectric, D V for
+/// the metal), and
+/// alpha = roughness instead of roughness^2.
+#[test]
+fn ggx_plane_under_a_point_light() {
+    use restir_math::brdf::{ggx_d, smith_visibility, MetalRough};
+    #[derive(Clone, Copy, PartialEq, Debug)]
+    enum Planted {
+        None,
+        NoFresnel,
+        AlphaIsRoughness,
+    }
+    let radiance = |m: MetalRough, planted: Planted, x: Vec3| -> Vec3 {
+        let n = Vec3::Y;
+        let (wo, d) = ((EYE - x).normalize(), POINT_POS - x);
+        let wi = d.normalize();
+        let f = match planted {
+            Planted::None => m.eval(n, wo, wi),
+            Planted::AlphaIsRoughness => MetalRough {
+                roughness: m.roughness.sqrt(),
+                ..m
+            }
+            .eval(n, wo, wi),
+            Planted::NoFresnel => {
+                let h = (wo + wi).normalize();
+                let alpha = m.alpha();
+                let spec = ggx_d(n.dot(h), alpha) * smith_visibility(n.dot(wi), n.dot(wo), alpha);
+                // The specular term D V without its F, the diffuse without its (1 - F).
+                let dielectric = m.base_color / PI + Vec3::splat(spec);
+                dielectric * (1.0 - m.metallic) + Vec3::splat(spec) * m.metallic
+            }
+        };
+        f * n.dot(wi).max(0.0) * POINT_RGB / d.length_squared()
+    };
+    let lights = Lights {
+        point: true,
+        ..NONE
+    };
+    for metallic in [0.0, 1.0] {
+        for roughness in [0.05, 0.2, 0.5, 1.0] {
+            let m = MetalRough {
+                base_color: if metallic == 1.0 {
+                    Vec3::new(1.0, 0.78, 0.34)
+                } else {
+                    Vec3::new(0.3, 0.5, 0.8)
+                },
+                metallic,
+                roughness,
+                specular: 1.0,
+            };
+            let desc = MaterialDesc {
+                name: Some("glossy".into()),
+                base_color: m.base_color.extend(1.0),
+                metallic,
+                roughness,
+                ..Default::default()
+            };
+            let out = render_scene(&build_with(lights, &desc), 256, Method::Nee);
+            let name = format!("metallic {metallic} roughness {roughness}");
+            for planted in [Planted::None, Planted::NoFresnel, Planted::AlphaIsRoughness] {
+                if planted == Planted::AlphaIsRoughness && roughness == 1.0 {
+                    continue; // sqrt(1) = 1: nothing is planted
+                }
+                let (reference, mask) = reference_with(|x| radiance(m, planted, x));
+                let (fraction, ratio) = compare(&out, &reference, &mask);
+                eprintln!(
+                    "{name} {planted:?}: {:.2}% of pixels within 3 SE, mean ratio {ratio:.5}",
+                    100.0 * fraction
+                );
+                if planted == Planted::None {
+                    assert!(
+                        fraction >= 0.99,
+                        "{name}: only {:.2}% within 3 SE",
+                        100.0 * fraction
+                    );
+                    // The image mean's standard error: a sharp highlight falls inside one
+                    // pixel and carries much of the mean (the channels' errors are taken as
+                    // fully correlated, an upper bound).
+                    let (mut sum_ref, mut var) = (0.0f64, 0.0f64);
+                    for i in (0..reference.len()).filter(|&i| mask[i]) {
+                        sum_ref += luminance(reference[i]) as f64;
+                        let sd = Vec3::from_slice(&out.variance[i][..3]).map(f32::sqrt);
+                        var += (luminance(sd) as f64).powi(2) / out.iterations as f64;
+                    }
+                    let rel_se = var.sqrt() / sum_ref;
+                    assert!(
+                        (ratio - 1.0).abs() <= 3.0 * rel_se + 0.005,
+                        "{name}: mean ratio {ratio}, standard error {rel_se:.2e}"
+                    );
+                } else {
+                    assert!(
+                        fraction < 0.9,
+                        "{name}: the planted {planted:?} passes with {:.2}% within 3 SE",
+                        100.0 * fraction
+                    );
+                }
+            }
+        }
+    }
 }

@@ -11,6 +11,8 @@
 //!
 //! The CPU crate is the reference. No Vulkan adapter is a loud failure, never a skip.
 
+mod common;
+
 use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
@@ -28,6 +30,7 @@ const RNG_DRAWS: usize = 8;
 /// Lights of the many-lights scene.
 const LIGHTS: usize = 200;
 /// What `reservoir_stream` writes for an empty reservoir.
+use common::{chi_square_quantile, pooled_chi_square};
 use restir_gpu::constants::NO_LIGHT;
 
 /// One device for all the tests of this binary.
@@ -166,44 +169,6 @@ fn rng_matches_cpu_bit_for_bit() {
         2 * RNG_DRAWS,
         start.elapsed()
     );
-}
-
-/// The upper `alpha` quantile of the chi-square distribution with `dof` degrees of freedom,
-/// Wilson-Hilferty's approximation (relative error well below 1e-3 for dof > 30), with
-/// `z` the standard normal's upper `alpha` quantile.
-fn chi_square_quantile(dof: usize, z: f64) -> f64 {
-    let k = dof as f64;
-    let h = 2.0 / (9.0 * k);
-    k * (1.0 - h + z * h.sqrt()).powi(3)
-}
-
-/// Pearson's chi-square of `counts` against `expected`, cells with an expected count below
-/// 5 pooled (smallest first) until every cell expects at least 5. Returns (chi2, cells).
-fn pooled_chi_square(counts: &[u64], expected: &[f64]) -> (f64, usize) {
-    let mut order: Vec<usize> = (0..counts.len()).collect();
-    order.sort_by(|&a, &b| expected[a].total_cmp(&expected[b]));
-    let mut cells: Vec<(f64, f64)> = Vec::new(); // (observed, expected)
-    let (mut observed, mut expect) = (0.0, 0.0);
-    for i in order {
-        observed += counts[i] as f64;
-        expect += expected[i];
-        if expect >= 5.0 {
-            cells.push((observed, expect));
-            (observed, expect) = (0.0, 0.0);
-        }
-    }
-    if expect > 0.0 || observed > 0.0 {
-        // The remainder (only when the total expected count is tiny) joins the last cell.
-        match cells.last_mut() {
-            Some(last) => {
-                last.0 += observed;
-                last.1 += expect;
-            }
-            None => cells.push((observed, expect)),
-        }
-    }
-    let chi2 = cells.iter().map(|&(o, e)| (o - e).powi(2) / e).sum();
-    (chi2, cells.len())
 }
 
 #[test]

@@ -9,6 +9,8 @@
 //! restir shades the last reuse pass's inputs by default (`Shading::Inputs`); mis is also
 //! tested shading the selected sample.
 //!
+//! The same holds on the box made glossy and metallic (the glTF metallic-roughness BRDF).
+//!
 //! The same test must fail for the biased mode `none` (which darkens where neighbours'
 //! domains differ) and for two planted biases: MIS weights replaced by M_i / sum M, and the
 //! visibility dropped from p_hat_j in the weights.
@@ -49,12 +51,44 @@ fn restir_settings() -> RestirSettings {
     }
 }
 
-/// One renderer for the scene, shared by the tests (the GPU runs one render at a time).
-fn renderer() -> &'static Mutex<Renderer> {
-    static R: OnceLock<Mutex<Renderer>> = OnceLock::new();
-    R.get_or_init(|| {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/cornell-box-4.gltf");
-        let scene = restir_scene::load_path(std::path::Path::new(path)).unwrap();
+/// The scenes of the test: the 4-light Cornell box as bundled (pure Lambert), and the same box
+/// made glossy (the glTF metallic-roughness BRDF): white, the walls, floor, ceiling and
+/// blocks, a glossy dielectric (roughness 0.4), red a sharper dielectric (0.2), green a metal
+/// (0.5).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum TestScene {
+    Lambert = 0,
+    Glossy = 1,
+}
+
+fn load(which: TestScene) -> restir_scene::Scene {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/cornell-box-4.gltf");
+    let mut scene = restir_scene::load_path(std::path::Path::new(path)).unwrap();
+    if which == TestScene::Glossy {
+        for m in &mut scene.materials {
+            let (metallic, roughness) = match m.name.as_deref() {
+                Some("white") => (0.0, 0.4),
+                Some("red") => (0.0, 0.2),
+                Some("green") => (1.0, 0.5),
+                _ => continue,
+            };
+            (m.metallic, m.roughness, m.specular_factor) = (metallic, roughness, 1.0);
+        }
+        let glossy = scene.materials.iter().filter(|m| m.specular_factor == 1.0);
+        assert_eq!(
+            glossy.count(),
+            3,
+            "the box's white, red and green materials"
+        );
+    }
+    scene
+}
+
+/// One renderer per scene, shared by the tests (the GPU runs one render at a time).
+fn renderer(which: TestScene) -> &'static Mutex<Renderer> {
+    static R: [OnceLock<Mutex<Renderer>>; 2] = [OnceLock::new(), OnceLock::new()];
+    R[which as usize].get_or_init(|| {
+        let scene = load(which);
         let lights = LightTable::build(&scene);
         Mutex::new(Renderer::new(common::gpu(), &scene, &lights).unwrap())
     })
@@ -66,15 +100,19 @@ struct Estimate {
     se: Vec<[f64; 3]>,
 }
 
-fn reference() -> &'static Estimate {
-    static REF: OnceLock<Estimate> = OnceLock::new();
-    REF.get_or_init(|| {
+fn reference(which: TestScene) -> &'static Estimate {
+    static REF: [OnceLock<Estimate>; 2] = [OnceLock::new(), OnceLock::new()];
+    REF[which as usize].get_or_init(|| {
         let s = RenderSettings {
             spp: REFERENCE_SPP,
             seed: 1_000_003,
             ..settings(Method::Nee)
         };
-        let out = renderer().lock().unwrap().render(&s, &mut |_| {}).unwrap();
+        let out = renderer(which)
+            .lock()
+            .unwrap()
+            .render(&s, &mut |_| {})
+            .unwrap();
         let n = out.iterations as f64;
         Estimate {
             mean: out
@@ -97,7 +135,7 @@ fn reference() -> &'static Estimate {
     })
 }
 
-fn estimate(base: &RenderSettings) -> Estimate {
+fn estimate(which: TestScene, base: &RenderSettings) -> Estimate {
     let pixels = (SIZE * SIZE) as usize;
     let mut sum = vec![[0.0f64; 3]; pixels];
     let mut sum2 = vec![[0.0f64; 3]; pixels];
@@ -107,7 +145,11 @@ fn estimate(base: &RenderSettings) -> Estimate {
             seed: 17 + run,
             ..base.clone()
         };
-        let out = renderer().lock().unwrap().render(&s, &mut |_| {}).unwrap();
+        let out = renderer(which)
+            .lock()
+            .unwrap()
+            .render(&s, &mut |_| {})
+            .unwrap();
         for (i, p) in out.mean.iter().enumerate() {
             for c in 0..3 {
                 sum[i][c] += p[c] as f64;
@@ -164,8 +206,12 @@ fn compare(test: &Estimate, reference: &Estimate) -> (f64, f64) {
 
 /// Renders `s` and returns whether it passes both criteria, printing the figures.
 fn passes(name: &str, s: &RenderSettings) -> bool {
-    let reference = reference();
-    let (fraction, ratio) = compare(&estimate(s), reference);
+    passes_in(TestScene::Lambert, name, s)
+}
+
+fn passes_in(which: TestScene, name: &str, s: &RenderSettings) -> bool {
+    let reference = reference(which);
+    let (fraction, ratio) = compare(&estimate(which, s), reference);
     let ok = fraction >= 0.99 && (ratio - 1.0).abs() <= 0.005;
     eprintln!(
         "{name}: {:.2}% of pixels within 3 SE, mean ratio {ratio:.4} -> {}",
@@ -186,17 +232,19 @@ fn restir(bias: BiasMode, reuse_iterations: bool) -> RenderSettings {
 #[test]
 fn the_reference_is_sharp_enough() {
     // The test can only see biases larger than the reference's own error: keep it small.
-    let r = reference();
-    let (mut se, mut mean) = (0.0, 0.0);
-    for i in 0..r.mean.len() {
-        se += r.se[i][1];
-        mean += r.mean[i][1];
+    for which in [TestScene::Lambert, TestScene::Glossy] {
+        let r = reference(which);
+        let (mut se, mut mean) = (0.0, 0.0);
+        for i in 0..r.mean.len() {
+            se += r.se[i][1];
+            mean += r.mean[i][1];
+        }
+        assert!(
+            se / mean < 0.05,
+            "{which:?}: mean relative SE of the reference {}",
+            se / mean
+        );
     }
-    assert!(
-        se / mean < 0.05,
-        "mean relative SE of the reference {}",
-        se / mean
-    );
 }
 
 #[test]
@@ -402,5 +450,38 @@ fn restir_with_light_tiles_is_unbiased() {
     assert!(passes(
         "restir pairwise, light tiles and BSDF candidates",
         &tiled(1, false)
+    ));
+}
+
+/// The glossy box: GGX targets, GGX-sampled BSDF candidates and MIS weights with them.
+#[test]
+fn glossy_ris_and_restir_are_unbiased() {
+    let glossy = |name: &str, s: &RenderSettings| passes_in(TestScene::Glossy, name, s);
+    assert!(glossy(
+        "glossy ris",
+        &settings(Method::Ris { candidates: 32 })
+    ));
+    assert!(glossy(
+        "glossy restir mis + iterations",
+        &restir(BiasMode::Mis, true)
+    ));
+    assert!(glossy(
+        "glossy restir pairwise",
+        &restir(BiasMode::Pairwise, false)
+    ));
+    let s = settings(Method::Restir(RestirSettings {
+        bias: BiasMode::Pairwise,
+        bsdf_candidates: 2,
+        light_tiles: true,
+        ..restir_settings()
+    }));
+    assert!(glossy(
+        "glossy restir pairwise + iterations, light tiles and BSDF candidates",
+        &s
+    ));
+    // The test still sees a bias on this scene.
+    assert!(!glossy(
+        "glossy restir none",
+        &restir(BiasMode::None, false)
     ));
 }

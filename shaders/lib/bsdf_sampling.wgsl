@@ -1,31 +1,12 @@
-// BSDF sampling and what a BSDF-sampled ray finds: cosine-weighted directions about the
-// shading normal (the Lambert lobe's importance sampling) and the emitter a ray hits, with
-// the light-sampling pdf of that point converted to solid angle for MIS
-// (docs/DESIGN.md, "BSDF samples").
+// What a BSDF-sampled ray finds (brdf.wgsl samples the direction): the emitter a ray hits,
+// with the light-sampling pdf of that point converted to solid angle for MIS, and the BSDF
+// pdf of a light point (docs/DESIGN.md, "BSDF samples").
 #import types
 #import math
 #import bindings_scene
 #import bvh
 #import lights
-
-// A unit vector about `n` with pdf cos(theta) / pi (Malley's method), from two uniforms.
-fn sample_cosine(n: vec3<f32>, u1: f32, u2: f32) -> vec3<f32> {
-    let r = sqrt(u1);
-    let phi = 2.0 * PI * u2;
-    let local = vec3<f32>(r * cos(phi), r * sin(phi), sqrt(max(0.0, 1.0 - u1)));
-    // Orthonormal basis about n (Duff et al. 2017).
-    let sign = select(-1.0, 1.0, n.z >= 0.0);
-    let a = -1.0 / (sign + n.z);
-    let b = n.x * n.y * a;
-    let t = vec3<f32>(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-    let bt = vec3<f32>(b, sign + n.y * n.y * a, -n.y);
-    return normalize(local.x * t + local.y * bt + local.z * n);
-}
-
-// Solid-angle pdf of sample_cosine about n.
-fn cosine_pdf(n: vec3<f32>, wi: vec3<f32>) -> f32 {
-    return max(dot(n, wi), 0.0) * INV_PI;
-}
+#import brdf
 
 // The light sample (light, u, v) a ray found, the radiance it emits towards the ray, and the
 // pdf of sampling that point by light sampling, in solid angle at the ray's origin.
@@ -77,5 +58,6 @@ fn bsdf_pdf_of_light_point(s: Surface, lp: LightPoint, wi: vec3<f32>, distance: 
         return 0.0;
     }
     let cos_light = max(dot(lp.normal, -wi), 0.0);
-    return cosine_pdf(s.normal, wi) * cos_light / max(distance * distance, 1e-12);
+    let pdf = bsdf_pdf(surface_material(s), s.normal, view_direction(s), wi);
+    return pdf * cos_light / max(distance * distance, 1e-12);
 }

@@ -36,7 +36,12 @@ fn contribution_at(s: Surface, light_index: u32, lp: LightPoint) -> Contribution
     let cos_s = dot(s.normal, inc.wi);
     let cos_g = dot(s.geometric_normal, inc.wi);
     if cos_s > 0.0 && cos_g > 0.0 {
-        c.value = brdf_lambert(s.albedo) * inc.radiance * cos_s;
+        let m = surface_material(s);
+        var f = m.base_color * INV_PI;
+        if !is_lambert(m) {
+            f = brdf_eval(m, s.normal, view_direction(s), inc.wi);
+        }
+        c.value = f * inc.radiance * cos_s;
     }
     return c;
 }

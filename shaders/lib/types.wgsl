@@ -44,6 +44,7 @@ struct CwbvhNode {
 struct Material {
     base_color: vec4<f32>,      // linear RGBA
     emission: vec4<f32>,        // linear radiance (emissiveFactor x strength), w unused
+    pbr: vec4<f32>,             // (metallicFactor, roughnessFactor, specularFactor, -)
     base_color_texture: u32,    // NO_TEXTURE or an index into texture_infos
     emissive_texture: u32,
     flags: u32,                 // MATERIAL_DOUBLE_SIDED
@@ -118,10 +119,10 @@ struct Surface {
     depth: f32,                 // distance from the camera
     geometric_normal: vec3<f32>,// on the side the camera sees
     material: u32,
-    albedo: vec3<f32>,          // Lambert albedo (black on the back of a one-sided surface)
-    _pad0: u32,
+    albedo: vec3<f32>,          // base colour (black on the back of a one-sided surface)
+    roughness: f32,             // perceptual roughness (the GGX alpha is its square)
     emission: vec3<f32>,        // radiance the camera sees emitted by this surface
-    _pad1: u32,
+    metal_spec: u32,            // pack2x16unorm(metallic, specularFactor); 0 on a black back face
 }
 
 // Running statistics of a pixel over iterations (Welford).

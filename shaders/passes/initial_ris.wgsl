@@ -22,6 +22,7 @@
 #import reservoir
 #import math
 #import bsdf_sampling
+#import brdf
 
 const STREAM_INITIAL_RIS: u32 = 2u;
 
@@ -87,8 +88,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             p_hat_selected = p_hat;
         }
     }
+    let m = surface_material(s);
+    let wo = view_direction(s);
     for (var c = 0u; c < frame.bsdf_candidates; c++) {
-        let wi = sample_cosine(s.normal, rng_next_f32(&rng), rng_next_f32(&rng));
+        let wi = bsdf_sample(m, s.normal, wo, rng_next_f32(&rng), rng_next_f32(&rng));
         var w = 0.0;
         var p_hat = 0.0;
         var e: EmitterHit;

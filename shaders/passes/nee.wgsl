@@ -1,6 +1,6 @@
 // nee: the baseline estimator, as Mitsuba 3's `direct` integrator: per pixel per iteration one
 // light sample from the power-proportional source pdf p_l(y) = pmf(light) * (1/area or 1) with
-// a shadow ray, and one cosine-sampled BSDF ray (pdf p_b), combined by the balance heuristic
+// a shadow ray, and one BSDF-sampled ray (pdf p_b, brdf.wgsl's mixture), combined by the balance heuristic
 // in the area measure: radiance = Le_seen + f Le G V / p_l * p_l / (p_l + p_b_area)
 // + f Le cos / p_b * p_b / (p_b + p_l_solid_angle) for a BSDF ray that hits an emitter's front.
 // Punctual lights have no p_b: their weight is 1.
@@ -15,6 +15,7 @@
 #import lights
 #import shading
 #import bsdf_sampling
+#import brdf
 
 const STREAM_NEE: u32 = 1u;
 
@@ -39,14 +40,21 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             let p_b = bsdf_pdf_of_light_point(s, lp, c.wi, c.distance);
             result += c.value / pdf * (pdf / (pdf + p_b));
         }
-        let wi = sample_cosine(s.normal, rng_next_f32(&rng), rng_next_f32(&rng));
+        let m = surface_material(s);
+        let wo = view_direction(s);
+        let wi = bsdf_sample(m, s.normal, wo, rng_next_f32(&rng), rng_next_f32(&rng));
         if dot(wi, s.geometric_normal) > 0.0 && dot(wi, s.normal) > 0.0 {
             let origin = offset_ray_origin(s.position, s.geometric_normal);
             let e = find_emitter(Ray(origin, wi, 0.0, F32_MAX));
             if e.found {
-                // f cos / p_b = albedo for the Lambert lobe.
-                let p_b = cosine_pdf(s.normal, wi);
-                result += s.albedo * e.radiance * (p_b / (p_b + e.light_pdf_solid_angle));
+                let p_b = bsdf_pdf(m, s.normal, wo, wi);
+                if is_lambert(m) {
+                    // f cos / p_b = albedo for the Lambert lobe.
+                    result += s.albedo * e.radiance * (p_b / (p_b + e.light_pdf_solid_angle));
+                } else {
+                    let f_cos = brdf_eval(m, s.normal, wo, wi) * dot(s.normal, wi);
+                    result += f_cos * e.radiance / (p_b + e.light_pdf_solid_angle);
+                }
             }
         }
     }

@@ -1,7 +1,8 @@
 // primary_rays: one camera ray per pixel per iteration -> the G-buffer.
 //
 // Reads: the scene (group 0), frame uniforms. Writes: surfaces[pixel] (position, shading and
-// geometric normals turned to the camera's side, albedo, depth, the emission the camera sees).
+// geometric normals turned to the camera's side, base colour, roughness, metallic and
+// specularFactor, depth, the emission the camera sees).
 // Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
 // The film position is uniform over the pixel's square (box filter), so the image is the plain
 // mean of the iterations (FLAG_PIXEL_CENTERS asks for a point-sampled image instead, which
@@ -59,8 +60,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if material.base_color_texture != NO_TEXTURE {
         albedo *= sample_texture(material.base_color_texture, uv).rgb;
     }
+    var metal_spec = pack2x16unorm(vec2<f32>(material.pbr.x, material.pbr.z));
     if !front && (material.flags & MATERIAL_DOUBLE_SIDED) == 0u {
         albedo = vec3<f32>(0.0);
+        metal_spec = 0u;
     }
     var emission = vec3<f32>(0.0);
     if front {
@@ -77,6 +80,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     s.geometric_normal = ng * side;
     s.material = material_index;
     s.albedo = albedo;
+    s.roughness = material.pbr.y;
+    s.metal_spec = metal_spec;
     s.emission = emission;
     surfaces[index] = s;
 }

@@ -7,6 +7,7 @@
 #import bindings_frame
 #import lights
 #import reservoir
+#import brdf
 
 @group(3) @binding(0) var<storage, read> test_input: array<u32>;
 @group(3) @binding(1) var<storage, read_write> test_output: array<u32>;
@@ -77,4 +78,37 @@ fn reservoir_stream(@builtin(global_invocation_id) gid: vec3<u32>) {
     test_output[4u * i + 1u] = bitcast<u32>(a.w_sum);
     test_output[4u * i + 2u] = bitcast<u32>(a.m);
     test_output[4u * i + 3u] = bitcast<u32>(a.big_w);
+}
+
+// Thread i: the BRDF of brdf.wgsl on BSDF_WORDS input words from i * BSDF_WORDS: base colour
+// (3), metallic, roughness, specular, normal (3), wo (3), wi (3), u1, u2, -. Output 8 words:
+// f(wo, wi) (3), pdf(wi), the direction sampled with (u1, u2) (3), its pdf.
+const BSDF_WORDS: u32 = 20u;
+
+fn input_f32(k: u32) -> f32 {
+    return bitcast<f32>(test_input[k]);
+}
+
+fn input_vec3(k: u32) -> vec3<f32> {
+    return vec3<f32>(input_f32(k), input_f32(k + 1u), input_f32(k + 2u));
+}
+
+@compute @workgroup_size(64, 1, 1)
+fn bsdf_eval_sample(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    let b = i * BSDF_WORDS;
+    if b + BSDF_WORDS > arrayLength(&test_input) {
+        return;
+    }
+    let m = MetalRough(input_vec3(b), input_f32(b + 3u), input_f32(b + 4u), input_f32(b + 5u));
+    let n = input_vec3(b + 6u);
+    let wo = input_vec3(b + 9u);
+    let wi = input_vec3(b + 12u);
+    let f = brdf_eval(m, n, wo, wi);
+    let sampled = bsdf_sample(m, n, wo, input_f32(b + 15u), input_f32(b + 16u));
+    let out = array<f32, 8>(f.x, f.y, f.z, bsdf_pdf(m, n, wo, wi), sampled.x, sampled.y, sampled.z,
+        bsdf_pdf(m, n, wo, sampled));
+    for (var k = 0u; k < 8u; k++) {
+        test_output[i * 8u + k] = bitcast<u32>(out[k]);
+    }
 }

@@ -40,12 +40,14 @@ assert_size!(TriangleAttributes, 80);
 pub struct Material {
     pub base_color: [f32; 4],
     pub emission: [f32; 4],
+    /// (metallicFactor, roughnessFactor, specularFactor, 0).
+    pub pbr: [f32; 4],
     pub base_color_texture: u32,
     pub emissive_texture: u32,
     pub flags: u32,
     pub _pad: u32,
 }
-assert_size!(Material, 48);
+assert_size!(Material, 64);
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -116,9 +118,9 @@ pub struct Surface {
     pub geometric_normal: [f32; 3],
     pub material: u32,
     pub albedo: [f32; 3],
-    pub _pad0: u32,
+    pub roughness: f32,
     pub emission: [f32; 3],
-    pub _pad1: u32,
+    pub metal_spec: u32,
 }
 assert_size!(Surface, 80);
 
@@ -229,7 +231,7 @@ mod tests {
             "primitive_base" => primitive_base, "child_meta" => child_meta,
             "x" => x, "y" => y, "z" => z]);
         check_layout!(m, "Material", Material, [
-            "base_color" => base_color, "emission" => emission,
+            "base_color" => base_color, "emission" => emission, "pbr" => pbr,
             "base_color_texture" => base_color_texture, "emissive_texture" => emissive_texture,
             "flags" => flags, "_pad" => _pad]);
         check_layout!(m, "TextureInfo", TextureInfo,
@@ -249,7 +251,8 @@ mod tests {
         check_layout!(m, "Surface", Surface, [
             "position" => position, "hit" => hit, "normal" => normal, "depth" => depth,
             "geometric_normal" => geometric_normal, "material" => material,
-            "albedo" => albedo, "_pad0" => _pad0, "emission" => emission, "_pad1" => _pad1]);
+            "albedo" => albedo, "roughness" => roughness, "emission" => emission,
+            "metal_spec" => metal_spec]);
         check_layout!(m, "Accumulator", Accumulator,
             ["mean" => mean, "m2" => m2, "albedo_depth" => albedo_depth, "normal" => normal]);
         check_layout!(m, "Status", Status, [

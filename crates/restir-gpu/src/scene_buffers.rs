@@ -112,6 +112,12 @@ impl SceneArrays {
             .map(|m| layout::Material {
                 base_color: m.base_color.to_array(),
                 emission: v4(m.emission, 0.0),
+                pbr: [
+                    m.metallic.clamp(0.0, 1.0),
+                    m.roughness.clamp(0.0, 1.0),
+                    m.specular_factor.clamp(0.0, 1.0),
+                    0.0,
+                ],
                 base_color_texture: m.base_color_texture.unwrap_or(constants::NO_TEXTURE),
                 emissive_texture: m.emissive_texture.unwrap_or(constants::NO_TEXTURE),
                 flags: if m.double_sided {

@@ -4,6 +4,7 @@
 //! use it as their reference.
 
 pub mod alias;
+pub mod brdf;
 pub mod experiments;
 pub mod gris;
 pub mod reservoir;
