@@ -72,6 +72,7 @@ fn many_lights_scene() -> Scene {
             normals: [n; 3],
             uvs: [Vec2::ZERO; 3],
             material: i as u32,
+            ..Default::default()
         });
         let scale = 10f32.powf(4.0 * rng.next_f32() - 2.0);
         let tint = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) + 0.05;

@@ -35,6 +35,7 @@ pub fn scene_from_triangles(triangles: &[[Vec3; 3]]) -> Scene {
                     normals: [n; 3],
                     uvs: [Vec2::ZERO; 3],
                     material: 0,
+                    ..Default::default()
                 }
             })
             .collect(),

@@ -112,8 +112,14 @@ impl SceneArrays {
             .map(|m| layout::Material {
                 base_color: m.base_color.to_array(),
                 emission: v4(m.emission, 0.0),
-                base_color_texture: m.base_color_texture.unwrap_or(constants::NO_TEXTURE),
-                emissive_texture: m.emissive_texture.unwrap_or(constants::NO_TEXTURE),
+                base_color_texture: m
+                    .base_color_texture
+                    .map(|t| t.texture)
+                    .unwrap_or(constants::NO_TEXTURE),
+                emissive_texture: m
+                    .emissive_texture
+                    .map(|t| t.texture)
+                    .unwrap_or(constants::NO_TEXTURE),
                 flags: if m.double_sided {
                     constants::MATERIAL_DOUBLE_SIDED
                 } else {
@@ -137,7 +143,10 @@ impl SceneArrays {
                         kind: constants::LIGHT_TRIANGLE,
                         triangle: gpu_index[triangle as usize],
                         pmf: pmf(i),
-                        emissive_texture: m.emissive_texture.unwrap_or(constants::NO_TEXTURE),
+                        emissive_texture: m
+                            .emissive_texture
+                            .map(|t| t.texture)
+                            .unwrap_or(constants::NO_TEXTURE),
                         position: v4(t.positions[0], e.x),
                         direction: v4(t.positions[1], e.y),
                         intensity: v4(t.positions[2], e.z),

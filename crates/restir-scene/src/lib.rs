@@ -7,6 +7,7 @@ pub mod generate;
 pub mod gltf_writer;
 pub mod lights;
 pub mod load;
+mod mip;
 pub mod scene;
 
 pub use error::SceneError;

@@ -80,13 +80,24 @@ impl LightTable {
             if material.emission == Vec3::ZERO {
                 continue;
             }
-            let texture = material.emissive_texture.and_then(|t| {
-                let texture = scene.textures.get(t as usize)?;
-                let cached = &mut brightest_of[t as usize];
+            let texture = material.emissive_texture.and_then(|r| {
+                let t = r.texture as usize;
+                let texture = scene.textures.get(t)?;
+                let cached = &mut brightest_of[t];
                 let max = *cached.get_or_insert_with(|| brightest(texture));
-                Some((texture, max))
+                Some((texture, max, r))
             });
-            let mean = mean_emission_bounded(triangle, material.emission, texture);
+            // The texture is looked up at its own UV set, transformed (KHR_texture_transform).
+            let mean = match texture {
+                Some((texture, max, r)) => {
+                    let looked_up = Triangle {
+                        uvs: triangle.texture_uvs(&r),
+                        ..*triangle
+                    };
+                    mean_emission_bounded(&looked_up, material.emission, Some((texture, max)))
+                }
+                None => material.emission,
+            };
             sources.push(LightSource::Triangle { triangle: i as u32 });
             power.push(sanitize(
                 std::f64::consts::PI * triangle.area() as f64 * luminance(mean) as f64,
@@ -144,7 +155,9 @@ fn sanitize(p: f64) -> f64 {
     }
 }
 
-/// The mean emitted radiance over a triangle.
+/// The mean emitted radiance over a triangle, the texture looked up at `triangle.uvs` (for
+/// a material's [`TextureRef`](crate::scene::TextureRef), pass the triangle with `uvs` set
+/// to [`Triangle::texture_uvs`], as [`LightTable::build`] does).
 ///
 /// Untextured: the material's emission. Textured: emission x the mean of the decoded texture
 /// at the centroids of the 16 congruent sub-triangles that splitting each edge in 4 gives.

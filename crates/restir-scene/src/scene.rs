@@ -13,8 +13,30 @@ pub struct Triangle {
     pub normals: [Vec3; 3],
     /// TEXCOORD_0, zero when absent.
     pub uvs: [Vec2; 3],
+    /// TEXCOORD_1, zero when absent.
+    pub uvs1: [Vec2; 3],
+    /// Per-vertex tangent frames for the material's normal texture: xyz the world-space unit
+    /// tangent (orthogonal to the shading normal, pointing along +u of the normal texture's
+    /// UV set), w the bitangent sign (+1 or -1): bitangent = w * cross(normal, tangent.xyz),
+    /// glTF's convention. All zero when the material has no normal texture, or when no frame
+    /// could be made (missing or degenerate UVs): the normal map is then not applied.
+    pub tangents: [Vec4; 3],
     /// Index into [`Scene::materials`].
     pub material: u32,
+}
+
+impl Default for Triangle {
+    /// All zero (positions, normals, uvs, tangents), material 0.
+    fn default() -> Self {
+        Self {
+            positions: [Vec3::ZERO; 3],
+            normals: [Vec3::ZERO; 3],
+            uvs: [Vec2::ZERO; 3],
+            uvs1: [Vec2::ZERO; 3],
+            tangents: [Vec4::ZERO; 3],
+            material: 0,
+        }
+    }
 }
 
 impl Triangle {
@@ -28,6 +50,107 @@ impl Triangle {
     pub fn geometric_normal(&self) -> Vec3 {
         self.cross().normalize_or_zero()
     }
+
+    /// The UV set `texture` samples (`uvs` or `uvs1`, by its `tex_coord`) with its
+    /// [`TextureTransform`] applied: the coordinates at which the texture is looked up at the
+    /// three vertices (exact under barycentric interpolation, the transform being affine).
+    pub fn texture_uvs(&self, texture: &TextureRef) -> [Vec2; 3] {
+        let set = if texture.tex_coord == 1 {
+            self.uvs1
+        } else {
+            self.uvs
+        };
+        set.map(|uv| texture.transform.apply(uv))
+    }
+}
+
+/// KHR_texture_transform (identity when absent): `uv' = T(offset) * R(rotation) * S(scale) *
+/// uv`, as the extension specifies: with `c = cos(rotation)`, `s = sin(rotation)`,
+/// `u' = c sx u + s sy v + ox`, `v' = -s sx u + c sy v + oy` (a positive rotation turns the
+/// UVs counter-clockwise, i.e. the image clockwise, in glTF's v-down UV space).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TextureTransform {
+    pub offset: Vec2,
+    /// Radians.
+    pub rotation: f32,
+    pub scale: Vec2,
+}
+
+impl Default for TextureTransform {
+    /// The identity: offset 0, rotation 0, scale 1.
+    fn default() -> Self {
+        Self {
+            offset: Vec2::ZERO,
+            rotation: 0.0,
+            scale: Vec2::ONE,
+        }
+    }
+}
+
+impl TextureTransform {
+    /// The identity transform ([`TextureTransform::default`]).
+    pub const IDENTITY: TextureTransform = TextureTransform {
+        offset: Vec2::ZERO,
+        rotation: 0.0,
+        scale: Vec2::ONE,
+    };
+
+    /// The two rows of the 2x3 affine matrix `T * R * S`: `u' = row0.dot((u, v, 1))`,
+    /// `v' = row1.dot((u, v, 1))`.
+    pub fn matrix(&self) -> [Vec3; 2] {
+        let (s, c) = self.rotation.sin_cos();
+        [
+            Vec3::new(c * self.scale.x, s * self.scale.y, self.offset.x),
+            Vec3::new(-s * self.scale.x, c * self.scale.y, self.offset.y),
+        ]
+    }
+
+    /// The transformed coordinates of `uv`.
+    pub fn apply(&self, uv: Vec2) -> Vec2 {
+        let [row0, row1] = self.matrix();
+        let p = uv.extend(1.0);
+        Vec2::new(row0.dot(p), row1.dot(p))
+    }
+
+    pub fn is_identity(&self) -> bool {
+        *self == Self::IDENTITY
+    }
+}
+
+/// A material's reference to a texture: which texture, which UV set, which transform.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TextureRef {
+    /// Index into [`Scene::textures`].
+    pub texture: u32,
+    /// The UV set: 0 = [`Triangle::uvs`], 1 = [`Triangle::uvs1`] (the textureInfo's
+    /// texCoord, or KHR_texture_transform's texCoord override when it has one).
+    pub tex_coord: u32,
+    /// KHR_texture_transform, identity when absent.
+    pub transform: TextureTransform,
+}
+
+impl TextureRef {
+    /// TEXCOORD_0, no transform.
+    pub fn new(texture: u32) -> Self {
+        Self {
+            texture,
+            tex_coord: 0,
+            transform: TextureTransform::IDENTITY,
+        }
+    }
+}
+
+/// glTF `alphaMode`. Base-colour alpha is `base_color.w * baseColorTexture alpha`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum AlphaMode {
+    /// Alpha ignored: fully opaque.
+    #[default]
+    Opaque,
+    /// Opaque where alpha >= [`Material::alpha_cutoff`], fully transparent elsewhere.
+    Mask,
+    /// Blending is not supported: rendered as [`AlphaMode::Mask`] with cutoff 0.5 (the loader
+    /// warns once per file).
+    Blend,
 }
 
 /// glTF metallic-roughness material, colours linear.
@@ -36,17 +159,29 @@ pub struct Material {
     pub name: Option<String>,
     /// baseColorFactor (linear RGBA).
     pub base_color: Vec4,
-    /// Index into [`Scene::textures`] (sRGB-encoded), multiplied with `base_color`.
-    pub base_color_texture: Option<u32>,
+    /// baseColorTexture (sRGB-encoded RGB, linear alpha), multiplied with `base_color`.
+    pub base_color_texture: Option<TextureRef>,
+    /// metallicFactor, multiplied with the metallic-roughness texture's B channel.
     pub metallic: f32,
+    /// roughnessFactor, multiplied with the metallic-roughness texture's G channel.
     pub roughness: f32,
+    /// metallicRoughnessTexture: linear data, B = metalness, G = roughness.
+    pub metallic_roughness_texture: Option<TextureRef>,
+    /// normalTexture: linear tangent-space normals (+X right = tangent, +Y up = bitangent,
+    /// +Z out), used with [`Triangle::tangents`].
+    pub normal_texture: Option<TextureRef>,
+    /// normalTexture.scale (1 when absent): scales the map's X and Y.
+    pub normal_scale: f32,
     /// emissiveFactor x KHR_materials_emissive_strength (linear radiance).
     pub emission: Vec3,
-    /// Index into [`Scene::textures`] (sRGB-encoded), multiplied with `emission`.
-    pub emissive_texture: Option<u32>,
+    /// emissiveTexture (sRGB-encoded), multiplied with `emission`.
+    pub emissive_texture: Option<TextureRef>,
     /// KHR_materials_specular specularFactor (1 when absent). 0 means pure Lambert.
     pub specular_factor: f32,
     pub double_sided: bool,
+    pub alpha_mode: AlphaMode,
+    /// alphaCutoff for [`AlphaMode::Mask`] (0.5 when absent); 0.5 for the other modes.
+    pub alpha_cutoff: f32,
 }
 
 impl Default for Material {
@@ -58,10 +193,15 @@ impl Default for Material {
             base_color_texture: None,
             metallic: 1.0,
             roughness: 1.0,
+            metallic_roughness_texture: None,
+            normal_texture: None,
+            normal_scale: 1.0,
             emission: Vec3::ZERO,
             emissive_texture: None,
             specular_factor: 1.0,
             double_sided: false,
+            alpha_mode: AlphaMode::Opaque,
+            alpha_cutoff: 0.5,
         }
     }
 }

@@ -220,14 +220,14 @@ fn unsupported_used_extensions_warn_and_required_ones_fail() {
     };
     let bytes = edit(&|j| {
         let used = j["extensionsUsed"].as_array_mut().unwrap();
-        used.push("KHR_texture_transform".into());
+        used.push("KHR_materials_clearcoat".into());
         used.push("EXT_made_up".into());
         j["extensionsRequired"] = json!(["KHR_lights_punctual"]);
     });
     let scene = load_slice(&bytes, None).expect("unsupported used extensions still load");
     let w = &scene.warnings;
     let about = |name: &str| w.iter().filter(|w| w.contains(name)).count();
-    assert_eq!(about("KHR_texture_transform"), 1, "{w:?}");
+    assert_eq!(about("KHR_materials_clearcoat"), 1, "{w:?}");
     assert_eq!(about("EXT_made_up"), 1, "{w:?}");
     assert_eq!(about("KHR_lights_punctual"), 0, "{w:?}");
     assert_eq!(scene.punctual_lights.len(), 3);

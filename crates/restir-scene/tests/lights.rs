@@ -7,7 +7,7 @@ use restir_scene::lights::{
     brightest_luminance, luminance, mean_emission, LightSource, LightTable,
 };
 use restir_scene::{
-    Bounds, Camera, Material, PunctualKind, PunctualLight, Scene, Texture, Triangle,
+    Bounds, Camera, Material, PunctualKind, PunctualLight, Scene, Texture, TextureRef, Triangle,
 };
 
 fn triangle(positions: [Vec3; 3], material: u32) -> Triangle {
@@ -16,13 +16,14 @@ fn triangle(positions: [Vec3; 3], material: u32) -> Triangle {
         normals: [Vec3::Z; 3],
         uvs: [Vec2::ZERO, Vec2::X, Vec2::Y],
         material,
+        ..Triangle::default()
     }
 }
 
 fn emissive(emission: Vec3, texture: Option<u32>) -> Material {
     Material {
         emission,
-        emissive_texture: texture,
+        emissive_texture: texture.map(TextureRef::new),
         ..Material::default()
     }
 }
@@ -301,7 +302,7 @@ fn light_table_scans_each_emissive_texture_once() {
             emissive(Vec3::splat(2.0), Some(0)),
             emissive(Vec3::new(1.0, 0.5, 0.25), Some(1)),
             Material {
-                base_color_texture: Some(2),
+                base_color_texture: Some(TextureRef::new(2)),
                 ..Material::default()
             },
         ],
@@ -327,7 +328,7 @@ fn light_table_scans_each_emissive_texture_once() {
     for i in [0usize, 1, 4321, 19_999, 20_000, 20_099] {
         let t = &s.triangles[i];
         let m = &s.materials[t.material as usize];
-        let texture = m.emissive_texture.map(|k| &s.textures[k as usize]);
+        let texture = m.emissive_texture.map(|k| &s.textures[k.texture as usize]);
         let mean = mean_emission(t, m.emission, texture);
         let expected = PI * t.area() as f64 * luminance(mean) as f64;
         assert_eq!(table.power[i].to_bits(), expected.to_bits(), "triangle {i}");

@@ -5,7 +5,7 @@ mod common;
 
 use glam::{Mat4, Quat, Vec2, Vec3};
 use restir_scene::generate::{GltfBuilder, MaterialDesc, PrimitiveDesc, PrimitiveMode};
-use restir_scene::{load_path, load_slice, Camera, Material, PunctualKind, Scene};
+use restir_scene::{load_path, load_slice, Camera, Material, PunctualKind, Scene, TextureRef};
 use serde_json::Value;
 
 fn load(b: &GltfBuilder) -> Scene {
@@ -83,14 +83,17 @@ fn textures_keep_their_stored_bytes() {
         .materials
         .iter()
         .find(|m| m.name.as_deref() == Some("textured"));
-    assert_eq!(textured.unwrap().base_color_texture, Some(0));
+    assert_eq!(
+        textured.unwrap().base_color_texture,
+        Some(TextureRef::new(0))
+    );
     let lamp = scene
         .materials
         .iter()
         .find(|m| m.name.as_deref() == Some("lamp"))
         .unwrap();
     // The image is shared, so it is decoded once.
-    assert_eq!(lamp.emissive_texture, Some(0));
+    assert_eq!(lamp.emissive_texture, Some(TextureRef::new(0)));
 }
 
 /// A triangle in the plane x = 1 whose normal is +x, under `transform`.
@@ -463,20 +466,36 @@ fn material_factors_extensions_and_defaults() {
 }
 
 #[test]
-fn texture_with_another_texcoord_set_is_reported() {
+fn texture_with_a_texcoord_set_above_1_is_reported_and_uses_set_0() {
     let b = common::rich_scene();
     let bytes = edited(&b, |j| {
-        j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["texCoord"] = 1.into();
+        j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["texCoord"] = 2.into();
     });
     let scene = load_slice(&bytes, None).unwrap();
     assert!(
         scene
             .warnings
             .iter()
-            .any(|w| w.contains("material 0 \"textured\"") && w.contains("TEXCOORD_1")),
+            .any(|w| w.contains("material 0 \"textured\"") && w.contains("TEXCOORD_2")),
         "{:?}",
         scene.warnings
     );
+    assert_eq!(
+        scene.materials[0].base_color_texture.unwrap().tex_coord,
+        0,
+        "falls back to TEXCOORD_0"
+    );
+    // TEXCOORD_1 is read, without a warning.
+    let bytes = edited(&b, |j| {
+        j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["texCoord"] = 1.into();
+    });
+    let scene = load_slice(&bytes, None).unwrap();
+    assert!(
+        !scene.warnings.iter().any(|w| w.contains("TEXCOORD")),
+        "{:?}",
+        scene.warnings
+    );
+    assert_eq!(scene.materials[0].base_color_texture.unwrap().tex_coord, 1);
 }
 
 #[test]

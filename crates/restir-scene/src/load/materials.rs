@@ -1,14 +1,17 @@
 //! Materials and the textures they use.
 
 use std::borrow::Cow;
-use std::collections::BTreeMap;
 
-use glam::{Vec3, Vec4};
+use glam::{Vec2, Vec3, Vec4};
+use gltf::json;
 
 use super::container::{display_uri, read_uri};
 use super::{sanitize, Loader};
 use crate::error::SceneError;
-use crate::scene::{Material, Texture};
+use crate::scene::{AlphaMode, Material, Texture, TextureRef, TextureTransform};
+
+/// The KHR_texture_transform JSON object.
+type TransformJson = json::extensions::texture::TextureTransform;
 
 impl Loader<'_> {
     /// Decodes glTF image `index` (once) and returns its index in `Scene::textures`.
@@ -69,30 +72,127 @@ impl Loader<'_> {
         Ok(texture)
     }
 
-    /// A material's texture reference: decodes the image and warns when it uses a texture
-    /// coordinate set other than TEXCOORD_0, which is the only one restir reads.
+    /// A material's texture reference: decodes the image (texture `texture`'s source) and
+    /// reads the UV set and KHR_texture_transform. A UV set above 1 (restir reads TEXCOORD_0
+    /// and TEXCOORD_1) is a warning and falls back to TEXCOORD_0; so is a non-finite
+    /// transform (identity instead).
     fn texture_ref(
+        &mut self,
+        texture: &gltf::Texture,
+        tex_coord: u32,
+        transform: Option<TransformJson>,
+        material: &str,
+        slot: &str,
+    ) -> Result<TextureRef, SceneError> {
+        let mut tex_coord = transform
+            .as_ref()
+            .and_then(|t| t.tex_coord)
+            .unwrap_or(tex_coord);
+        if tex_coord > 1 {
+            self.warnings.push(format!(
+                "{material}: {slot} uses TEXCOORD_{tex_coord}, but restir reads TEXCOORD_0 and \
+                 TEXCOORD_1 only; it is looked up with TEXCOORD_0"
+            ));
+            tex_coord = 0;
+        }
+        let transform = match transform {
+            None => TextureTransform::IDENTITY,
+            Some(t) => {
+                let transform = TextureTransform {
+                    offset: Vec2::from(t.offset.0),
+                    rotation: t.rotation.0,
+                    scale: Vec2::from(t.scale.0),
+                };
+                if transform.offset.is_finite()
+                    && transform.rotation.is_finite()
+                    && transform.scale.is_finite()
+                {
+                    transform
+                } else {
+                    self.warnings.push(format!(
+                        "{material}: {slot} has a non-finite KHR_texture_transform; the \
+                         identity is used"
+                    ));
+                    TextureTransform::IDENTITY
+                }
+            }
+        };
+        Ok(TextureRef {
+            texture: self.texture_for_image(texture.source().index())?,
+            tex_coord,
+            transform,
+        })
+    }
+
+    /// [`Loader::texture_ref`] of a textureInfo (base colour, metallic-roughness, emissive).
+    fn info_ref(
         &mut self,
         info: Option<gltf::texture::Info>,
         material: &str,
         slot: &str,
-    ) -> Result<Option<u32>, SceneError> {
+    ) -> Result<Option<TextureRef>, SceneError> {
         let Some(info) = info else { return Ok(None) };
-        if info.tex_coord() != 0 {
-            self.warnings.push(format!(
-                "{material}: {slot} uses TEXCOORD_{}, but restir reads TEXCOORD_0 only",
-                info.tex_coord()
-            ));
-        }
-        self.texture_for_image(info.texture().source().index())
+        let transform = info.texture_transform().map(|t| TransformJson {
+            offset: json::extensions::texture::TextureTransformOffset(t.offset()),
+            rotation: json::extensions::texture::TextureTransformRotation(t.rotation()),
+            scale: json::extensions::texture::TextureTransformScale(t.scale()),
+            tex_coord: t.tex_coord(),
+            extras: Default::default(),
+        });
+        self.texture_ref(&info.texture(), info.tex_coord(), transform, material, slot)
             .map(Some)
+    }
+
+    /// [`Loader::texture_ref`] of a normalTexture, and its scale. The gltf crate does not
+    /// parse KHR_texture_transform on normal textures, so it is read from the raw extension
+    /// object (a malformed one is a warning and the identity).
+    fn normal_ref(
+        &mut self,
+        normal: Option<gltf::material::NormalTexture>,
+        material: &str,
+    ) -> Result<(Option<TextureRef>, f32), SceneError> {
+        let Some(normal) = normal else {
+            return Ok((None, 1.0));
+        };
+        let raw = normal
+            .extensions()
+            .and_then(|e| e.get("KHR_texture_transform"));
+        let transform = match raw {
+            None => None,
+            Some(value) => match serde_json::from_value::<TransformJson>(value.clone()) {
+                Ok(t) => Some(t),
+                Err(e) => {
+                    self.warnings.push(format!(
+                        "{material}: normalTexture's KHR_texture_transform is malformed \
+                         ({e}); the identity is used"
+                    ));
+                    None
+                }
+            },
+        };
+        let mut scale = normal.scale();
+        if !scale.is_finite() {
+            self.warnings.push(format!(
+                "{material}: normalTexture scale {scale} is not finite; 1 is used"
+            ));
+            scale = 1.0;
+        }
+        let texture = normal.texture();
+        let r = self.texture_ref(
+            &texture,
+            normal.tex_coord(),
+            transform,
+            material,
+            "normalTexture",
+        )?;
+        Ok((Some(r), scale))
     }
 
     /// Every material of the file, in file order (primitives refer to them by index). The
     /// images of used materials are decoded; an unused material keeps its factors but no
     /// textures, and an invalid unused one (already warned about) is the default material.
     pub(super) fn load_materials(&mut self) -> Result<(), SceneError> {
-        let mut ignored: BTreeMap<&str, usize> = BTreeMap::new();
+        let (mut occlusion, mut blend) = (0usize, 0usize);
         for m in self.doc.materials() {
             let index = m.index().unwrap_or(self.materials.len());
             if !self.usage.material_is_valid(index) {
@@ -122,45 +222,69 @@ impl Loader<'_> {
                 ));
             }
             let [metallic, roughness, strength, specular] = scalars;
-            let (base_color_texture, emissive_texture) = if used {
-                (
-                    self.texture_ref(pbr.base_color_texture(), &label, "baseColorTexture")?,
-                    self.texture_ref(m.emissive_texture(), &label, "emissiveTexture")?,
-                )
-            } else {
-                (None, None)
-            };
-            for (present, what) in [
-                (m.normal_texture().is_some(), "normal textures"),
-                (m.occlusion_texture().is_some(), "occlusion textures"),
-                (
-                    pbr.metallic_roughness_texture().is_some(),
-                    "metallic-roughness textures",
-                ),
-                (
-                    m.alpha_mode() != gltf::material::AlphaMode::Opaque,
-                    "alpha modes MASK/BLEND (rendered opaque)",
-                ),
-            ] {
-                if present {
-                    *ignored.entry(what).or_default() += 1;
-                }
+            let mut textures = [None; 3];
+            let (mut normal_texture, mut normal_scale) = (None, 1.0);
+            if used {
+                textures = [
+                    self.info_ref(pbr.base_color_texture(), &label, "baseColorTexture")?,
+                    self.info_ref(
+                        pbr.metallic_roughness_texture(),
+                        &label,
+                        "metallicRoughnessTexture",
+                    )?,
+                    self.info_ref(m.emissive_texture(), &label, "emissiveTexture")?,
+                ];
+                (normal_texture, normal_scale) = self.normal_ref(m.normal_texture(), &label)?;
             }
+            let [base_color_texture, metallic_roughness_texture, emissive_texture] = textures;
+            if m.occlusion_texture().is_some() {
+                occlusion += 1;
+            }
+            let (alpha_mode, alpha_cutoff) = match m.alpha_mode() {
+                gltf::material::AlphaMode::Opaque => (AlphaMode::Opaque, 0.5),
+                gltf::material::AlphaMode::Blend => {
+                    blend += 1;
+                    (AlphaMode::Blend, 0.5)
+                }
+                gltf::material::AlphaMode::Mask => {
+                    let cutoff = m.alpha_cutoff().unwrap_or(0.5);
+                    let cutoff = if cutoff.is_finite() && cutoff >= 0.0 {
+                        cutoff
+                    } else {
+                        self.warnings.push(format!(
+                            "{label}: alphaCutoff {cutoff} is negative or non-finite; 0.5 is \
+                             used"
+                        ));
+                        0.5
+                    };
+                    (AlphaMode::Mask, cutoff)
+                }
+            };
             self.materials.push(Material {
                 name: m.name().map(str::to_owned),
                 base_color: Vec4::from(base),
                 base_color_texture,
                 metallic: metallic.min(1.0),
                 roughness: roughness.min(1.0),
+                metallic_roughness_texture,
+                normal_texture,
+                normal_scale,
                 emission: Vec3::from(emission) * strength,
                 emissive_texture,
                 specular_factor: specular,
                 double_sided: m.double_sided(),
+                alpha_mode,
+                alpha_cutoff,
             });
         }
-        for (what, count) in ignored {
+        if occlusion > 0 {
             self.warnings.push(format!(
-                "{count} materials use {what}, which restir ignores"
+                "{occlusion} materials use occlusion textures, which restir ignores"
+            ));
+        }
+        if blend > 0 {
+            self.warnings.push(format!(
+                "{blend} materials use alpha mode BLEND, rendered as MASK at 0.5"
             ));
         }
         Ok(())

@@ -5,10 +5,12 @@
 //!   default scene (else the first scene), with the node's world transform baked in (normals
 //!   by the inverse transpose). A node with a negative determinant swaps two vertices of each
 //!   triangle, so the front face is counter-clockwise in the output whatever the node did.
-//! - NORMAL (the geometric normal where absent, zero or non-finite), TEXCOORD_0 (zero where
-//!   absent), metallic-roughness materials with KHR_materials_emissive_strength and
-//!   KHR_materials_specular, base-colour and emissive textures decoded to RGBA8,
-//!   KHR_lights_punctual lights, the first perspective camera.
+//! - NORMAL (the geometric normal where absent, zero or non-finite), TEXCOORD_0 and
+//!   TEXCOORD_1 (zero where absent), tangents under normal textures (TANGENT, else
+//!   MikkTSpace), metallic-roughness materials with KHR_materials_emissive_strength and
+//!   KHR_materials_specular, alpha modes, base-colour, metallic-roughness, normal and
+//!   emissive textures decoded to RGBA8 with KHR_texture_transform, KHR_lights_punctual
+//!   lights, the first perspective camera.
 //!
 //! The gltf crate parses the JSON; this module checks what the default scene uses (usage.rs:
 //! an invalid object the scene does not use is a warning, not an error, as in glTF viewers),
@@ -25,6 +27,7 @@ mod container;
 mod materials;
 mod nodes;
 mod primitives;
+mod tangents;
 mod usage;
 
 use std::borrow::Cow;
@@ -47,6 +50,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_lights_punctual",
     "KHR_materials_emissive_strength",
     "KHR_materials_specular",
+    "KHR_texture_transform",
 ];
 
 /// Wall seconds of the loader's stages, in the order they run (`restir render --stats-json`
@@ -155,6 +159,7 @@ pub fn load_slice_timed(
         warnings: Vec::new(),
         default_material: None,
         degenerate: 0,
+        no_tangent_frame: 0,
         skipped_primitives: 0,
         mesh_instances: 0,
     };
@@ -166,6 +171,14 @@ pub fn load_slice_timed(
         warnings.push(format!(
             "{} degenerate (zero-area or non-finite) triangles were dropped",
             loader.degenerate
+        ));
+    }
+    if loader.no_tangent_frame > 0 {
+        warnings.push(format!(
+            "{} triangles under a normal texture have no tangent frame (missing or degenerate \
+             UVs, or zero TANGENT values): their tangents are zero and the normal texture is \
+             not applied there",
+            loader.no_tangent_frame
         ));
     }
     if loader.triangles.is_empty() {
@@ -225,6 +238,9 @@ struct Loader<'a> {
     /// Index of the appended `Material::default()`, once a primitive without material needs it.
     default_material: Option<u32>,
     degenerate: usize,
+    /// Triangles under a normal texture left without tangents (missing or degenerate UVs,
+    /// zero TANGENT values).
+    no_tangent_frame: usize,
     skipped_primitives: usize,
     mesh_instances: usize,
 }

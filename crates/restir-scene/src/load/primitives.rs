@@ -1,10 +1,11 @@
 //! Mesh primitives -> world-space triangles.
 
-use glam::{Mat3, Mat4, Vec2, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use gltf::accessor::Dimensions;
 use gltf::mesh::Mode;
 
 use super::container::mesh_label;
+use super::tangents::{mikktspace, uv_area};
 use super::Loader;
 use crate::error::SceneError;
 use crate::scene::Triangle;
@@ -117,6 +118,17 @@ impl Loader<'_> {
             };
             let normals = optional(gltf::Semantic::Normals, "NORMAL", Dimensions::Vec3)?;
             let uvs = optional(gltf::Semantic::TexCoords(0), "TEXCOORD_0", Dimensions::Vec2)?;
+            let uvs1 = optional(gltf::Semantic::TexCoords(1), "TEXCOORD_1", Dimensions::Vec2)?;
+            // The default material (no material) has no normal texture.
+            let normal_map = primitive
+                .material()
+                .index()
+                .and_then(|m| self.materials.get(m))
+                .and_then(|m| m.normal_texture);
+            let file_tangents = match normal_map {
+                Some(_) => optional(gltf::Semantic::Tangents, "TANGENT", Dimensions::Vec4)?,
+                None => None,
+            };
             let indices = match primitive.indices() {
                 Some(accessor) => {
                     let indices = self
@@ -154,6 +166,71 @@ impl Loader<'_> {
             let Some(triples) = assemble(mode, &indices) else {
                 continue;
             };
+            // Per-corner local tangents of each triple (before any vertex swap), when the
+            // material has a normal texture and a frame can be had.
+            let local_tangents: Option<Vec<[Vec4; 3]>> = match normal_map {
+                None => None,
+                Some(normal_map) => {
+                    let set = normal_map.tex_coord;
+                    let uv_set = if set == 1 { &uvs1 } else { &uvs };
+                    match (file_tangents, uv_set) {
+                        (Some(t), _) => Some(
+                            triples
+                                .iter()
+                                .map(|c| {
+                                    c.map(|i| {
+                                        let i = i as usize * 4;
+                                        Vec4::from_slice(&t[i..i + 4])
+                                    })
+                                })
+                                .collect(),
+                        ),
+                        (None, None) => {
+                            self.warnings.push(format!(
+                                "{label}, primitive {p}: its material's normal texture uses \
+                                 TEXCOORD_{set}, which the primitive lacks, and it has no \
+                                 TANGENT: no tangents, the normal texture is not applied"
+                            ));
+                            None
+                        }
+                        (None, Some(uv_values)) => {
+                            let to_vec3 = |v: &[f32]| -> Vec<Vec3> {
+                                v.chunks_exact(3).map(Vec3::from_slice).collect()
+                            };
+                            let local_positions = to_vec3(&positions);
+                            let local_normals = normals.as_deref().map(to_vec3);
+                            let local_uvs: Vec<Vec2> =
+                                uv_values.chunks_exact(2).map(Vec2::from_slice).collect();
+                            let generated = mikktspace(
+                                &triples,
+                                &local_positions,
+                                local_normals.as_deref(),
+                                &local_uvs,
+                            );
+                            match generated {
+                                Some(mut generated) => {
+                                    // No frame where the UVs are degenerate.
+                                    for (c, t) in triples.iter().zip(&mut generated) {
+                                        let area = uv_area(c.map(|i| local_uvs[i as usize]));
+                                        if area == 0.0 || !area.is_finite() {
+                                            *t = [Vec4::ZERO; 3];
+                                        }
+                                    }
+                                    Some(generated)
+                                }
+                                None => {
+                                    self.warnings.push(format!(
+                                        "{label}, primitive {p}: MikkTSpace could not make \
+                                         tangents (degenerate geometry or UVs): the normal \
+                                         texture is not applied"
+                                    ));
+                                    None
+                                }
+                            }
+                        }
+                    }
+                }
+            };
             let position = |i: u32| {
                 let i = i as usize * 3;
                 world.transform_point3(Vec3::from_slice(&positions[i..i + 3]))
@@ -164,22 +241,30 @@ impl Loader<'_> {
                     (normal_matrix * Vec3::from_slice(&n[i..i + 3])).normalize_or_zero()
                 })
             };
-            let uv = |i: u32| {
-                uvs.as_ref().map_or(Vec2::ZERO, |uv| {
+            let uv_of = |set: &Option<Vec<f32>>, i: u32| {
+                set.as_ref().map_or(Vec2::ZERO, |uv| {
                     let i = i as usize * 2;
                     Vec2::from_slice(&uv[i..i + 2])
                 })
             };
+            // Under a mirroring node the bitangent (w * cross(n, t)) must flip to keep
+            // following the texture's +v: cross(M n, M t) = det(M) M^-T cross(n, t).
+            let sign_flip = if flip { -1.0 } else { 1.0 };
             self.triangles.reserve(triples.len());
-            for mut t in triples {
+            for (k, mut t) in triples.iter().copied().enumerate() {
+                let mut corner_tangents = local_tangents.as_ref().map(|l| l[k]);
                 if flip {
                     t.swap(1, 2);
+                    if let Some(c) = &mut corner_tangents {
+                        c.swap(1, 2);
+                    }
                 }
                 let mut triangle = Triangle {
                     positions: t.map(position),
-                    normals: [Vec3::ZERO; 3],
-                    uvs: t.map(uv),
+                    uvs: t.map(|i| uv_of(&uvs, i)),
+                    uvs1: t.map(|i| uv_of(&uvs1, i)),
                     material,
+                    ..Triangle::default()
                 };
                 let geometric = triangle.geometric_normal();
                 if geometric == Vec3::ZERO {
@@ -190,6 +275,25 @@ impl Loader<'_> {
                     Some(n) if n != Vec3::ZERO => n,
                     _ => geometric,
                 });
+                if let Some(local) = corner_tangents {
+                    let mut frames = [Vec4::ZERO; 3];
+                    for c in 0..3 {
+                        let n = triangle.normals[c];
+                        let t = linear * local[c].truncate();
+                        let t = (t - n * n.dot(t)).normalize_or_zero();
+                        if t != Vec3::ZERO && t.is_finite() {
+                            let w = if local[c].w < 0.0 { -1.0 } else { 1.0 };
+                            frames[c] = t.extend(w * sign_flip);
+                        }
+                    }
+                    if frames.contains(&Vec4::ZERO) {
+                        // A frame for some corners only would switch the map on and off
+                        // across the triangle.
+                        frames = [Vec4::ZERO; 3];
+                        self.no_tangent_frame += 1;
+                    }
+                    triangle.tangents = frames;
+                }
                 self.triangles.push(triangle);
             }
         }

@@ -23,11 +23,12 @@ use crate::error::SceneError;
 ///
 /// Used: the default scene (else the first scene; with no scene, every node that is no other
 /// node's child); the nodes under it; their meshes, cameras and KHR_lights_punctual lights;
-/// the meshes' materials and the POSITION, NORMAL, TEXCOORD_0 and index accessors; the
-/// base-colour and emissive textures of those materials and their images; the buffer views
-/// and buffers all of these read. Not used: animations, skins, samplers' objects (restir
-/// always wraps with REPEAT), other attributes, morph targets, normal, occlusion and
-/// metallic-roughness textures.
+/// the meshes' materials and the POSITION, NORMAL, TEXCOORD_0, TEXCOORD_1 and index
+/// accessors, and TANGENT where the primitive's material has a normal texture; the
+/// base-colour, metallic-roughness, normal and emissive textures of those materials and their
+/// images; the buffer views and buffers all of these read. Not used: animations, skins,
+/// samplers' objects (restir always wraps with REPEAT), other attributes, morph targets,
+/// occlusion textures.
 #[derive(Debug)]
 pub(super) struct Usage {
     /// The nodes the walk starts from, in order.
@@ -163,12 +164,19 @@ impl Usage {
                 if let Some(material) = primitive.material {
                     mark(&mut u.materials, material.value());
                 }
+                // TANGENT only under a normal texture (the only use of tangents).
+                let normal_mapped = primitive
+                    .material
+                    .and_then(|m| root.materials.get(m.value()))
+                    .is_some_and(|m| m.normal_texture.is_some());
                 let read = [
-                    json::mesh::Semantic::Positions,
-                    json::mesh::Semantic::Normals,
-                    json::mesh::Semantic::TexCoords(0),
+                    Some(json::mesh::Semantic::Positions),
+                    Some(json::mesh::Semantic::Normals),
+                    Some(json::mesh::Semantic::TexCoords(0)),
+                    Some(json::mesh::Semantic::TexCoords(1)),
+                    normal_mapped.then_some(json::mesh::Semantic::Tangents),
                 ];
-                for semantic in read {
+                for semantic in read.into_iter().flatten() {
                     if let Some(a) = primitive.attributes.get(&Checked::Valid(semantic)) {
                         mark(&mut u.accessors, a.value());
                     }
@@ -180,11 +188,18 @@ impl Usage {
         }
         for (material, _) in root.materials.iter().zip(&u.materials).filter(|(_, &x)| x) {
             let pbr = &material.pbr_metallic_roughness;
-            for info in [&pbr.base_color_texture, &material.emissive_texture]
-                .into_iter()
-                .flatten()
+            for info in [
+                &pbr.base_color_texture,
+                &pbr.metallic_roughness_texture,
+                &material.emissive_texture,
+            ]
+            .into_iter()
+            .flatten()
             {
                 mark(&mut u.textures, info.index.value());
+            }
+            if let Some(normal) = &material.normal_texture {
+                mark(&mut u.textures, normal.index.value());
             }
         }
         for (texture, _) in root.textures.iter().zip(&u.textures).filter(|(_, &x)| x) {
