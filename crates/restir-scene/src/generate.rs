@@ -15,9 +15,14 @@ use crate::lights::luminance;
 
 mod city;
 mod dense;
+mod spheres;
 
 pub use city::{city, CITY_SEED};
 pub use dense::{dense_stage, SPHERE_TRIANGLES};
+pub use spheres::{
+    sphere_grid, SPHERE_GRID_DIELECTRIC, SPHERE_GRID_GOLD, SPHERE_GRID_ROUGHNESS,
+    SPHERE_GRID_SPHERE_TRIANGLES,
+};
 
 /// Which emitter set [`cornell_box`] hangs under the ceiling.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -372,6 +377,7 @@ pub fn bundled_assets() -> Vec<(&'static str, String)> {
         ),
         ("many-lights.gltf", many_lights_stage().to_gltf_embedded()),
         ("city.gltf", city().to_gltf_embedded()),
+        ("sphere-grid.gltf", sphere_grid().to_gltf_embedded()),
     ]
 }
 

@@ -46,15 +46,16 @@ fn generator_is_deterministic_and_writes_every_file() {
             "cornell-box-4.gltf",
             "cornell-box-13.gltf",
             "many-lights.gltf",
-            "city.gltf"
+            "city.gltf",
+            "sphere-grid.gltf"
         ]
     );
-    // Nothing but the five files (no temporaries left behind).
+    // Nothing but the six files (no temporaries left behind).
     assert_eq!(
         std::fs::read_dir(dir.path().join("assets"))
             .unwrap()
             .count(),
-        5
+        6
     );
     for (path, (_, text)) in written.iter().zip(bundled_assets()) {
         assert_eq!(std::fs::read_to_string(path).unwrap(), text);
@@ -74,6 +75,8 @@ fn expected(name: &str) -> (Option<usize>, usize) {
         "cornell-box-13.gltf" => (Some(26), 512 * 1024),
         "many-lights.gltf" => (Some(800), 512 * 1024),
         "city.gltf" => (None, 1024 * 1024),
+        // 2 emissive quads and a point light.
+        "sphere-grid.gltf" => (Some(5), 128 * 1024),
         _ => panic!("no expectations for {name}"),
     }
 }
@@ -98,21 +101,31 @@ fn assets_are_small_and_load_cleanly_with_one_sided_emitters() {
         if name == "city.gltf" {
             facing.extend([Vec3::Y, Vec3::X, Vec3::NEG_X]);
         }
+        let sphere_grid = name == "sphere-grid.gltf";
         for source in &table.sources {
             let LightSource::Triangle { triangle } = *source else {
-                panic!("{name}: unexpected punctual light");
+                assert!(sphere_grid, "{name}: unexpected punctual light");
+                continue;
             };
             let t = &scene.triangles[triangle as usize];
             let m = &scene.materials[t.material as usize];
             assert!(!m.double_sided, "{name}: emitters are one-sided");
             let n = t.geometric_normal();
-            assert!(
-                facing.iter().any(|f| (n - *f).length() < 1e-5),
-                "{name}: emitter normal {n}"
-            );
+            if sphere_grid {
+                // Tilted towards the grid (at the origin), which lies in front of them.
+                assert!(n.dot(-t.positions[0]) > 0.0, "{name}: emitter normal {n}");
+            } else {
+                assert!(
+                    facing.iter().any(|f| (n - *f).length() < 1e-5),
+                    "{name}: emitter normal {n}"
+                );
+            }
         }
-        // Reflectors are pure Lambert.
+        // Reflectors are pure Lambert (the sphere grid's spheres excepted: its own test).
         for m in scene.materials.iter() {
+            if sphere_grid && !matches!(m.name.as_deref(), Some("floor" | "wall")) {
+                continue;
+            }
             assert_eq!((m.metallic, m.specular_factor), (0.0, 0.0), "{name}: {m:?}");
         }
     }
@@ -454,4 +467,76 @@ fn city_road_is_exposed_reasonably() {
             assert!((0.1..=0.6).contains(&l), "city road at {p}: {l}");
         }
     }
+}
+
+#[test]
+fn sphere_grid_has_the_roughness_metallic_grid_smooth_spheres_and_lights_out_of_view() {
+    use restir_scene::generate::{
+        SPHERE_GRID_DIELECTRIC, SPHERE_GRID_GOLD, SPHERE_GRID_ROUGHNESS,
+        SPHERE_GRID_SPHERE_TRIANGLES,
+    };
+    let text = &bundled_assets()[5].1;
+    let scene = load_asset(text);
+    let spheres: Vec<_> = scene
+        .materials
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| m.name.as_deref().is_some_and(|n| n.contains("roughness")))
+        .collect();
+    assert_eq!(spheres.len(), 12);
+    for (k, (index, m)) in spheres.iter().enumerate() {
+        let (row, col) = (k / 6, k % 6);
+        assert_eq!(m.roughness, SPHERE_GRID_ROUGHNESS[col], "{m:?}");
+        assert_eq!(m.metallic, row as f32, "{m:?}");
+        assert_eq!(m.specular_factor, 1.0, "specularFactor absent: {m:?}");
+        let base = if row == 0 {
+            SPHERE_GRID_DIELECTRIC
+        } else {
+            SPHERE_GRID_GOLD
+        };
+        assert_eq!(m.base_color, base.extend(1.0));
+        assert_eq!(m.emission, Vec3::ZERO);
+        let triangles: Vec<&Triangle> = scene
+            .triangles
+            .iter()
+            .filter(|t| t.material as usize == *index)
+            .collect();
+        assert_eq!(triangles.len(), SPHERE_GRID_SPHERE_TRIANGLES);
+        // Smooth: the shading normals are the sphere's (radial), not the facets'.
+        let centre = Vec3::new(-2.5 + col as f32, 1.5 - row as f32, 0.0);
+        for t in triangles {
+            for (p, n) in t.positions.iter().zip(t.normals) {
+                assert!(((*p - centre).length() - 0.4).abs() < 1e-4);
+                assert!(((*p - centre).normalize() - n).length() < 1e-3, "{n}");
+            }
+        }
+    }
+    // Every sphere in view of a 4:3 image, every emitter out of it.
+    let camera = scene.camera;
+    let tan_y = (0.5 * camera.yfov).tan();
+    let in_view = |p: Vec3| {
+        let d = p - camera.position();
+        let z = d.dot(camera.forward());
+        z > 0.0
+            && d.dot(camera.right()).abs() < z * tan_y * 4.0 / 3.0
+            && d.dot(camera.up()).abs() < z * tan_y
+    };
+    for k in 0..12 {
+        let c = Vec3::new(-2.5 + (k % 6) as f32, 1.5 - (k / 6) as f32, 0.0);
+        for o in [Vec3::X, Vec3::NEG_X, Vec3::Y, Vec3::NEG_Y] {
+            assert!(in_view(c + 0.4 * o), "sphere {k}");
+        }
+    }
+    let table = LightTable::build(&scene);
+    let mut punctual = 0;
+    for source in &table.sources {
+        match *source {
+            LightSource::Triangle { triangle } => {
+                let t = &scene.triangles[triangle as usize];
+                assert!(t.positions.iter().all(|&p| !in_view(p)), "{t:?}");
+            }
+            LightSource::Punctual { .. } => punctual += 1,
+        }
+    }
+    assert_eq!(punctual, 1);
 }

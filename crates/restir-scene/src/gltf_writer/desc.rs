@@ -2,6 +2,8 @@
 
 use glam::{Vec2, Vec3, Vec4};
 
+use crate::scene::AlphaMode;
+
 /// A material as the builder writes it (glTF metallic-roughness + the two extensions restir
 /// reads).
 #[derive(Clone, Debug, PartialEq)]
@@ -13,6 +15,12 @@ pub struct MaterialDesc {
     pub base_color_texture: Option<u32>,
     pub metallic: f32,
     pub roughness: f32,
+    /// metallicRoughnessTexture (B = metalness, G = roughness).
+    pub metallic_roughness_texture: Option<u32>,
+    /// normalTexture.
+    pub normal_texture: Option<u32>,
+    /// normalTexture.scale (written only when not 1).
+    pub normal_scale: f32,
     /// emissiveFactor; glTF wants each component in [0, 1], the strength carries the rest.
     pub emissive_factor: Vec3,
     /// KHR_materials_emissive_strength (written only when not 1).
@@ -21,6 +29,10 @@ pub struct MaterialDesc {
     /// KHR_materials_specular specularFactor (written only when `Some`).
     pub specular_factor: Option<f32>,
     pub double_sided: bool,
+    /// alphaMode (written only when not OPAQUE).
+    pub alpha_mode: AlphaMode,
+    /// alphaCutoff (written only when `Some`).
+    pub alpha_cutoff: Option<f32>,
 }
 
 impl Default for MaterialDesc {
@@ -32,11 +44,16 @@ impl Default for MaterialDesc {
             base_color_texture: None,
             metallic: 1.0,
             roughness: 1.0,
+            metallic_roughness_texture: None,
+            normal_texture: None,
+            normal_scale: 1.0,
             emissive_factor: Vec3::ZERO,
             emissive_strength: 1.0,
             emissive_texture: None,
             specular_factor: None,
             double_sided: false,
+            alpha_mode: AlphaMode::Opaque,
+            alpha_cutoff: None,
         }
     }
 }
@@ -50,6 +67,18 @@ impl MaterialDesc {
             base_color: rgb.extend(1.0),
             metallic: 0.0,
             specular_factor: Some(0.0),
+            ..Self::default()
+        }
+    }
+
+    /// A one-sided metallic-roughness material (not Lambert): base colour `rgb`, the given
+    /// metallic and roughness factors, no KHR_materials_specular (specularFactor 1).
+    pub fn metal_rough(name: &str, rgb: Vec3, metallic: f32, roughness: f32) -> Self {
+        Self {
+            name: Some(name.into()),
+            base_color: rgb.extend(1.0),
+            metallic,
+            roughness,
             ..Self::default()
         }
     }
@@ -87,6 +116,10 @@ pub struct PrimitiveDesc<'a> {
     pub positions: &'a [Vec3],
     pub normals: Option<&'a [Vec3]>,
     pub uvs: Option<&'a [Vec2]>,
+    /// TEXCOORD_1.
+    pub uvs1: Option<&'a [Vec2]>,
+    /// TANGENT (xyz unit tangent, w = +-1 bitangent sign).
+    pub tangents: Option<&'a [Vec4]>,
     /// None: non-indexed.
     pub indices: Option<&'a [u32]>,
     /// None: no material (the glTF default material).
@@ -100,6 +133,8 @@ impl<'a> PrimitiveDesc<'a> {
             positions,
             normals: None,
             uvs: None,
+            uvs1: None,
+            tangents: None,
             indices: Some(indices),
             material: Some(material),
             mode: PrimitiveMode::Triangles,

@@ -10,23 +10,27 @@ mod output;
 
 use std::collections::HashMap;
 
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 use serde_json::{json, Map, Value};
 
 pub use desc::{MaterialDesc, PrimitiveDesc, PrimitiveMode};
+
+use crate::scene::AlphaMode;
 
 /// The bufferViews the builder writes, one per kind of data, in this order in the buffer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum Section {
     Vec3F32,
     Vec2F32,
+    Vec4F32,
     IndicesU16,
     IndicesU32,
     Images,
 }
-const SECTIONS: [Section; 5] = [
+const SECTIONS: [Section; 6] = [
     Section::Vec3F32,
     Section::Vec2F32,
+    Section::Vec4F32,
     Section::IndicesU16,
     Section::IndicesU32,
     Section::Images,
@@ -139,6 +143,16 @@ impl GltfBuilder {
         self.accessor(Section::Vec2F32, &bytes, json)
     }
 
+    fn vec4_accessor(&mut self, values: &[Vec4]) -> u32 {
+        let bytes: Vec<u8> = values
+            .iter()
+            .flat_map(|v| v.to_array())
+            .flat_map(f32::to_le_bytes)
+            .collect();
+        let json = json!({"componentType": 5126, "count": values.len(), "type": "VEC4"});
+        self.accessor(Section::Vec4F32, &bytes, json)
+    }
+
     /// u16 when every index fits below 65535 (the spec reserves the maximum value), else
     /// u32. Identical index lists share one accessor.
     fn index_accessor(&mut self, indices: &[u32]) -> u32 {
@@ -178,7 +192,24 @@ impl GltfBuilder {
         if let Some(t) = m.base_color_texture {
             pbr["baseColorTexture"] = json!({ "index": t });
         }
+        if let Some(t) = m.metallic_roughness_texture {
+            pbr["metallicRoughnessTexture"] = json!({ "index": t });
+        }
         let mut json = json!({ "pbrMetallicRoughness": pbr });
+        if let Some(t) = m.normal_texture {
+            json["normalTexture"] = json!({ "index": t });
+            if m.normal_scale != 1.0 {
+                json["normalTexture"]["scale"] = num(m.normal_scale);
+            }
+        }
+        match m.alpha_mode {
+            AlphaMode::Opaque => {}
+            AlphaMode::Mask => json["alphaMode"] = json!("MASK"),
+            AlphaMode::Blend => json["alphaMode"] = json!("BLEND"),
+        }
+        if let Some(cutoff) = m.alpha_cutoff {
+            json["alphaCutoff"] = num(cutoff);
+        }
         if let Some(name) = &m.name {
             json["name"] = json!(name);
         }
@@ -243,6 +274,12 @@ impl GltfBuilder {
             if let Some(uv) = p.uvs {
                 attributes.insert("TEXCOORD_0".into(), json!(self.vec2_accessor(uv)));
             }
+            if let Some(uv) = p.uvs1 {
+                attributes.insert("TEXCOORD_1".into(), json!(self.vec2_accessor(uv)));
+            }
+            if let Some(t) = p.tangents {
+                attributes.insert("TANGENT".into(), json!(self.vec4_accessor(t)));
+            }
             let mut prim = json!({ "attributes": attributes });
             if let Some(indices) = p.indices {
                 prim["indices"] = json!(self.index_accessor(indices));
@@ -261,6 +298,36 @@ impl GltfBuilder {
         }
         self.meshes.push(mesh);
         self.meshes.len() as u32 - 1
+    }
+
+    /// One mesh per material of `materials`, all drawing the same vertex and index data
+    /// (written once: the meshes share their accessors) with the attributes, indices and mode
+    /// of `primitive` (its `material` is ignored). Returns the meshes, in `materials` order.
+    pub fn mesh_variants(
+        &mut self,
+        name: &str,
+        primitive: &PrimitiveDesc,
+        materials: &[u32],
+    ) -> Vec<u32> {
+        let Some(&first) = materials.first() else {
+            return Vec::new();
+        };
+        let first_mesh = self.mesh_with(
+            Some(name),
+            &[PrimitiveDesc {
+                material: Some(first),
+                ..*primitive
+            }],
+        );
+        let template = self.meshes[first_mesh as usize].clone();
+        let mut meshes = vec![first_mesh];
+        for &m in &materials[1..] {
+            let mut mesh = template.clone();
+            mesh["primitives"][0]["material"] = json!(m);
+            self.meshes.push(mesh);
+            meshes.push(self.meshes.len() as u32 - 1);
+        }
+        meshes
     }
 
     /// A planar quad `corners` (counter-clockwise seen from its front) as two triangles, in

@@ -26,6 +26,7 @@ impl GltfBuilder {
             let (target, stride) = match section {
                 Section::Vec3F32 => (34962, Some(12)),
                 Section::Vec2F32 => (34962, Some(8)),
+                Section::Vec4F32 => (34962, Some(16)),
                 Section::IndicesU16 | Section::IndicesU32 => (34963, None),
                 Section::Images => {
                     // Images get one bufferView each, below.
