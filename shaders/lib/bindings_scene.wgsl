@@ -11,3 +11,9 @@
 @group(0) @binding(7) var<storage, read> texture_infos: array<TextureInfo>;
 // The scene's BVH is one of the two layouts: only the traversal of that layout binds its nodes.
 @group(0) @binding(8) var<storage, read> cwbvh_nodes: array<CwbvhNode>;
+// Per triangle, three vertex tangents (xyz, w the bitangent sign), zero without a normal
+// texture; one zero entry when no material has a normal texture.
+@group(0) @binding(9) var<storage, read> triangle_tangents: array<vec4<f32>>;
+// Per triangle, TEXCOORD_1 as two entries (u0, v0, u1, v1), (u2, v2, -, -); one zero entry
+// when no texture reads TEXCOORD_1.
+@group(0) @binding(10) var<storage, read> triangle_uv1: array<vec4<f32>>;

@@ -36,6 +36,9 @@ fn intersect_leaf(node: BvhNode, ray: ptr<function, Ray>, hit: ptr<function, Hit
         var bary: vec2<f32>;
         let t = intersect_triangle(triangles[node.first + i], *ray, &bary);
         if t < (*ray).tmax {
+            if SPEC_ALPHA_TEST && !alpha_opaque(node.first + i, bary) {
+                continue;
+            }
             (*ray).tmax = t;
             *hit = Hit(node.first + i, t, bary);
             if any_hit {

@@ -5,6 +5,7 @@
 #import math
 #import bindings_scene
 #import texture
+#import material
 
 // Picks a light from two uniforms (the arithmetic of restir_math::AliasTable::sample).
 fn sample_light_index(u_column: f32, u_accept: f32) -> u32 {
@@ -39,10 +40,9 @@ fn triangle_emission(tri_index: u32, bary: vec3<f32>) -> vec3<f32> {
     let tri = triangles[tri_index];
     let material = materials[bitcast<u32>(tri.p0.w)];
     var le = material.emission.rgb;
-    if material.emissive_texture != NO_TEXTURE {
-        let a = triangle_attributes[tri_index];
-        let uv = bary.x * a.uv01.xy + bary.y * a.uv01.zw + bary.z * a.uv2.xy;
-        le *= sample_texture(material.emissive_texture, uv).rgb;
+    let slot = material.emissive_texture;
+    if slot_texture(slot) != NO_TEXTURE {
+        le *= sample_texture(slot_texture(slot), slot_uv(slot, tri_index, bary)).rgb;
     }
     return le;
 }
@@ -70,9 +70,9 @@ fn light_point(light_index: u32, u: f32, v: f32) -> LightPoint {
         lp.area_pdf = 2.0 / len;
         var le = vec3<f32>(light.position.w, light.direction.w, light.intensity.w);
         if light.emissive_texture != NO_TEXTURE {
-            let a = triangle_attributes[light.triangle];
-            let uv = b.x * a.uv01.xy + b.y * a.uv01.zw + b.z * a.uv2.xy;
-            le *= sample_texture(light.emissive_texture, uv).rgb;
+            // The material's slot: its UV set and transform.
+            let slot = materials[bitcast<u32>(triangles[light.triangle].p0.w)].emissive_texture;
+            le *= sample_texture(light.emissive_texture, slot_uv(slot, light.triangle, b)).rgb;
         }
         lp.emission = le;
     }

@@ -5,6 +5,7 @@
 #import types
 #import math
 #import bindings_scene
+#import material
 
 struct Ray {
     origin: vec3<f32>,

@@ -3,7 +3,8 @@
 // member offset against `offset_of!`, so the two cannot drift apart. Shared constants
 // (NO_LIGHT, LIGHT_*, BIAS_*, FLAG_*, limits) come from the generated prelude.
 
-// One world-space triangle, front face counter-clockwise. p0.w holds the material index.
+// One world-space triangle, front face counter-clockwise. p0.w holds the material index;
+// p1.w is 1 when the material is alpha-masked (the traversal's alpha test), else 0.
 struct Triangle {
     p0: vec4<f32>,
     p1: vec4<f32>,
@@ -41,22 +42,33 @@ struct CwbvhNode {
     z: vec4<u32>,
 }
 
-struct Material {
-    base_color: vec4<f32>,      // linear RGBA
-    emission: vec4<f32>,        // linear radiance (emissiveFactor x strength), w unused
-    pbr: vec4<f32>,             // (metallicFactor, roughnessFactor, specularFactor, -)
-    base_color_texture: u32,    // NO_TEXTURE or an index into texture_infos
-    emissive_texture: u32,
-    flags: u32,                 // MATERIAL_DOUBLE_SIDED
-    _pad: u32,
+// A material's texture: which texture (NO_TEXTURE for none), which UV set, and the
+// KHR_texture_transform as the rows of a 2x3 affine matrix.
+struct TextureSlot {
+    row0: vec4<f32>,            // u' = dot(row0.xyz, (u, v, 1)); w: bits of the texture index
+    row1: vec4<f32>,            // v' = dot(row1.xyz, (u, v, 1)); w: bits of the UV set (0, 1)
 }
 
-// An RGBA8 sRGB-encoded texture inside the `texels` array.
+struct Material {
+    base_color: vec4<f32>,      // linear RGBA
+    emission: vec4<f32>,        // linear radiance (emissiveFactor x strength), w: normal scale
+    pbr: vec4<f32>,             // (metallicFactor, roughnessFactor, specularFactor, alphaCutoff)
+    base_color_texture: TextureSlot,        // sRGB RGB, linear alpha
+    emissive_texture: TextureSlot,          // sRGB
+    metallic_roughness_texture: TextureSlot,// linear: G roughness, B metalness
+    normal_texture: TextureSlot,            // linear tangent-space normal
+    flags: u32,                 // MATERIAL_DOUBLE_SIDED | MATERIAL_ALPHA_MASK
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+// An RGBA8 texture inside the `texels` array, with its mip levels after it.
 struct TextureInfo {
     offset: u32,
     width: u32,
     height: u32,
-    _pad: u32,
+    levels: u32,
 }
 
 // A light of the light table. An emissive triangle carries copies of its vertices and its

@@ -17,6 +17,7 @@
 #import bvh
 #import camera
 #import texture
+#import material
 
 const STREAM_PRIMARY: u32 = 0u;
 
@@ -52,15 +53,51 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let ng = normalize(cross(tri.p1.xyz - tri.p0.xyz, tri.p2.xyz - tri.p0.xyz));
     let front = dot(ng, ray.direction) < 0.0;
     let side = select(-1.0, 1.0, front);
-    var ns = b.x * attrs.n0.xyz + b.y * attrs.n1.xyz + b.z * attrs.n2.xyz;
-    ns = normalize(ns) * side;
-    let uv = b.x * attrs.uv01.xy + b.y * attrs.uv01.zw + b.z * attrs.uv2.xy;
+    var ns = normalize(b.x * attrs.n0.xyz + b.y * attrs.n1.xyz + b.z * attrs.n2.xyz);
+
+    // Texture level of detail from the ray cone of the pixel (spread angle 2 tan(fov/2) / H,
+    // width t x spread at the hit), widened by 1 / |cos| on the surface.
+    let e = cross(tri.p1.xyz - tri.p0.xyz, tri.p2.xyz - tri.p0.xyz);
+    let world_area2 = length(e);
+    let spread = 2.0 * frame.camera_position.w / f32(frame.height);
+    let cos_view = max(abs(dot(ng, ray.direction)), 1e-4);
+    let cone_lod = log2(max(hit.t * spread / cos_view, 1e-30));
 
     var albedo = material.base_color.rgb;
-    if material.base_color_texture != NO_TEXTURE {
-        albedo *= sample_texture(material.base_color_texture, uv).rgb;
+    let base_slot = material.base_color_texture;
+    if slot_texture(base_slot) != NO_TEXTURE {
+        albedo *= sample_slot(base_slot, hit.triangle, b, world_area2, cone_lod, true).rgb;
     }
-    var metal_spec = pack2x16unorm(vec2<f32>(material.pbr.x, material.pbr.z));
+    var metallic = material.pbr.x;
+    var roughness = material.pbr.y;
+    let mr_slot = material.metallic_roughness_texture;
+    if slot_texture(mr_slot) != NO_TEXTURE {
+        let mr = sample_slot(mr_slot, hit.triangle, b, world_area2, cone_lod, false);
+        roughness *= mr.g;
+        metallic *= mr.b;
+    }
+    // The normal texture perturbs the interpolated normal in the frame of the interpolated
+    // tangent (re-orthogonalised) and the bitangent sign of the first vertex.
+    let normal_slot = material.normal_texture;
+    if slot_texture(normal_slot) != NO_TEXTURE {
+        let k = 3u * hit.triangle;
+        let t4 = triangle_tangents[k];
+        let t = b.x * t4.xyz + b.y * triangle_tangents[k + 1u].xyz + b.z * triangle_tangents[k + 2u].xyz;
+        let tt = t - ns * dot(ns, t);
+        if dot(tt, tt) > 1e-12 {
+            let tangent = normalize(tt);
+            let bitangent = select(1.0, -1.0, t4.w < 0.0) * cross(ns, tangent);
+            let raw = sample_slot(normal_slot, hit.triangle, b, world_area2, cone_lod, false).xyz;
+            var local = raw * 2.0 - 1.0;
+            local = vec3<f32>(local.xy * material.emission.w, local.z);
+            let mapped = local.x * tangent + local.y * bitangent + local.z * ns;
+            if dot(mapped, mapped) > 1e-12 {
+                ns = normalize(mapped);
+            }
+        }
+    }
+    ns = ns * side;
+    var metal_spec = pack2x16unorm(vec2<f32>(metallic, material.pbr.z));
     if !front && (material.flags & MATERIAL_DOUBLE_SIDED) == 0u {
         albedo = vec3<f32>(0.0);
         metal_spec = 0u;
@@ -68,8 +105,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var emission = vec3<f32>(0.0);
     if front {
         emission = material.emission.rgb;
-        if material.emissive_texture != NO_TEXTURE {
-            emission *= sample_texture(material.emissive_texture, uv).rgb;
+        let slot = material.emissive_texture;
+        if slot_texture(slot) != NO_TEXTURE {
+            emission *= sample_slot(slot, hit.triangle, b, world_area2, cone_lod, true).rgb;
         }
     }
 
@@ -80,7 +118,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     s.geometric_normal = ng * side;
     s.material = material_index;
     s.albedo = albedo;
-    s.roughness = material.pbr.y;
+    s.roughness = roughness;
     s.metal_spec = metal_spec;
     s.emission = emission;
     surfaces[index] = s;

@@ -34,6 +34,9 @@ pub const NO_HIT: u32 = u32::MAX;
 
 /// `Material.flags`.
 pub const MATERIAL_DOUBLE_SIDED: u32 = 1;
+/// Material flag: alpha mode MASK (or BLEND, rendered as MASK): cut out where the base
+/// colour's alpha is below the cutoff.
+pub const MATERIAL_ALPHA_MASK: u32 = 2;
 
 /// `Light.kind`.
 pub const LIGHT_TRIANGLE: u32 = 0;
@@ -83,14 +86,18 @@ pub struct Specialization {
     pub bias_mode: u32,
     pub flags: u32,
     pub bvh: BvhLayout,
+    /// The scene has alpha-masked materials: the traversals test the alpha of the triangles
+    /// they hit (`SPEC_ALPHA_TEST`); without, they carry no trace of the test.
+    pub alpha_test: bool,
 }
 
 impl Specialization {
     /// The prelude lines of this specialization.
     pub fn prelude(&self) -> String {
         format!(
-            "const SPEC_BIAS_MODE: u32 = {}u;\nconst SPEC_FLAGS: u32 = {}u;\n",
-            self.bias_mode, self.flags
+            "const SPEC_BIAS_MODE: u32 = {}u;\nconst SPEC_FLAGS: u32 = {}u;\n\
+             const SPEC_ALPHA_TEST: bool = {};\n",
+            self.bias_mode, self.flags, self.alpha_test
         )
     }
 }
@@ -115,6 +122,7 @@ pub fn shared() -> Vec<(String, Value)> {
         ("NO_TEXTURE", NO_TEXTURE),
         ("NO_HIT", NO_HIT),
         ("MATERIAL_DOUBLE_SIDED", MATERIAL_DOUBLE_SIDED),
+        ("MATERIAL_ALPHA_MASK", MATERIAL_ALPHA_MASK),
         ("LIGHT_TRIANGLE", LIGHT_TRIANGLE),
         ("LIGHT_POINT", LIGHT_POINT),
         ("LIGHT_SPOT", LIGHT_SPOT),

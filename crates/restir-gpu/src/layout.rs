@@ -37,17 +37,32 @@ assert_size!(TriangleAttributes, 80);
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TextureSlot {
+    /// u' = row0.xyz . (u, v, 1); w: bits of the texture index, NO_TEXTURE for none.
+    pub row0: [f32; 4],
+    /// v' = row1.xyz . (u, v, 1); w: bits of the UV set (0 or 1).
+    pub row1: [f32; 4],
+}
+assert_size!(TextureSlot, 32);
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Material {
     pub base_color: [f32; 4],
+    /// Linear radiance; w = normalTexture.scale.
     pub emission: [f32; 4],
-    /// (metallicFactor, roughnessFactor, specularFactor, 0).
+    /// (metallicFactor, roughnessFactor, specularFactor, alphaCutoff).
     pub pbr: [f32; 4],
-    pub base_color_texture: u32,
-    pub emissive_texture: u32,
+    pub base_color_texture: TextureSlot,
+    pub emissive_texture: TextureSlot,
+    pub metallic_roughness_texture: TextureSlot,
+    pub normal_texture: TextureSlot,
     pub flags: u32,
-    pub _pad: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
 }
-assert_size!(Material, 64);
+assert_size!(Material, 192);
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -55,7 +70,9 @@ pub struct TextureInfo {
     pub offset: u32,
     pub width: u32,
     pub height: u32,
-    pub _pad: u32,
+    /// Mip levels, stored one after the other from `offset`, each half the last (rounded
+    /// down, at least 1).
+    pub levels: u32,
 }
 assert_size!(TextureInfo, 16);
 
@@ -233,9 +250,12 @@ mod tests {
         check_layout!(m, "Material", Material, [
             "base_color" => base_color, "emission" => emission, "pbr" => pbr,
             "base_color_texture" => base_color_texture, "emissive_texture" => emissive_texture,
-            "flags" => flags, "_pad" => _pad]);
+            "metallic_roughness_texture" => metallic_roughness_texture,
+            "normal_texture" => normal_texture, "flags" => flags, "_pad0" => _pad0,
+            "_pad1" => _pad1, "_pad2" => _pad2]);
+        check_layout!(m, "TextureSlot", TextureSlot, ["row0" => row0, "row1" => row1]);
         check_layout!(m, "TextureInfo", TextureInfo,
-            ["offset" => offset, "width" => width, "height" => height, "_pad" => _pad]);
+            ["offset" => offset, "width" => width, "height" => height, "levels" => levels]);
         check_layout!(m, "Light", Light, [
             "kind" => kind, "triangle" => triangle, "pmf" => pmf,
             "emissive_texture" => emissive_texture,

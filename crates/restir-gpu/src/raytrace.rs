@@ -140,6 +140,7 @@ impl RayTracer {
                 query.entry(),
                 &Specialization {
                     bvh: self.host.scene.bvh.layout,
+                    alpha_test: self.host.scene.alpha_test,
                     ..Default::default()
                 },
                 &dynamic_uniform,

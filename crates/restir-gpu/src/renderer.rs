@@ -220,6 +220,7 @@ impl Renderer {
             bias_mode: bias_code(restir.bias),
             flags,
             bvh: BvhLayout::default(),
+            alpha_test: false,
         }
     }
 
@@ -254,6 +255,7 @@ impl Renderer {
         let scene = &self.scene;
         let spec = Specialization {
             bvh: scene.bvh.layout,
+            alpha_test: scene.alpha_test,
             ..Self::specialization(s, iteration)
         };
         let steps = schedule::schedule(s, iteration);

@@ -7,7 +7,9 @@
 
 use glam::Vec3;
 use restir_bvh::{BuildQuality, BvhLayout, GpuBvh};
-use restir_scene::{lights::LightSource, lights::LightTable, PunctualKind, Scene};
+use restir_scene::{
+    lights::LightSource, lights::LightTable, AlphaMode, PunctualKind, Scene, TextureRef,
+};
 use wgpu::util::DeviceExt;
 
 use crate::{
@@ -34,6 +36,8 @@ pub struct SceneBuffers {
     pub bvh: GpuBvh,
     /// Triangles in GPU (BVH) order, positions only: for CPU reference traversal.
     pub gpu_triangles: Vec<[Vec3; 3]>,
+    /// Some material is alpha-masked: the traversals are compiled with the alpha test.
+    pub alpha_test: bool,
 }
 
 /// Host-side arrays, ready to upload. Separate from the upload so it can be tested on the CPU.
@@ -45,8 +49,34 @@ pub struct SceneArrays {
     pub alias: Vec<layout::AliasEntry>,
     pub texels: Vec<u32>,
     pub texture_infos: Vec<layout::TextureInfo>,
+    /// Three per triangle when some material has a normal texture, else empty.
+    pub tangents: Vec<[f32; 4]>,
+    /// Two per triangle when some texture reads TEXCOORD_1, else empty.
+    pub uv1: Vec<[f32; 4]>,
     pub scene_scale: f32,
     pub bvh: GpuBvh,
+    pub alpha_test: bool,
+}
+
+/// The GPU slot of a material's texture reference.
+fn texture_slot(t: Option<&TextureRef>) -> layout::TextureSlot {
+    match t {
+        None => layout::TextureSlot {
+            row0: [1.0, 0.0, 0.0, f32::from_bits(constants::NO_TEXTURE)],
+            row1: [0.0, 1.0, 0.0, f32::from_bits(0)],
+        },
+        Some(t) => {
+            let [r0, r1] = t.transform.matrix();
+            layout::TextureSlot {
+                row0: v4(r0, f32::from_bits(t.texture)),
+                row1: v4(r1, f32::from_bits(t.tex_coord.min(1))),
+            }
+        }
+    }
+}
+
+fn is_masked(m: &restir_scene::Material) -> bool {
+    m.alpha_mode != AlphaMode::Opaque
 }
 
 fn v4(v: Vec3, w: f32) -> [f32; 4] {
@@ -78,6 +108,21 @@ impl SceneArrays {
                 }
             }
         }
+        let texture_refs = |m: &restir_scene::Material| {
+            [
+                m.base_color_texture,
+                m.emissive_texture,
+                m.metallic_roughness_texture,
+                m.normal_texture,
+            ]
+        };
+        let needs_tangents = scene.materials.iter().any(|m| m.normal_texture.is_some());
+        let needs_uv1 = scene
+            .materials
+            .iter()
+            .any(|m| texture_refs(m).iter().flatten().any(|t| t.tex_coord == 1));
+        let mut tangents = Vec::new();
+        let mut uv1 = Vec::new();
         let mut triangles = Vec::with_capacity(bvh.order.len());
         let mut attributes = Vec::with_capacity(bvh.order.len());
         let mut scene_scale = 0.0f32;
@@ -86,12 +131,24 @@ impl SceneArrays {
             for p in t.positions {
                 scene_scale = scene_scale.max(p.abs().max_element());
             }
+            let masked = scene
+                .materials
+                .get(t.material as usize)
+                .is_some_and(is_masked);
             triangles.push(layout::Triangle {
                 p0: t.positions[0].to_array(),
                 material: t.material,
-                p1: v4(t.positions[1], 0.0),
+                p1: v4(t.positions[1], if masked { 1.0 } else { 0.0 }),
                 p2: v4(t.positions[2], 0.0),
             });
+            if needs_tangents {
+                tangents.extend(t.tangents.map(|v| v.to_array()));
+            }
+            if needs_uv1 {
+                let u = t.uvs1;
+                uv1.push([u[0].x, u[0].y, u[1].x, u[1].y]);
+                uv1.push([u[2].x, u[2].y, 0.0, 0.0]);
+            }
             attributes.push(layout::TriangleAttributes {
                 n0: v4(t.normals[0], 0.0),
                 n1: v4(t.normals[1], 0.0),
@@ -111,23 +168,28 @@ impl SceneArrays {
             .iter()
             .map(|m| layout::Material {
                 base_color: m.base_color.to_array(),
-                emission: v4(m.emission, 0.0),
+                emission: v4(m.emission, m.normal_scale),
                 pbr: [
                     m.metallic.clamp(0.0, 1.0),
                     m.roughness.clamp(0.0, 1.0),
                     m.specular_factor.clamp(0.0, 1.0),
-                    0.0,
+                    // BLEND renders as MASK at 0.5 (the loader warns).
+                    if m.alpha_mode == AlphaMode::Mask {
+                        m.alpha_cutoff
+                    } else {
+                        0.5
+                    },
                 ],
-                base_color_texture: m
-                    .base_color_texture
-                    .map(|t| t.texture)
-                    .unwrap_or(constants::NO_TEXTURE),
-                emissive_texture: m
-                    .emissive_texture
-                    .map(|t| t.texture)
-                    .unwrap_or(constants::NO_TEXTURE),
+                base_color_texture: texture_slot(m.base_color_texture.as_ref()),
+                emissive_texture: texture_slot(m.emissive_texture.as_ref()),
+                metallic_roughness_texture: texture_slot(m.metallic_roughness_texture.as_ref()),
+                normal_texture: texture_slot(m.normal_texture.as_ref()),
                 flags: if m.double_sided {
                     constants::MATERIAL_DOUBLE_SIDED
+                } else {
+                    0
+                } | if is_masked(m) {
+                    constants::MATERIAL_ALPHA_MASK
                 } else {
                     0
                 },
@@ -195,16 +257,29 @@ impl SceneArrays {
             })
             .unwrap_or_default();
 
+        // Mip chains filtered in linear light for the textures that hold colour (base colour,
+        // emission), in the stored values for data (metallic-roughness, normals).
+        let mut srgb = vec![false; scene.textures.len()];
+        for m in &scene.materials {
+            for t in [m.base_color_texture, m.emissive_texture].iter().flatten() {
+                if let Some(s) = srgb.get_mut(t.texture as usize) {
+                    *s = true;
+                }
+            }
+        }
         let mut texels = Vec::new();
         let mut texture_infos = Vec::new();
-        for t in &scene.textures {
+        for (t, &srgb) in scene.textures.iter().zip(&srgb) {
+            let chain = t.mip_chain(srgb);
             texture_infos.push(layout::TextureInfo {
                 offset: texels.len() as u32,
                 width: t.width,
                 height: t.height,
-                _pad: 0,
+                levels: chain.len() as u32,
             });
-            texels.extend(t.texels.iter().map(|&c| u32::from_le_bytes(c)));
+            for level in &chain {
+                texels.extend(level.texels.iter().map(|&c| u32::from_le_bytes(c)));
+            }
         }
 
         Self {
@@ -215,8 +290,11 @@ impl SceneArrays {
             alias,
             texels,
             texture_infos,
+            tangents,
+            uv1,
             scene_scale,
             bvh,
+            alpha_test: scene.materials.iter().any(is_masked),
         }
     }
 }
@@ -296,6 +374,11 @@ impl SceneBuffers {
                 Res::TextureInfos,
                 upload(ctx, "texture_infos", &arrays.texture_infos)?,
             ),
+            (
+                Res::TriangleTangents,
+                upload(ctx, "triangle_tangents", &arrays.tangents)?,
+            ),
+            (Res::TriangleUv1, upload(ctx, "triangle_uv1", &arrays.uv1)?),
         ];
         let gpu_triangles = arrays
             .bvh
@@ -315,6 +398,7 @@ impl SceneBuffers {
             scene_scale: arrays.scene_scale,
             bvh: arrays.bvh,
             gpu_triangles,
+            alpha_test: arrays.alpha_test,
         })
     }
 }

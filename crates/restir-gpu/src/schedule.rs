@@ -30,6 +30,8 @@ pub enum Res {
     AliasTable,
     Texels,
     TextureInfos,
+    TriangleTangents,
+    TriangleUv1,
     FrameUniforms,
     Surfaces,
     PreviousSurfaces,
@@ -61,6 +63,7 @@ impl Res {
             Res::AliasTable => (ResourceKind::Storage, size(size_of::<AliasEntry>())),
             Res::Texels => (ResourceKind::Storage, 4),
             Res::TextureInfos => (ResourceKind::Storage, size(size_of::<TextureInfo>())),
+            Res::TriangleTangents | Res::TriangleUv1 => (ResourceKind::Storage, 16),
             Res::FrameUniforms => (
                 ResourceKind::Uniform { dynamic: true },
                 size(size_of::<FrameUniforms>()),
@@ -95,6 +98,8 @@ impl Res {
                 | Res::AliasTable
                 | Res::Texels
                 | Res::TextureInfos
+                | Res::TriangleTangents
+                | Res::TriangleUv1
                 | Res::FrameUniforms
                 | Res::PreviousSurfaces
                 | Res::Accumulators
@@ -117,6 +122,8 @@ pub fn default_resource(name: &str) -> Option<Res> {
         "alias_table" => Res::AliasTable,
         "texels" => Res::Texels,
         "texture_infos" => Res::TextureInfos,
+        "triangle_tangents" => Res::TriangleTangents,
+        "triangle_uv1" => Res::TriangleUv1,
         "frame" => Res::FrameUniforms,
         "surfaces" => Res::Surfaces,
         "previous_surfaces" => Res::PreviousSurfaces,

@@ -23,7 +23,7 @@ macro_rules! wgsl_table {
 pub const LIBRARY: &[(&str, &str)] = wgsl_table!("lib":
     "types", "math", "rng", "bindings_scene", "bindings_frame", "bindings_reservoirs", "ray",
     "bvh2", "cwbvh", "bvh",
-    "texture", "brdf", "lights", "shading", "bsdf_sampling", "camera", "reservoir", "mis", "resampling",
+    "texture", "material", "brdf", "lights", "shading", "bsdf_sampling", "camera", "reservoir", "mis", "resampling",
 );
 
 /// Test kernels, `shaders/tests/*.wgsl`: the GPU side of the GPU-vs-CPU kernel tests.
@@ -155,14 +155,17 @@ mod tests {
     #[test]
     fn every_pass_composes_and_validates_with_every_bvh_layout() {
         for bvh in restir_bvh::BvhLayout::ALL {
-            let spec = Specialization {
-                bvh,
-                ..Default::default()
-            };
-            for pass in crate::passes::ALL {
-                let wgsl = compose_specialized(pass.name, pass.source, &spec).unwrap();
-                if let Err(e) = validate(pass.name, &wgsl) {
-                    panic!("{bvh}: {e}");
+            for alpha_test in [false, true] {
+                let spec = Specialization {
+                    bvh,
+                    alpha_test,
+                    ..Default::default()
+                };
+                for pass in crate::passes::ALL {
+                    let wgsl = compose_specialized(pass.name, pass.source, &spec).unwrap();
+                    if let Err(e) = validate(pass.name, &wgsl) {
+                        panic!("{bvh}, alpha test {alpha_test}: {e}");
+                    }
                 }
             }
         }
