@@ -172,6 +172,10 @@ pub struct RenderArgs {
     /// Also write a tonemapped sRGB PNG preview.
     #[arg(long)]
     pub png: Option<PathBuf>,
+    /// Render a scene without any light unlit (black but for what it emits) instead of
+    /// adding a directional light from above left of the camera.
+    #[arg(long)]
+    pub no_default_light: bool,
     /// Add albedo, normal and depth layers to the EXR.
     #[arg(long)]
     pub aovs: bool,

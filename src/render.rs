@@ -3,8 +3,9 @@
 use std::{collections::BTreeMap, io::IsTerminal, sync::Arc, time::Instant};
 
 use anyhow::Result;
+use glam::Vec3;
 use restir_gpu::{GpuContext, RenderSettings, Renderer};
-use restir_scene::lights::LightTable;
+use restir_scene::{lights::LightTable, PunctualKind, PunctualLight};
 use serde::Serialize;
 
 use crate::{args::RenderArgs, output, scene};
@@ -87,14 +88,33 @@ fn progress_bar(len: u32) -> Option<indicatif::ProgressBar> {
     })
 }
 
+/// Irradiance of the directional light added to a scene without lights.
+const DEFAULT_LIGHT_IRRADIANCE: f32 = 3.0;
+
 /// The `render` subcommand.
 pub fn run(args: RenderArgs) -> Result<()> {
     let settings = args.settings()?;
 
     let t0 = Instant::now();
-    let (scene, times) = scene::load_scene_timed(args.scene.as_deref())?;
+    let (mut scene, times) = scene::load_scene_timed(args.scene.as_deref())?;
     let t_lights = Instant::now();
-    let lights = LightTable::build(&scene);
+    let mut lights = LightTable::build(&scene);
+    if lights.is_empty() && !args.no_default_light {
+        // A viewer lights a scene without lights; a black image helps no one.
+        let c = scene.camera;
+        scene.punctual_lights.push(PunctualLight {
+            kind: PunctualKind::Directional,
+            position: Vec3::ZERO,
+            direction: (c.forward() - 0.6 * c.up() - 0.4 * c.right()).normalize(),
+            intensity: Vec3::splat(DEFAULT_LIGHT_IRRADIANCE),
+        });
+        eprintln!(
+            "warning: the scene has no lights: added a directional light from above left of \
+             the camera (irradiance {DEFAULT_LIGHT_IRRADIANCE}); --no-default-light renders it \
+             unlit"
+        );
+        lights = LightTable::build(&scene);
+    }
     let load_parts = LoadParts {
         read: times.read,
         parse: times.parse,
