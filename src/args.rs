@@ -172,10 +172,12 @@ pub struct RenderArgs {
     /// Also write a tonemapped sRGB PNG preview.
     #[arg(long)]
     pub png: Option<PathBuf>,
-    /// Render a scene without any light unlit (black but for what it emits) instead of
-    /// adding a directional light from above left of the camera.
-    #[arg(long)]
-    pub no_default_light: bool,
+    /// A directional light from above left of the camera, as viewers light a model: auto (only
+    /// when the scene has no light at all), on (also beside the scene's lights, e.g. for a
+    /// model whose only light is a faint emissive texture) or off (a scene without lights
+    /// renders black but for what it emits).
+    #[arg(long, value_enum, default_value_t = DefaultLight::Auto)]
+    pub default_light: DefaultLight,
     /// Add albedo, normal and depth layers to the EXR.
     #[arg(long)]
     pub aovs: bool,
@@ -297,4 +299,12 @@ mod tests {
         assert!(settings(&["--method=nee", "--neighbors=1000"]).is_err());
         assert!(settings(&["--time-budget=0"]).is_err());
     }
+}
+
+/// When `restir render` adds its default light.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum DefaultLight {
+    Auto,
+    On,
+    Off,
 }

@@ -8,7 +8,10 @@ use restir_gpu::{GpuContext, RenderSettings, Renderer};
 use restir_scene::{lights::LightTable, PunctualKind, PunctualLight};
 use serde::Serialize;
 
-use crate::{args::RenderArgs, output, scene};
+use crate::{
+    args::{DefaultLight, RenderArgs},
+    output, scene,
+};
 
 /// What `--stats-json` writes.
 #[derive(Serialize)]
@@ -25,6 +28,8 @@ struct Stats<'a> {
     adapter: String,
     triangles: u32,
     lights: u32,
+    /// Pixels of the image with a NaN or infinite channel (0 unless something is wrong).
+    non_finite_pixels: usize,
     scene: String,
     output: String,
     settings: &'a RenderSettings,
@@ -99,7 +104,12 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let (mut scene, times) = scene::load_scene_timed(args.scene.as_deref())?;
     let t_lights = Instant::now();
     let mut lights = LightTable::build(&scene);
-    if lights.is_empty() && !args.no_default_light {
+    let add_light = match args.default_light {
+        DefaultLight::Auto => lights.is_empty(),
+        DefaultLight::On => true,
+        DefaultLight::Off => false,
+    };
+    if add_light {
         // A viewer lights a scene without lights; a black image helps no one.
         let c = scene.camera;
         scene.punctual_lights.push(PunctualLight {
@@ -108,11 +118,13 @@ pub fn run(args: RenderArgs) -> Result<()> {
             direction: (c.forward() - 0.6 * c.up() - 0.4 * c.right()).normalize(),
             intensity: Vec3::splat(DEFAULT_LIGHT_IRRADIANCE),
         });
-        eprintln!(
-            "warning: the scene has no lights: added a directional light from above left of \
-             the camera (irradiance {DEFAULT_LIGHT_IRRADIANCE}); --no-default-light renders it \
-             unlit"
-        );
+        if lights.is_empty() {
+            eprintln!(
+                "warning: the scene has no lights: added a directional light from above left \
+                 of the camera (irradiance {DEFAULT_LIGHT_IRRADIANCE}); --default-light off \
+                 renders it unlit"
+            );
+        }
         lights = LightTable::build(&scene);
     }
     let load_parts = LoadParts {
@@ -202,6 +214,11 @@ pub fn run(args: RenderArgs) -> Result<()> {
             adapter: ctx.adapter_description(),
             triangles: renderer.scene.triangle_count,
             lights: renderer.scene.light_count,
+            non_finite_pixels: out
+                .mean
+                .iter()
+                .filter(|p| !p.iter().all(|c| c.is_finite()))
+                .count(),
             scene: scene::scene_name(args.scene.as_deref()),
             output: args.output.display().to_string(),
             settings: &settings,

@@ -57,7 +57,7 @@ pub(super) fn uv_sphere(slices: u32, stacks: u32) -> (Vec<Vec3>, Vec<u32>) {
 /// are. Lit by two one-sided emissive quads out of the camera's view (a warm 1.6 x 0.8 m one
 /// above and in front of the grid, tilted towards it; a cool 0.6 x 1.2 m one on the left)
 /// and a point light above the right. Camera at (0, 1.2, 7) looking at (0, 1, 0), yfov
-/// 40 degrees (the grid fits a 4:3 or wider image).
+/// 55 degrees (the grid fits a square image).
 pub fn sphere_grid() -> GltfBuilder {
     let mut b = GltfBuilder::new();
     let v = Vec3::new;
@@ -134,7 +134,7 @@ pub fn sphere_grid() -> GltfBuilder {
         Mat4::from_translation(v(2.5, 3.2, 2.5)),
     );
     b.camera(
-        40f32.to_radians(),
+        55f32.to_radians(),
         look_at(v(0.0, 1.2, 7.0), v(0.0, 1.0, 0.0), Vec3::Y),
     );
     b
