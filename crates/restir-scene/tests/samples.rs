@@ -535,7 +535,7 @@ fn missing_or_degenerate_uvs_give_zero_tangents_and_a_warning() {
         scene
             .warnings
             .iter()
-            .any(|w| w.starts_with("2 triangles under a normal texture have no tangent frame")),
+            .any(|w| w.contains("degenerate") && w.contains("normal texture is not applied")),
         "{:?}",
         scene.warnings
     );
@@ -627,4 +627,48 @@ fn unsupported_required_extensions_still_fail() {
         msg.contains("extension(s) KHR_mesh_quantization, which"),
         "{msg}"
     );
+}
+
+#[test]
+fn mikktspace_survives_non_finite_and_repeated_vertices() {
+    let mut b = GltfBuilder::new();
+    let t = b.texture_png(&tiny_png());
+    let m = b.material(&MaterialDesc {
+        normal_texture: Some(t),
+        ..MaterialDesc::diffuse("bumpy", Vec3::splat(0.5))
+    });
+    let positions = [
+        Vec3::ZERO,
+        Vec3::X,
+        Vec3::new(f32::NAN, 1.0, 0.0),
+        Vec3::Y,
+        Vec3::new(1e30, 1e30, 0.0),
+    ];
+    let uvs = [
+        Vec2::ZERO,
+        Vec2::X,
+        Vec2::ONE,
+        Vec2::new(f32::INFINITY, 0.0),
+        Vec2::Y,
+    ];
+    let indices = [0, 1, 2, 0, 2, 3, 0, 0, 0, 1, 4, 3, 0, 1, 3, 3, 3, 4];
+    let mesh = b.mesh_with(
+        None,
+        &[PrimitiveDesc {
+            uvs: Some(&uvs),
+            ..PrimitiveDesc::triangles(&positions, &indices, m)
+        }],
+    );
+    b.node(None, Some(mesh), Mat4::IDENTITY);
+    // The NaN and infinity are in the binary buffer (POSITION's min/max become null in the
+    // JSON). Accepted or not, the file must not panic MikkTSpace or the loader, and every
+    // tangent that comes out is finite.
+    let scene = load_slice(&b.to_glb(), None);
+    if let Ok(scene) = scene {
+        for t in &scene.triangles {
+            for tangent in t.tangents {
+                assert!(tangent == Vec4::ZERO || tangent.is_finite(), "{tangent}");
+            }
+        }
+    }
 }
