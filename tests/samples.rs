@@ -34,14 +34,21 @@ fn models() -> Vec<PathBuf> {
 #[test]
 fn every_sample_model_renders_to_finite_pixels() {
     let models = models();
-    assert_eq!(models.len(), 9, "8 sample models and the sphere grid: {models:?}");
+    assert_eq!(
+        models.len(),
+        9,
+        "8 sample models and the sphere grid: {models:?}"
+    );
     for path in models {
         let t0 = Instant::now();
         let scene = restir_scene::load_path(&path).unwrap();
         let load = t0.elapsed().as_secs_f64();
         let lights = LightTable::build(&scene);
         if path.ends_with("WaterBottle.gltf") {
-            assert!(!lights.is_empty(), "WaterBottle's emissive texture lights it");
+            assert!(
+                !lights.is_empty(),
+                "WaterBottle's emissive texture lights it"
+            );
             assert!(load < 5.0, "{path:?} loads in {load:.1} s");
         }
         let mut renderer = Renderer::new(common::gpu(), &scene, &lights).unwrap();
