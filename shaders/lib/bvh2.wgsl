@@ -36,7 +36,7 @@ fn intersect_leaf(node: BvhNode, ray: ptr<function, Ray>, hit: ptr<function, Hit
         var bary: vec2<f32>;
         let t = intersect_triangle(triangles[node.first + i], *ray, &bary);
         if t < (*ray).tmax {
-            if SPEC_ALPHA_TEST && !alpha_opaque(node.first + i, bary) {
+            if scene_has_alpha_test() && !alpha_opaque(node.first + i, bary) {
                 continue;
             }
             (*ray).tmax = t;

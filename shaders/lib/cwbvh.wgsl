@@ -117,7 +117,7 @@ fn traverse(ray_in: Ray, any_hit: bool) -> Hit {
             var bary: vec2<f32>;
             let t = intersect_triangle_at(index, ray, &bary);
             if t < ray.tmax {
-                if SPEC_ALPHA_TEST && !alpha_opaque(index, bary) {
+                if scene_has_alpha_test() && !alpha_opaque(index, bary) {
                     continue;
                 }
                 ray.tmax = t;

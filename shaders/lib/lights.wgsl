@@ -41,7 +41,7 @@ fn triangle_emission(tri_index: u32, bary: vec3<f32>) -> vec3<f32> {
     let material = materials[bitcast<u32>(tri.p0.w)];
     var le = material.emission.rgb;
     let slot = material.emissive_texture;
-    if slot_texture(slot) != NO_TEXTURE {
+    if scene_has_textures() && slot_texture(slot) != NO_TEXTURE {
         le *= sample_texture(slot_texture(slot), slot_uv(slot, tri_index, bary)).rgb;
     }
     return le;
@@ -69,7 +69,7 @@ fn light_point(light_index: u32, u: f32, v: f32) -> LightPoint {
         lp.normal = c / len;
         lp.area_pdf = 2.0 / len;
         var le = vec3<f32>(light.position.w, light.direction.w, light.intensity.w);
-        if light.emissive_texture != NO_TEXTURE {
+        if scene_has_textures() && light.emissive_texture != NO_TEXTURE {
             // The material's slot: its UV set and transform.
             let slot = materials[bitcast<u32>(triangles[light.triangle].p0.w)].emissive_texture;
             le *= sample_texture(light.emissive_texture, slot_uv(slot, light.triangle, b)).rgb;

@@ -6,6 +6,17 @@
 #import bindings_scene
 #import texture
 
+// Whether the pipeline is compiled for a scene with textures (SPEC_SCENE): a texture lookup
+// behind a branch never taken still costs on lavapipe, so untextured scenes compile none.
+fn scene_has_textures() -> bool {
+    return (SPEC_SCENE & SCENE_TEXTURES) != 0u;
+}
+
+// Whether the traversals test alpha (the scene has alpha-masked materials).
+fn scene_has_alpha_test() -> bool {
+    return (SPEC_SCENE & SCENE_ALPHA_TEST) != 0u;
+}
+
 fn slot_texture(slot: TextureSlot) -> u32 {
     return bitcast<u32>(slot.row0.w);
 }

@@ -36,10 +36,11 @@ fn contribution_at(s: Surface, light_index: u32, lp: LightPoint) -> Contribution
     let cos_s = dot(s.normal, inc.wi);
     let cos_g = dot(s.geometric_normal, inc.wi);
     if cos_s > 0.0 && cos_g > 0.0 {
-        let m = surface_material(s);
-        var f = m.base_color * INV_PI;
-        if !is_lambert(m) {
-            f = brdf_eval(m, s.normal, view_direction(s), inc.wi);
+        // metal_spec == 0: metallic 0 and specularFactor 0, pure Lambert (the bundled scenes),
+        // tested before anything is unpacked: the reuse passes evaluate this many times.
+        var f = s.albedo * INV_PI;
+        if s.metal_spec != 0u {
+            f = brdf_eval(surface_material(s), s.normal, view_direction(s), inc.wi);
         }
         c.value = f * inc.radiance * cos_s;
     }

@@ -37,6 +37,12 @@ pub const MATERIAL_DOUBLE_SIDED: u32 = 1;
 /// Material flag: alpha mode MASK (or BLEND, rendered as MASK): cut out where the base
 /// colour's alpha is below the cutoff.
 pub const MATERIAL_ALPHA_MASK: u32 = 2;
+/// Scene feature bits of [`Specialization::scene`]: some material is alpha-masked.
+pub const SCENE_ALPHA_TEST: u32 = 1;
+/// Some material has a texture.
+pub const SCENE_TEXTURES: u32 = 2;
+/// Every scene feature bit.
+pub const SCENE_ALL: u32 = SCENE_ALPHA_TEST | SCENE_TEXTURES;
 
 /// `Light.kind`.
 pub const LIGHT_TRIANGLE: u32 = 0;
@@ -86,9 +92,11 @@ pub struct Specialization {
     pub bias_mode: u32,
     pub flags: u32,
     pub bvh: BvhLayout,
-    /// The scene has alpha-masked materials: the traversals test the alpha of the triangles
-    /// they hit (`SPEC_ALPHA_TEST`); without, they carry no trace of the test.
-    pub alpha_test: bool,
+    /// What the scene needs compiled in (`SPEC_SCENE`, SCENE_* bits): the alpha test of the
+    /// traversals, texture lookups. Without a bit, the shaders carry no trace of the feature:
+    /// on lavapipe even a branch never taken costs (measured: the texture lookups of
+    /// primary_rays, never executed on the untextured stage, made the pass 1.5x slower).
+    pub scene: u32,
 }
 
 impl Specialization {
@@ -96,8 +104,8 @@ impl Specialization {
     pub fn prelude(&self) -> String {
         format!(
             "const SPEC_BIAS_MODE: u32 = {}u;\nconst SPEC_FLAGS: u32 = {}u;\n\
-             const SPEC_ALPHA_TEST: bool = {};\n",
-            self.bias_mode, self.flags, self.alpha_test
+             const SPEC_SCENE: u32 = {}u;\n",
+            self.bias_mode, self.flags, self.scene
         )
     }
 }
@@ -123,6 +131,8 @@ pub fn shared() -> Vec<(String, Value)> {
         ("NO_HIT", NO_HIT),
         ("MATERIAL_DOUBLE_SIDED", MATERIAL_DOUBLE_SIDED),
         ("MATERIAL_ALPHA_MASK", MATERIAL_ALPHA_MASK),
+        ("SCENE_ALPHA_TEST", SCENE_ALPHA_TEST),
+        ("SCENE_TEXTURES", SCENE_TEXTURES),
         ("LIGHT_TRIANGLE", LIGHT_TRIANGLE),
         ("LIGHT_POINT", LIGHT_POINT),
         ("LIGHT_SPOT", LIGHT_SPOT),

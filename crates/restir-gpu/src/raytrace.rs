@@ -140,7 +140,7 @@ impl RayTracer {
                 query.entry(),
                 &Specialization {
                     bvh: self.host.scene.bvh.layout,
-                    alpha_test: self.host.scene.alpha_test,
+                    scene: self.host.scene.features,
                     ..Default::default()
                 },
                 &dynamic_uniform,

@@ -220,7 +220,7 @@ impl Renderer {
             bias_mode: bias_code(restir.bias),
             flags,
             bvh: BvhLayout::default(),
-            alpha_test: false,
+            scene: 0,
         }
     }
 
@@ -255,7 +255,7 @@ impl Renderer {
         let scene = &self.scene;
         let spec = Specialization {
             bvh: scene.bvh.layout,
-            alpha_test: scene.alpha_test,
+            scene: scene.features,
             ..Self::specialization(s, iteration)
         };
         let steps = schedule::schedule(s, iteration);

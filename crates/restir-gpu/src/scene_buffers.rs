@@ -36,8 +36,8 @@ pub struct SceneBuffers {
     pub bvh: GpuBvh,
     /// Triangles in GPU (BVH) order, positions only: for CPU reference traversal.
     pub gpu_triangles: Vec<[Vec3; 3]>,
-    /// Some material is alpha-masked: the traversals are compiled with the alpha test.
-    pub alpha_test: bool,
+    /// The scene's feature bits (SCENE_*): what its pipelines are compiled with.
+    pub features: u32,
 }
 
 /// Host-side arrays, ready to upload. Separate from the upload so it can be tested on the CPU.
@@ -55,7 +55,7 @@ pub struct SceneArrays {
     pub uv1: Vec<[f32; 4]>,
     pub scene_scale: f32,
     pub bvh: GpuBvh,
-    pub alpha_test: bool,
+    pub features: u32,
 }
 
 /// The GPU slot of a material's texture reference.
@@ -294,7 +294,19 @@ impl SceneArrays {
             uv1,
             scene_scale,
             bvh,
-            alpha_test: scene.materials.iter().any(is_masked),
+            features: if scene.materials.iter().any(is_masked) {
+                constants::SCENE_ALPHA_TEST
+            } else {
+                0
+            } | if scene
+                .materials
+                .iter()
+                .any(|m| texture_refs(m).iter().any(Option::is_some))
+            {
+                constants::SCENE_TEXTURES
+            } else {
+                0
+            },
         }
     }
 }
@@ -398,7 +410,7 @@ impl SceneBuffers {
             scene_scale: arrays.scene_scale,
             bvh: arrays.bvh,
             gpu_triangles,
-            alpha_test: arrays.alpha_test,
+            features: arrays.features,
         })
     }
 }

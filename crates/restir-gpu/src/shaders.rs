@@ -155,16 +155,16 @@ mod tests {
     #[test]
     fn every_pass_composes_and_validates_with_every_bvh_layout() {
         for bvh in restir_bvh::BvhLayout::ALL {
-            for alpha_test in [false, true] {
+            for scene in [0, crate::constants::SCENE_ALL] {
                 let spec = Specialization {
                     bvh,
-                    alpha_test,
+                    scene,
                     ..Default::default()
                 };
                 for pass in crate::passes::ALL {
                     let wgsl = compose_specialized(pass.name, pass.source, &spec).unwrap();
                     if let Err(e) = validate(pass.name, &wgsl) {
-                        panic!("{bvh}, alpha test {alpha_test}: {e}");
+                        panic!("{bvh}, scene features {scene}: {e}");
                     }
                 }
             }

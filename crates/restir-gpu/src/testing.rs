@@ -76,7 +76,7 @@ impl KernelRunner {
             .ok_or_else(|| shaders::ShaderError::Unknown(shader.to_string()))?;
         let spec = Specialization {
             bvh: self.host.scene.bvh.layout,
-            alpha_test: self.host.scene.alpha_test,
+            scene: self.host.scene.features,
             ..Default::default()
         };
         let mut wgsl = shaders::compose_specialized(shader, source, &spec)?;
