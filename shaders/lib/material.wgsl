@@ -43,11 +43,10 @@ fn slot_uv(slot: TextureSlot, index: u32, b: vec3<f32>) -> vec2<f32> {
     return slot_transform(slot, b.x * uvs[0] + b.y * uvs[1] + b.z * uvs[2]);
 }
 
-// Half the log2 of the texel area per unit of world area of triangle `index` in the slot's
+// Half the log2 of the texel area per unit of world area of a triangle (raw UVs `uvs`) in the slot's
 // coordinates (level 0 of its texture): the triangle's part of a ray cone's level of detail
 // (Akenine-Moeller et al. 2021, "Improved Shader and Texture Level of Detail Using Ray Cones").
-fn slot_lod_bias(slot: TextureSlot, index: u32, world_area2: f32) -> f32 {
-    let uvs = triangle_uvs(index, bitcast<u32>(slot.row1.w));
+fn slot_lod_bias(slot: TextureSlot, uvs: array<vec2<f32>, 3>, world_area2: f32) -> f32 {
     let e1 = uvs[1] - uvs[0];
     let e2 = uvs[2] - uvs[0];
     // The transform scales areas by its determinant.
@@ -60,8 +59,11 @@ fn slot_lod_bias(slot: TextureSlot, index: u32, world_area2: f32) -> f32 {
 // The slot's texture at barycentrics b of triangle `index`; `cone_lod` is the ray cone's
 // log2(width / |cos|) at the hit (-inf or less for the full-size level).
 fn sample_slot(slot: TextureSlot, index: u32, b: vec3<f32>, world_area2: f32, cone_lod: f32, srgb: bool) -> vec4<f32> {
-    let lod = cone_lod + slot_lod_bias(slot, index, world_area2);
-    return sample_texture_lod(slot_texture(slot), slot_uv(slot, index, b), lod, srgb);
+    // The triangle's UVs, read once for the footprint and the lookup.
+    let uvs = triangle_uvs(index, bitcast<u32>(slot.row1.w));
+    let lod = cone_lod + slot_lod_bias(slot, uvs, world_area2);
+    let uv = slot_transform(slot, b.x * uvs[0] + b.y * uvs[1] + b.z * uvs[2]);
+    return sample_texture_lod(slot_texture(slot), uv, lod, srgb);
 }
 
 // The alpha test: false when the hit (barycentrics of p1 and p2) of triangle `index` falls in

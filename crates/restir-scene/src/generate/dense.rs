@@ -22,7 +22,7 @@ pub fn dense_stage(min_triangles: usize) -> Result<Scene, SceneError> {
     // The stage floor is 12 x 8 m; the grid covers 11 x 7 m of it.
     let pitch = Vec3::new(11.0 / side as f32, 0.0, 7.0 / side as f32);
     let radius = 0.45 * pitch.x.min(pitch.z);
-    let (unit_positions, unit_indices) = sphere();
+    let (unit_positions, unit_indices) = crate::generate::spheres::uv_sphere(SLICES, STACKS);
     let mut positions = Vec::with_capacity(spheres * unit_positions.len());
     let mut indices = Vec::with_capacity(spheres * unit_indices.len());
     for k in 0..spheres {
@@ -46,43 +46,13 @@ pub fn dense_stage(min_triangles: usize) -> Result<Scene, SceneError> {
     crate::load_slice(&b.to_glb(), None)
 }
 
-/// A unit UV sphere without its degenerate pole triangles.
-fn sphere() -> (Vec<Vec3>, Vec<u32>) {
-    let mut positions = Vec::new();
-    for s in 0..=STACKS {
-        let theta = std::f32::consts::PI * s as f32 / STACKS as f32;
-        for l in 0..=SLICES {
-            let phi = 2.0 * std::f32::consts::PI * l as f32 / SLICES as f32;
-            positions.push(Vec3::new(
-                theta.sin() * phi.cos(),
-                theta.cos(),
-                theta.sin() * phi.sin(),
-            ));
-        }
-    }
-    let row = SLICES + 1;
-    let mut indices = Vec::new();
-    for s in 0..STACKS {
-        for l in 0..SLICES {
-            let (a, b) = (s * row + l, (s + 1) * row + l);
-            if s != 0 {
-                indices.extend([a, a + 1, b]);
-            }
-            if s != STACKS - 1 {
-                indices.extend([a + 1, b + 1, b]);
-            }
-        }
-    }
-    (positions, indices)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn has_at_least_the_triangles_asked_for() {
-        let (_, indices) = sphere();
+        let (_, indices) = crate::generate::spheres::uv_sphere(SLICES, STACKS);
         assert_eq!(indices.len() / 3, SPHERE_TRIANGLES);
         let stage = crate::load_slice(&many_lights_stage().to_glb(), None).unwrap();
         let scene = dense_stage(20_000).unwrap();
