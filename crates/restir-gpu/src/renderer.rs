@@ -31,8 +31,13 @@ pub struct RayCounts {
 /// What a render returns.
 #[derive(Clone, Debug)]
 pub struct RenderOutput {
+    /// The rendered region's size (the whole image unless a region was asked for).
     pub width: u32,
     pub height: u32,
+    /// The full image the region is part of, and the region's top-left pixel in it.
+    pub full_width: u32,
+    pub full_height: u32,
+    pub origin: [u32; 2],
     pub iterations: u32,
     /// Mean radiance per pixel (RGB, A = 1), row-major from the top-left.
     pub mean: Vec<[f32; 4]>,
@@ -61,6 +66,9 @@ impl RenderOutput {
         Self {
             width: s.width,
             height: s.height,
+            full_width: s.width,
+            full_height: s.height,
+            origin: [0, 0],
             iterations,
             mean: acc
                 .iter()
