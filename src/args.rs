@@ -10,7 +10,7 @@ use clap::Args;
 use restir_gpu::{
     constants::{BvhLayout, MAX_NEIGHBORS},
     settings::DEFAULT_CANDIDATES,
-    BiasMode, Method, RenderSettings, RestirSettings, Shading, Visibility,
+    BiasMode, Method, Region, RenderSettings, RestirSettings, Shading, Visibility,
 };
 
 /// Every restir default.
@@ -181,9 +181,26 @@ pub struct RenderArgs {
     /// Add albedo, normal and depth layers to the EXR.
     #[arg(long)]
     pub aovs: bool,
-    /// Render iterations until this many seconds are spent (equal-time comparisons).
+    /// Render iterations until this many seconds are spent (equal-time comparisons). A
+    /// render in several tiles gives the first tile its share and the others as many
+    /// iterations as it did.
     #[arg(long)]
     pub time_budget: Option<f64>,
+    /// Render only this window of the image: X0,Y0,X1,Y1 in pixels of the full image (X1 and
+    /// Y1 exclusive), with the full image's camera and random sequences. The EXR's data
+    /// window is the region and its display window the full image; `restir merge` joins
+    /// regions.
+    #[arg(long, value_name = "X0,Y0,X1,Y1", conflicts_with = "tile")]
+    pub region: Option<RegionArg>,
+    /// Render strip I (from 0) of N horizontal strips of the image, as --region does. `env/N`
+    /// takes I from SLURM_ARRAY_TASK_ID (a Slurm array job) or JOB_COMPLETION_INDEX (a
+    /// Kubernetes Indexed Job).
+    #[arg(long, value_name = "I/N|env/N")]
+    pub tile: Option<TileArg>,
+    /// The most pixels one tile's GPU buffers may hold (default: as many as the device's
+    /// buffer limits allow). Larger images are rendered tile by tile.
+    #[arg(long)]
+    pub max_tile_pixels: Option<u64>,
     /// Write timings, GPU ms per pass, the adapter and every setting as JSON.
     #[arg(long)]
     pub stats_json: Option<PathBuf>,
@@ -203,14 +220,147 @@ pub struct BvhArgs {
 impl RenderArgs {
     /// The settings these arguments ask for, validated.
     pub fn settings(&self) -> Result<RenderSettings> {
+        self.settings_with_env(&|name| std::env::var(name).ok())
+    }
+
+    /// [`Self::settings`], reading `--tile env/N`'s index through `env`.
+    pub fn settings_with_env(
+        &self,
+        env: &dyn Fn(&str) -> Option<String>,
+    ) -> Result<RenderSettings> {
+        let region = match (&self.region, &self.tile) {
+            (Some(r), _) => Some(r.0),
+            (None, Some(t)) => Some(t.region(self.width, self.height, env)?),
+            (None, None) => None,
+        };
         self.estimator.settings(RenderSettings {
             width: self.width,
             height: self.height,
             spp: self.spp,
             seed: self.seed,
             time_budget: time_budget(self.time_budget)?,
+            region,
+            max_tile_pixels: self.max_tile_pixels,
             ..Default::default()
         })
+    }
+}
+
+/// `--region X0,Y0,X1,Y1`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RegionArg(pub Region);
+
+impl std::str::FromStr for RegionArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || {
+            format!(
+                "`{s}` is not a region: give X0,Y0,X1,Y1, four pixel coordinates of the full \
+                 image with X0 < X1 and Y0 < Y1 (X1, Y1 exclusive), e.g. 0,0,960,540"
+            )
+        };
+        let v: Vec<u32> = s
+            .split(',')
+            .map(|c| c.trim().parse::<u32>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad())?;
+        let [x0, y0, x1, y1] = v[..] else {
+            return Err(bad());
+        };
+        let region = Region { x0, y0, x1, y1 };
+        if region.is_empty() {
+            return Err(bad());
+        }
+        Ok(Self(region))
+    }
+}
+
+/// `--tile I/N` or `--tile env/N`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TileArg {
+    /// None: read from the job scheduler's environment.
+    pub index: Option<u32>,
+    pub count: u32,
+}
+
+/// The environment variables `--tile env/N` reads, in order.
+pub const TILE_INDEX_VARIABLES: [&str; 2] = ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"];
+
+impl std::str::FromStr for TileArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || {
+            format!(
+                "`{s}` is not a tile: give I/N (strip I, from 0, of N) or env/N (I from \
+                 SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX), e.g. 0/4 or env/4"
+            )
+        };
+        let (index, count) = s.split_once('/').ok_or_else(bad)?;
+        let count: u32 = count.trim().parse().map_err(|_| bad())?;
+        if count == 0 {
+            return Err(format!("`{s}`: the number of tiles must be at least 1"));
+        }
+        let index = match index.trim() {
+            "env" => None,
+            i => {
+                let i: u32 = i.parse().map_err(|_| bad())?;
+                if i >= count {
+                    return Err(format!(
+                        "`{s}`: tile {i} does not exist, the tiles of an {count}-way split are \
+                         0 to {}",
+                        count - 1
+                    ));
+                }
+                Some(i)
+            }
+        };
+        Ok(Self { index, count })
+    }
+}
+
+impl TileArg {
+    /// The strip of a `width` x `height` image this tile is, its index read through `env`
+    /// where it comes from the environment.
+    pub fn region(
+        &self,
+        width: u32,
+        height: u32,
+        env: &dyn Fn(&str) -> Option<String>,
+    ) -> Result<Region> {
+        let n = self.count;
+        let index = match self.index {
+            Some(i) => i,
+            None => {
+                let (name, value) = TILE_INDEX_VARIABLES
+                    .iter()
+                    .find_map(|name| env(name).map(|v| (*name, v)))
+                    .ok_or_else(|| {
+                        anyhow::anyhow!(
+                            "--tile env/{n}: neither SLURM_ARRAY_TASK_ID nor \
+                             JOB_COMPLETION_INDEX is set. Run it as a task of a Slurm array \
+                             job (sbatch --array=0-{}) or of a Kubernetes Indexed Job, or give \
+                             the index: --tile 0/{n}",
+                            n - 1
+                        )
+                    })?;
+                let i: u32 = value.trim().parse().map_err(|_| {
+                    anyhow::anyhow!("--tile env/{n}: {name}={value:?} is not a tile index")
+                })?;
+                anyhow::ensure!(
+                    i < n,
+                    "--tile env/{n}: {name}={i}, but the tiles of a {n}-way split are 0 to {}: \
+                     submit the array as --array=0-{}",
+                    n - 1,
+                    n - 1
+                );
+                i
+            }
+        };
+        anyhow::ensure!(
+            n <= height,
+            "--tile {index}/{n}: a {height}-row image cannot be split into {n} strips"
+        );
+        Ok(Region::strip(width, height, index, n))
     }
 }
 

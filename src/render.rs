@@ -4,7 +4,7 @@ use std::{collections::BTreeMap, io::IsTerminal, sync::Arc, time::Instant};
 
 use anyhow::Result;
 use glam::Vec3;
-use restir_gpu::{GpuContext, RenderSettings, Renderer};
+use restir_gpu::{GpuContext, Region, RenderSettings, Renderer, TilePlan};
 use restir_scene::{lights::LightTable, PunctualKind, PunctualLight};
 use serde::Serialize;
 
@@ -21,6 +21,9 @@ struct Stats<'a> {
     /// The parts of `seconds.load`.
     load_parts: LoadParts,
     gpu_ms_per_pass: &'a BTreeMap<String, f64>,
+    /// The region rendered (the whole image unless --region or --tile) and its tiles.
+    region: Region,
+    tiles: &'a Option<TilePlan>,
     /// Rays traced, counted on the GPU: in all, and per pixel per iteration.
     rays: restir_gpu::RayCounts,
     rays_per_pixel_iteration: RaysPerPixel,
@@ -155,10 +158,23 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let mut renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, args.bvh.layout)?;
     let setup_s = t1.elapsed().as_secs_f64();
 
-    let bar = progress_bar(settings.spp);
-    let out = renderer.render(&settings, &mut |n| {
+    let plan = renderer.tile_plan(&settings);
+    if plan.count > 1 {
+        eprintln!(
+            "rendering {} tiles of {} x {} (with an apron of {} pixels) to stay within the \
+             device's buffer limits",
+            plan.count, plan.tile_width, plan.tile_height, plan.apron
+        );
+    }
+    let bar = progress_bar(settings.spp * plan.count as u32);
+    let out = renderer.render(&settings, &mut |p| {
         if let Some(b) = &bar {
-            b.set_position(n as u64);
+            let per_tile = p.iterations_per_tile as u64;
+            b.set_length(per_tile * p.tiles as u64);
+            b.set_position(p.tile as u64 * per_tile + p.iterations as u64);
+            if p.tiles > 1 {
+                b.set_message(format!("(tile {} of {})", p.tile + 1, p.tiles));
+            }
         }
     })?;
     if let Some(b) = bar {
@@ -171,8 +187,12 @@ pub fn run(args: RenderArgs) -> Result<()> {
         output::write_png(png, &out)?;
     }
     let write_s = t2.elapsed().as_secs_f64();
+    let region = match settings.region {
+        Some(r) => format!(" (region {r} of {}x{})", settings.width, settings.height),
+        None => String::new(),
+    };
     eprintln!(
-        "rendered {} iterations of {}x{} with {} in {:.2} s on {} -> {}",
+        "rendered {} iterations of {}x{}{region} with {} in {:.2} s on {} -> {}",
         out.iterations,
         out.width,
         out.height,
@@ -193,10 +213,12 @@ pub fn run(args: RenderArgs) -> Result<()> {
             },
             load_parts,
             gpu_ms_per_pass: &out.gpu_ms,
+            region: settings.region(),
+            tiles: &out.tiles,
             rays: out.rays,
             rays_per_pixel_iteration: {
-                let n =
-                    (out.width as f64 * out.height as f64 * out.iterations.max(1) as f64).max(1.0);
+                // Per pixel traced: a tile's apron is traced too.
+                let n = (out.pixel_iterations as f64).max(1.0);
                 RaysPerPixel {
                     closest: out.rays.closest as f64 / n,
                     shadow: out.rays.shadow as f64 / n,

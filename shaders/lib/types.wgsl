@@ -110,6 +110,9 @@ struct FrameUniforms {
     m_cap: f32,
     _pad1: u32,
     scene_scale: f32,               // largest absolute coordinate, for ray offsets
+    // The full image the frame's buffers hold a tile of: xy the tile's top-left pixel in it,
+    // zw its width and height (width x height is the tile's own size).
+    image: vec4<u32>,
 }
 
 // Each pipeline is compiled for one bias-correction mode SPEC_BIAS_MODE (a BIAS_* code) and

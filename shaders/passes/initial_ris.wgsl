@@ -39,13 +39,14 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         reservoirs_out[index] = r;
         return;
     }
-    var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_INITIAL_RIS);
+    var rng = rng_for_pixel(pixel_key(p), frame.iteration, frame.seed, STREAM_INITIAL_RIS);
     var p_hat_selected = 0.0;
     let m_l = f32(frame.candidates);
     let m_b = f32(frame.bsdf_candidates);
     // The block's light tile (FLAG_LIGHT_TILES).
-    let blocks_x = (frame.width + WORKGROUP_X - 1u) / WORKGROUP_X;
-    let block = (p.y / WORKGROUP_Y) * blocks_x + p.x / WORKGROUP_X;
+    let blocks_x = (frame.image.z + WORKGROUP_X - 1u) / WORKGROUP_X;
+    let q = image_pixel(p);
+    let block = (q.y / WORKGROUP_Y) * blocks_x + q.x / WORKGROUP_X;
     let tile = pcg_hash(block ^ pcg_hash(frame.iteration ^ frame.seed)) % LIGHT_TILE_COUNT;
     for (var c = 0u; c < frame.candidates; c++) {
         var light: u32;

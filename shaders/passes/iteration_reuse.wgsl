@@ -36,7 +36,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let params = reuse_params();
     var inputs = reuse_inputs(index, canonical.m, true);
     let q = surfaces[index];
-    var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_ITERATION_REUSE);
+    var rng = rng_for_pixel(pixel_key(p), frame.iteration, frame.seed, STREAM_ITERATION_REUSE);
     let k = clamp(frame.neighbors, 1u, MAX_NEIGHBORS);
     let m_cap = frame.m_cap * f32(frame.candidates) / f32(k);
     for (var n = 0u; n < k; n++) {

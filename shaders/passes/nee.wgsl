@@ -29,7 +29,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let s = surfaces[index];
     var result = s.emission;
     if s.hit != 0u && frame.light_count > 0u {
-        var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_NEE);
+        var rng = rng_for_pixel(pixel_key(p), frame.iteration, frame.seed, STREAM_NEE);
         let light = sample_light_index(rng_next_f32(&rng), rng_next_f32(&rng));
         let u = rng_next_f32(&rng);
         let v = rng_next_f32(&rng);

@@ -28,12 +28,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let index = pixel_index(p);
-    var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_PRIMARY);
+    var rng = rng_for_pixel(pixel_key(p), frame.iteration, frame.seed, STREAM_PRIMARY);
     var jitter = vec2<f32>(rng_next_f32(&rng), rng_next_f32(&rng));
     if (SPEC_FLAGS & FLAG_PIXEL_CENTERS) != 0u {
         jitter = vec2<f32>(0.5);
     }
-    let ray = camera_ray(vec2<f32>(p) + jitter);
+    let ray = camera_ray(vec2<f32>(image_pixel(p)) + jitter);
     let hit = trace_closest(ray);
 
     var s: Surface;
@@ -62,7 +62,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     // Texture level of detail from the ray cone of the pixel (spread angle 2 tan(fov/2) / H,
     // width t x spread at the hit), widened by 1 / |cos| on the surface.
     let world_area2 = length(e);
-    let spread = 2.0 * frame.camera_position.w / f32(frame.height);
+    let spread = 2.0 * frame.camera_position.w / f32(frame.image.w);
     let cos_view = max(abs(dot(ng, ray.direction)), 1e-4);
     let cone_lod = log2(max(hit.t * spread / cos_view, 1e-30));
 

@@ -31,7 +31,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let params = reuse_params();
     var inputs = reuse_inputs(index, canonical.m, false);
     let q = surfaces[index];
-    var rng = rng_for_pixel(index, frame.iteration, frame.seed, STREAM_SPATIAL_REUSE + pass_uniforms.pass_index);
+    var rng = rng_for_pixel(pixel_key(p), frame.iteration, frame.seed, STREAM_SPATIAL_REUSE + pass_uniforms.pass_index);
     let k = min(frame.neighbors, MAX_NEIGHBORS);
     for (var n = 0u; n < k; n++) {
         let np = disk_neighbor(p, &rng, frame.radius);

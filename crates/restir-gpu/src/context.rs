@@ -114,12 +114,16 @@ impl GpuContext {
         )
     }
 
+    /// The most bytes one storage binding may hold.
+    pub fn storage_limit(&self) -> u64 {
+        self.limits
+            .max_storage_buffer_binding_size
+            .min(self.limits.max_buffer_size)
+    }
+
     /// Errors when `bytes` exceed what one storage binding may hold.
     pub fn check_storage_size(&self, what: &'static str, bytes: u64) -> Result<(), GpuError> {
-        let limit = self
-            .limits
-            .max_storage_buffer_binding_size
-            .min(self.limits.max_buffer_size);
+        let limit = self.storage_limit();
         if bytes > limit {
             return Err(GpuError::BufferTooLarge {
                 what,
@@ -139,7 +143,24 @@ impl GpuContext {
 
     /// Copies a buffer to the host (the buffer needs COPY_SRC).
     pub fn read_buffer<T: bytemuck::Pod>(&self, buffer: &wgpu::Buffer) -> Result<Vec<T>, GpuError> {
-        let size = buffer.size();
+        self.read_bytes(buffer, buffer.size())
+    }
+
+    /// Copies the first `count` elements of a buffer to the host (the buffer needs COPY_SRC).
+    pub fn read_buffer_prefix<T: bytemuck::Pod>(
+        &self,
+        buffer: &wgpu::Buffer,
+        count: usize,
+    ) -> Result<Vec<T>, GpuError> {
+        let size = (count * std::mem::size_of::<T>()) as u64;
+        self.read_bytes(buffer, size.min(buffer.size()))
+    }
+
+    fn read_bytes<T: bytemuck::Pod>(
+        &self,
+        buffer: &wgpu::Buffer,
+        size: u64,
+    ) -> Result<Vec<T>, GpuError> {
         let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
             size,

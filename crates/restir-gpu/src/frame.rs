@@ -50,7 +50,25 @@ pub struct Frame {
     pass_uniforms: Vec<wgpu::Buffer>,
 }
 
+/// The bytes per pixel of the per-pixel buffers, the largest first.
+fn pixel_element_sizes() -> [u64; 4] {
+    [
+        std::mem::size_of::<Surface>() as u64,
+        std::mem::size_of::<Accumulator>() as u64,
+        std::mem::size_of::<Reservoir>() as u64,
+        16,
+    ]
+}
+
 impl Frame {
+    /// The most pixels a frame may hold on `ctx`'s device: each per-pixel buffer must fit one
+    /// storage binding.
+    pub fn max_pixels(ctx: &GpuContext) -> u64 {
+        let largest = pixel_element_sizes().into_iter().max().unwrap_or(1);
+        ctx.storage_limit() / largest
+    }
+
+    /// The buffers of a `width` x `height` tile (with its apron).
     pub fn new(
         ctx: &GpuContext,
         width: u32,

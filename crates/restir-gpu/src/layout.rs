@@ -122,8 +122,11 @@ pub struct FrameUniforms {
     pub m_cap: f32,
     pub _pad1: u32,
     pub scene_scale: f32,
+    /// The full image the frame holds a tile of: the tile's top-left pixel (x, y) in it, and
+    /// its width and height.
+    pub image: [u32; 4],
 }
-assert_size!(FrameUniforms, 112);
+assert_size!(FrameUniforms, 128);
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -267,7 +270,7 @@ mod tests {
             "width" => width, "height" => height, "iteration" => iteration, "seed" => seed,
             "light_count" => light_count, "candidates" => candidates, "neighbors" => neighbors,
             "bsdf_candidates" => bsdf_candidates, "radius" => radius, "m_cap" => m_cap, "_pad1" => _pad1,
-            "scene_scale" => scene_scale]);
+            "scene_scale" => scene_scale, "image" => image]);
         check_layout!(m, "Surface", Surface, [
             "position" => position, "hit" => hit, "normal" => normal, "depth" => depth,
             "geometric_normal" => geometric_normal, "material" => material,

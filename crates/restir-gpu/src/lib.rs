@@ -19,6 +19,7 @@ pub mod settings;
 pub mod shaders;
 #[cfg(feature = "testing")]
 pub mod testing;
+pub mod tiles;
 pub mod timing;
 
 pub use context::{GpuContext, GpuError};
@@ -27,3 +28,4 @@ pub use restir_math::gris::BiasMode;
 #[cfg(feature = "testing")]
 pub use settings::PlantedBias;
 pub use settings::{Method, RenderSettings, RestirSettings, SettingsError, Shading, Visibility};
+pub use tiles::{Region, TilePlan};

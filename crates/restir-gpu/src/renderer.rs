@@ -16,6 +16,7 @@ use crate::{
     scene_buffers::SceneBuffers,
     schedule::{self, Res, Step},
     settings::{Method, RenderSettings, Shading, Visibility},
+    tiles::{Region, Tile, TilePlan},
     timing::GpuTimer,
 };
 
@@ -51,51 +52,67 @@ pub struct RenderOutput {
     /// GPU milliseconds per pass, summed over iterations (empty without timestamp queries).
     pub gpu_ms: BTreeMap<String, f64>,
     pub render_seconds: f64,
+    /// How the region was cut into tiles (None before rendering).
+    pub tiles: Option<TilePlan>,
+    /// Pixels traced times iterations, over all tiles with their aprons: what the ray counts
+    /// are per.
+    pub pixel_iterations: u64,
 }
 
 impl RenderOutput {
-    fn from_accumulators(
-        s: &RenderSettings,
-        iterations: u32,
-        acc: &[Accumulator],
-        timer: &GpuTimer,
-        render_seconds: f64,
-    ) -> Self {
-        let n = iterations.max(1) as f32;
-        let denom = (n - 1.0).max(1.0);
+    /// An empty image of `region` of the settings' image, to be filled tile by tile.
+    fn new(s: &RenderSettings, region: Region) -> Self {
+        let n = region.pixels() as usize;
         Self {
-            width: s.width,
-            height: s.height,
+            width: region.width(),
+            height: region.height(),
             full_width: s.width,
             full_height: s.height,
-            origin: [0, 0],
-            iterations,
-            mean: acc
-                .iter()
-                .map(|a| [a.mean[0], a.mean[1], a.mean[2], 1.0])
-                .collect(),
-            variance: acc
-                .iter()
-                .map(|a| [a.m2[0] / denom, a.m2[1] / denom, a.m2[2] / denom])
-                .collect(),
-            albedo: acc
-                .iter()
-                .map(|a| [a.albedo_depth[0], a.albedo_depth[1], a.albedo_depth[2]])
-                .collect(),
-            normal: acc
-                .iter()
-                .map(|a| [a.normal[0], a.normal[1], a.normal[2]])
-                .collect(),
-            depth: acc.iter().map(|a| a.albedo_depth[3]).collect(),
-            gpu_ms: timer
-                .totals_ms
-                .iter()
-                .map(|(k, v)| (k.to_string(), *v))
-                .collect(),
-            render_seconds,
+            origin: [region.x0, region.y0],
+            iterations: 0,
+            mean: vec![[0.0; 4]; n],
+            variance: vec![[0.0; 3]; n],
+            albedo: vec![[0.0; 3]; n],
+            normal: vec![[0.0; 3]; n],
+            depth: vec![0.0; n],
             rays: RayCounts::default(),
+            gpu_ms: BTreeMap::new(),
+            render_seconds: 0.0,
+            tiles: None,
+            pixel_iterations: 0,
         }
     }
+
+    /// Copies the pixels of `tile` that it writes out from its accumulators (the tile with
+    /// its apron, row-major), after `iterations` iterations.
+    fn store_tile(&mut self, tile: &Tile, acc: &[Accumulator], iterations: u32) {
+        let n = iterations.max(1) as f32;
+        let denom = (n - 1.0).max(1.0);
+        let (inner, outer) = (tile.inner, tile.outer);
+        for y in inner.y0..inner.y1 {
+            for x in inner.x0..inner.x1 {
+                let a = &acc[((y - outer.y0) * outer.width() + x - outer.x0) as usize];
+                let i = ((y - self.origin[1]) * self.width + x - self.origin[0]) as usize;
+                self.mean[i] = [a.mean[0], a.mean[1], a.mean[2], 1.0];
+                self.variance[i] = [a.m2[0] / denom, a.m2[1] / denom, a.m2[2] / denom];
+                self.albedo[i] = [a.albedo_depth[0], a.albedo_depth[1], a.albedo_depth[2]];
+                self.normal[i] = [a.normal[0], a.normal[1], a.normal[2]];
+                self.depth[i] = a.albedo_depth[3];
+            }
+        }
+    }
+}
+
+/// How far a render has got, for progress reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    /// The tile being rendered (from 0) and the tiles in all.
+    pub tile: usize,
+    pub tiles: usize,
+    /// Iterations of this tile done, and to do (known once the first tile has spent its
+    /// share of a time budget).
+    pub iterations: u32,
+    pub iterations_per_tile: u32,
 }
 
 /// Whether `name` is a uniform binding bound at a per-iteration dynamic offset.
@@ -232,7 +249,8 @@ impl Renderer {
         }
     }
 
-    fn frame_uniforms(&self, s: &RenderSettings, iteration: u32) -> FrameUniforms {
+    /// The uniforms of iteration `iteration` of the tile whose buffers hold `outer`.
+    fn frame_uniforms(&self, s: &RenderSettings, outer: Region, iteration: u32) -> FrameUniforms {
         let c = &self.camera;
         let v4 = |v: glam::Vec3, w: f32| [v.x, v.y, v.z, w];
         let restir = s.method.restir_settings().copied().unwrap_or_default();
@@ -241,8 +259,8 @@ impl Renderer {
             camera_right: v4(c.right(), s.width as f32 / s.height as f32),
             camera_up: v4(c.up(), 0.0),
             camera_forward: v4(c.forward(), 0.0),
-            width: s.width,
-            height: s.height,
+            width: outer.width(),
+            height: outer.height(),
             iteration,
             seed: s.seed,
             light_count: self.scene.light_count,
@@ -252,6 +270,7 @@ impl Renderer {
             radius: restir.radius,
             m_cap: restir.m_cap,
             scene_scale: self.scene.scene_scale,
+            image: [outer.x0, outer.y0, s.width, s.height],
             ..Default::default()
         }
     }
@@ -310,6 +329,7 @@ impl Renderer {
         timer: &mut GpuTimer,
         frame: &Frame,
         steps: &[Recorded],
+        [width, height]: [u32; 2],
         iteration: u32,
         uniform_offset: u32,
     ) {
@@ -331,11 +351,9 @@ impl Renderer {
                     groups[parity].set(&mut pass, uniform_offset);
                     let [wx, wy, wz] = pipeline.entry.workgroup_size;
                     match dispatch {
-                        Dispatch::PerPixel => pass.dispatch_workgroups(
-                            frame.width.div_ceil(wx),
-                            frame.height.div_ceil(wy),
-                            1,
-                        ),
+                        Dispatch::PerPixel => {
+                            pass.dispatch_workgroups(width.div_ceil(wx), height.div_ceil(wy), 1)
+                        }
                         Dispatch::Threads(n) => {
                             pass.dispatch_workgroups(n.div_ceil(wx * wy * wz), 1, 1)
                         }
@@ -350,49 +368,136 @@ impl Renderer {
         }
     }
 
-    /// Renders `settings.spp` iterations (or until the time budget is spent), calling
-    /// `progress(iterations_done)` after each.
+    /// The most pixels one tile's buffers may hold: what the largest per-pixel buffer allows
+    /// in one storage binding, or the settings' limit if lower.
+    pub fn max_tile_pixels(&self, s: &RenderSettings) -> u64 {
+        let device = Frame::max_pixels(&self.ctx);
+        s.max_tile_pixels.map_or(device, |m| m.min(device))
+    }
+
+    /// How `settings` cut their region into tiles on this device.
+    pub fn tile_plan(&self, s: &RenderSettings) -> TilePlan {
+        TilePlan::new(
+            s.region(),
+            s.width,
+            s.height,
+            s.apron(),
+            self.max_tile_pixels(s),
+        )
+    }
+
+    /// Renders `settings.spp` iterations (or until the time budget is spent) of the region
+    /// of the settings, tile after tile, calling `progress` after each submission.
+    ///
+    /// Every tile renders the same number of iterations: with a time budget, the first tile
+    /// spends its share of it (its pixels over the region's) and the others render as many
+    /// iterations as it did.
     pub fn render(
         &mut self,
         settings: &RenderSettings,
-        progress: &mut dyn FnMut(u32),
+        progress: &mut dyn FnMut(Progress),
     ) -> Result<RenderOutput, GpuError> {
         let s = settings;
+        let region = s.region();
+        let plan = self.tile_plan(s);
         let spatial_passes = s.method.restir_settings().map_or(0, |r| r.spatial_passes);
         let rebuild = match &self.frame {
             Some(f) => {
-                f.width != s.width || f.height != s.height || f.spatial_passes < spatial_passes
+                f.width != plan.buffer_width
+                    || f.height != plan.buffer_height
+                    || f.spatial_passes < spatial_passes
             }
             None => true,
         };
         if rebuild {
-            self.frame = Some(Frame::new(&self.ctx, s.width, s.height, spatial_passes)?);
+            // Drop the old buffers before making the new ones.
+            self.frame = None;
+            self.frame = Some(Frame::new(
+                &self.ctx,
+                plan.buffer_width,
+                plan.buffer_height,
+                spatial_passes,
+            )?);
         }
         // The first iteration's steps, and every later one's.
         let first = self.prepare(s, 0)?;
         let later = self.prepare(s, 1)?;
-        let frame = self.frame.as_ref().expect("frame built above");
+        let mut timer = GpuTimer::new(&self.ctx);
+        let mut out = RenderOutput::new(s, region);
+        let start = Instant::now();
+        let mut iterations = s.spp;
+        for (index, tile) in plan.tiles.iter().enumerate() {
+            let budget = s
+                .time_budget
+                .filter(|_| index == 0)
+                .map(|b| b.mul_f64(tile.inner.pixels() as f64 / region.pixels() as f64));
+            let done = self.render_tile(
+                s,
+                tile,
+                iterations,
+                budget,
+                &first,
+                &later,
+                &mut timer,
+                &mut out,
+                &mut |n| {
+                    progress(Progress {
+                        tile: index,
+                        tiles: plan.count,
+                        iterations: n,
+                        iterations_per_tile: if budget.is_some() { s.spp } else { iterations },
+                    })
+                },
+            )?;
+            iterations = done;
+            out.pixel_iterations += tile.outer.pixels() * done as u64;
+        }
+        out.iterations = iterations;
+        out.render_seconds = start.elapsed().as_secs_f64();
+        out.gpu_ms = timer
+            .totals_ms
+            .iter()
+            .map(|(k, v)| (k.to_string(), *v))
+            .collect();
+        out.tiles = Some(plan);
+        Ok(out)
+    }
+
+    /// Renders `iterations` iterations of `tile` (fewer if `budget` is spent first, at least
+    /// one), stores its pixels in `out` and returns the iterations done.
+    #[allow(clippy::too_many_arguments)]
+    fn render_tile(
+        &self,
+        s: &RenderSettings,
+        tile: &Tile,
+        iterations: u32,
+        budget: Option<std::time::Duration>,
+        first: &[Recorded],
+        later: &[Recorded],
+        timer: &mut GpuTimer,
+        out: &mut RenderOutput,
+        progress: &mut dyn FnMut(u32),
+    ) -> Result<u32, GpuError> {
+        let frame = self.frame.as_ref().expect("frame built first");
         let ctx = &self.ctx;
-        let mut timer = GpuTimer::new(ctx);
+        let outer = tile.outer;
         ctx.queue
             .write_buffer(frame.status(), 0, bytemuck::bytes_of(&Status::default()));
-
         let start = Instant::now();
-        let mut iterations = 0;
-        let mut rays = RayCounts::default();
-        while iterations < s.spp {
-            if let Some(budget) = s.time_budget {
-                if iterations > 0 && start.elapsed() >= budget {
+        let mut done = 0;
+        while done < iterations {
+            if let Some(budget) = budget {
+                if done > 0 && start.elapsed() >= budget {
                     break;
                 }
             }
             // Several iterations per submission (each with its uniforms at its own dynamic
             // offset) keep the host-GPU round trips off the critical path; a time budget is
             // checked after every iteration, so it renders one per submission.
-            let batch = if s.time_budget.is_some() {
+            let batch = if budget.is_some() {
                 1
             } else {
-                (s.spp - iterations)
+                (iterations - done)
                     .min(MAX_BATCH)
                     .min(timer.iterations_per_submission(schedule::dispatches_per_iteration(s)))
             };
@@ -402,15 +507,16 @@ impl Renderer {
                     label: Some("iterations"),
                 });
             for slot in 0..batch {
-                let it = iterations + slot;
+                let it = done + slot;
                 let offset = slot * frame.uniform_stride;
                 ctx.queue.write_buffer(
                     &frame.uniforms,
                     offset as u64,
-                    bytemuck::bytes_of(&self.frame_uniforms(s, it)),
+                    bytemuck::bytes_of(&self.frame_uniforms(s, outer, it)),
                 );
-                let steps = if it == 0 { &first } else { &later };
-                self.record_iteration(&mut enc, &mut timer, frame, steps, it, offset);
+                let steps = if it == 0 { first } else { later };
+                let size = [outer.width(), outer.height()];
+                self.record_iteration(&mut enc, timer, frame, steps, size, it, offset);
             }
             timer.resolve(&mut enc);
             ctx.queue.submit([enc.finish()]);
@@ -420,18 +526,16 @@ impl Renderer {
             if status[0].stack_overflows > 0 {
                 return Err(GpuError::StackOverflow(status[0].stack_overflows));
             }
-            rays.closest += status[0].closest_rays as u64;
-            rays.shadow += status[0].shadow_rays as u64;
+            out.rays.closest += status[0].closest_rays as u64;
+            out.rays.shadow += status[0].shadow_rays as u64;
             ctx.queue
                 .write_buffer(frame.status(), 0, bytemuck::bytes_of(&Status::default()));
-            iterations += batch;
-            progress(iterations);
+            done += batch;
+            progress(done);
         }
-        let render_seconds = start.elapsed().as_secs_f64();
-
-        let acc: Vec<Accumulator> = ctx.read_buffer(frame.accumulators())?;
-        let mut out = RenderOutput::from_accumulators(s, iterations, &acc, &timer, render_seconds);
-        out.rays = rays;
-        Ok(out)
+        let acc: Vec<Accumulator> =
+            ctx.read_buffer_prefix(frame.accumulators(), outer.pixels() as usize)?;
+        out.store_tile(tile, &acc, done);
+        Ok(done)
     }
 }

@@ -6,7 +6,7 @@ use std::time::Duration;
 use restir_math::gris::BiasMode;
 use serde::Serialize;
 
-use crate::constants::MAX_NEIGHBORS;
+use crate::{constants::MAX_NEIGHBORS, tiles::Region};
 
 /// Most spatial reuse passes per iteration.
 pub const MAX_SPATIAL_PASSES: u32 = 32;
@@ -233,6 +233,9 @@ pub struct PlantedBias {
     /// With visibility only in the shading, the canonical sample taken as visible when
     /// shading the inputs.
     pub canonical_visible: bool,
+    /// Tiles without an apron: the spatial reuse of a pixel at a tile border loses the
+    /// neighbours across it.
+    pub no_apron: bool,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -249,6 +252,12 @@ pub struct RenderSettings {
     /// Camera rays through the pixel centres instead of uniformly over the pixel (a point-
     /// sampled image without the box filter's noise at edges: for measuring light transport).
     pub pixel_centers: bool,
+    /// The part of the `width` x `height` image to render (None: all of it). Pixels keep
+    /// their full-image coordinates, camera and random sequences.
+    pub region: Option<Region>,
+    /// The most pixels a tile's buffers may hold (None: as many as the device's limits
+    /// allow). Smaller tiles need less GPU memory.
+    pub max_tile_pixels: Option<u64>,
 }
 
 fn seconds<S: serde::Serializer>(d: &Option<Duration>, s: S) -> Result<S::Ok, S::Error> {
@@ -268,6 +277,8 @@ impl Default for RenderSettings {
             method: Method::default(),
             time_budget: None,
             pixel_centers: false,
+            region: None,
+            max_tile_pixels: None,
         }
     }
 }
@@ -288,6 +299,14 @@ pub enum SettingsError {
     BadRadius(f32),
     #[error("--m-cap must be positive (got {0})")]
     BadMCap(f32),
+    #[error("the region {region} is not a non-empty part of the {width} x {height} image: give X0,Y0,X1,Y1 with X0 < X1 <= {width} and Y0 < Y1 <= {height}")]
+    BadRegion {
+        region: Region,
+        width: u32,
+        height: u32,
+    },
+    #[error("the tile size must be at least 1 pixel")]
+    NoTilePixels,
 }
 
 impl RenderSettings {
@@ -297,6 +316,18 @@ impl RenderSettings {
         }
         if self.spp == 0 {
             return Err(SettingsError::NoSamples);
+        }
+        if let Some(region) = self.region {
+            if region.is_empty() || !region.inside(self.width, self.height) {
+                return Err(SettingsError::BadRegion {
+                    region,
+                    width: self.width,
+                    height: self.height,
+                });
+            }
+        }
+        if self.max_tile_pixels == Some(0) {
+            return Err(SettingsError::NoTilePixels);
         }
         if self.method.candidates() == Some(0) {
             return Err(SettingsError::NoCandidates);
@@ -316,6 +347,24 @@ impl RenderSettings {
             }
         }
         Ok(())
+    }
+
+    /// The part of the image to render.
+    pub fn region(&self) -> Region {
+        self.region.unwrap_or(Region::full(self.width, self.height))
+    }
+
+    /// Pixels around a tile that its spatial reuse may read: the radius once per reuse pass,
+    /// the reuse across iterations included.
+    pub fn apron(&self) -> u32 {
+        self.method.restir_settings().map_or(0, |r| {
+            #[cfg(feature = "testing")]
+            if r.planted.no_apron {
+                return 0;
+            }
+            (r.radius.ceil().min(1e6) as u32)
+                .saturating_mul(r.spatial_passes + r.reuse_iterations as u32)
+        })
     }
 
     /// The restir parameters, mutably (None for nee and ris).
