@@ -327,12 +327,12 @@ impl Renderer {
         &self,
         enc: &mut wgpu::CommandEncoder,
         timer: &mut GpuTimer,
-        frame: &Frame,
         steps: &[Recorded],
         [width, height]: [u32; 2],
         iteration: u32,
         uniform_offset: u32,
     ) {
+        let frame = self.frame.as_ref().expect("frame built first");
         let parity = (iteration % 2) as usize;
         for step in steps {
             match step {
@@ -516,7 +516,7 @@ impl Renderer {
                 );
                 let steps = if it == 0 { first } else { later };
                 let size = [outer.width(), outer.height()];
-                self.record_iteration(&mut enc, timer, frame, steps, size, it, offset);
+                self.record_iteration(&mut enc, timer, steps, size, it, offset);
             }
             timer.resolve(&mut enc);
             ctx.queue.submit([enc.finish()]);
