@@ -32,6 +32,9 @@ pub enum Command {
     /// Ray throughput (Mrays/s) of the GPU traversals (BVH2, CWBVH) and obvhs' CPU
     /// traversal on the same primary, shadow and incoherent rays.
     BenchRays(crate::bench_rays::BenchRaysArgs),
+    /// Merge region EXRs (`render --region` / `--tile`) into the full image, losslessly,
+    /// after checking that they are parts of one render that together cover it exactly.
+    Merge(crate::merge::MergeArgs),
     /// Print the founding document's 1-D RIS experiments (tables 1-3).
     Experiments(ExperimentsArgs),
     /// Write the bundled scenes (Cornell boxes, many-lights stage, city) to a folder.
@@ -48,6 +51,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Compare(args) => crate::compare::run(args),
         Command::Experiments(args) => crate::experiments::run(args),
         Command::BenchRays(args) => crate::bench_rays::run(args),
+        Command::Merge(args) => crate::merge::run(args),
         Command::GenerateAssets { dir } => {
             std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
             for p in restir_scene::generate::write_bundled_assets(&dir)? {

@@ -3,7 +3,8 @@
 //!
 //! - [`cli`]: the parser and the dispatch; [`args`]: the arguments of `render` and
 //!   `experiments`, and the resampling arguments `compare` shares;
-//! - one module per subcommand: [`render`], [`compare`], [`experiments`], [`bench_rays`];
+//! - one module per subcommand: [`render`], [`compare`], [`experiments`], [`bench_rays`],
+//!   [`merge`];
 //! - [`scene`]: loading the scene; [`output`]: EXR, PNG and JSON files; [`plots`]: the
 //!   experiments' histograms.
 
@@ -12,6 +13,7 @@ pub mod bench_rays;
 pub mod cli;
 pub mod compare;
 pub mod experiments;
+pub mod merge;
 pub mod output;
 pub mod plots;
 pub mod render;

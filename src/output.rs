@@ -58,10 +58,28 @@ fn channel(name: &str, values: Vec<f32>) -> AnyChannel<FlatSamples> {
     AnyChannel::new(name, FlatSamples::F32(values))
 }
 
+/// The header attribute (text) holding the JSON of every setting that must agree between the
+/// parts of one image that `restir merge` puts together.
+pub const SETTINGS_ATTRIBUTE: &str = "restir.settings";
+/// The header attribute (text) holding the number of iterations rendered, in decimal.
+pub const ITERATIONS_ATTRIBUTE: &str = "restir.iterations";
+
+/// A text header attribute: the string's UTF-8 bytes (OpenEXR's text attributes are byte
+/// strings; UTF-8 by convention).
+fn text_attribute(value: &str) -> AttributeValue {
+    AttributeValue::Text(Text::from_slice_unchecked(value.as_bytes()))
+}
+
 /// The linear radiance as RGBA f32 EXR; with `aovs`, the same part also holds the channels
 /// `albedo.{R,G,B}`, `normal.{X,Y,Z}` and `depth.Z` (distance from the camera, 0 where the ray
 /// escaped): the single-part layer naming every EXR viewer understands.
-pub fn write_exr(path: &Path, image: &RenderOutput, aovs: bool) -> Result<()> {
+///
+/// The display window is the full image, (0, 0) to (`full_width` - 1, `full_height` - 1); the
+/// data window is the rendered region (at `origin`, `width` x `height`), so a full-image render
+/// has both the same. The header also holds [`SETTINGS_ATTRIBUTE`] (`settings_json`, the
+/// caller's JSON of every setting the parts of one image must share) and
+/// [`ITERATIONS_ATTRIBUTE`].
+pub fn write_exr(path: &Path, image: &RenderOutput, aovs: bool, settings_json: &str) -> Result<()> {
     let size = (image.width as usize, image.height as usize);
     let mut channels = Vec::new();
     for (c, name) in ["R", "G", "B", "A"].iter().enumerate() {
@@ -76,13 +94,49 @@ pub fn write_exr(path: &Path, image: &RenderOutput, aovs: bool) -> Result<()> {
         }
         channels.push(channel("depth.Z", image.depth.clone()));
     }
+    if u64::from(image.origin[0]) + u64::from(image.width) > u64::from(image.full_width)
+        || u64::from(image.origin[1]) + u64::from(image.height) > u64::from(image.full_height)
+    {
+        anyhow::bail!(
+            "cannot write {}: the region {} x {} at ({}, {}) is not inside the {} x {} image",
+            path.display(),
+            image.width,
+            image.height,
+            image.origin[0],
+            image.origin[1],
+            image.full_width,
+            image.full_height
+        );
+    }
+    let position = |v: u32| {
+        i32::try_from(v).with_context(|| format!("the region origin {v} is over 2^31 - 1"))
+    };
+    let mut attributes = LayerAttributes {
+        layer_position: Vec2(position(image.origin[0])?, position(image.origin[1])?),
+        ..LayerAttributes::default()
+    };
+    attributes.other.insert(
+        Text::from(SETTINGS_ATTRIBUTE),
+        text_attribute(settings_json),
+    );
+    attributes.other.insert(
+        Text::from(ITERATIONS_ATTRIBUTE),
+        text_attribute(&image.iterations.to_string()),
+    );
     let layer = Layer::new(
         size,
-        LayerAttributes::default(),
+        attributes,
         Encoding::FAST_LOSSLESS,
         AnyChannels::sort(channels.into()),
     );
-    let exr_image = Image::from_layer(layer);
+    let display_window = IntegerBounds::new(
+        (0, 0),
+        (image.full_width as usize, image.full_height as usize),
+    );
+    let exr_image = Image {
+        attributes: ImageAttributes::new(display_window),
+        layer_data: layer,
+    };
     write_atomically(path, |w| {
         exr_image.write().to_buffered(w)?;
         Ok(())

@@ -166,7 +166,12 @@ pub fn run(args: RenderArgs) -> Result<()> {
     }
 
     let t2 = Instant::now();
-    output::write_exr(&args.output, &out, args.aovs)?;
+    output::write_exr(
+        &args.output,
+        &out,
+        args.aovs,
+        &serde_json::to_string(&settings)?,
+    )?;
     if let Some(png) = &args.png {
         output::write_png(png, &out)?;
     }

@@ -230,7 +230,13 @@ pub fn run(args: CompareArgs) -> Result<()> {
             warm_up(&mut renderer, &base, &[Configuration::nee()])?;
             let (reference, out) = Reference::render(&mut renderer, &base, args.reference_spp)?;
             if let Some(path) = &args.save_reference {
-                output::write_exr(path, &out, false)?;
+                output::write_exr(
+                    path,
+                    &out,
+                    false,
+                    &serde_json::json!({"nee_reference_spp": args.reference_spp, "base": &base})
+                        .to_string(),
+                )?;
                 eprintln!("wrote the reference to {}", path.display());
             }
             reference
