@@ -273,7 +273,11 @@ fn channel_signature(layer: &FlatLayer) -> Vec<String> {
                 FlatSamples::F32(_) => "f32",
                 FlatSamples::U32(_) => "u32",
             };
-            let linear = if c.quantize_linearly { ", linear" } else { "" };
+            let linear = if c.quantize_linearly {
+                ", quantised linearly"
+            } else {
+                ""
+            };
             format!("{} ({kind}{linear})", c.name)
         })
         .collect()
@@ -376,13 +380,25 @@ pub fn merge(parts: &[PathBuf], output: &Path) -> Result<Merged> {
         check_settings(first, a, part, &b)?;
         let channels = channel_signature(&part.layer);
         if channels != first_channels {
+            let only = |x: &[String], y: &[String]| {
+                let only: Vec<&str> = x
+                    .iter()
+                    .filter(|c| !y.contains(c))
+                    .map(String::as_str)
+                    .collect();
+                if only.is_empty() {
+                    "none".to_owned()
+                } else {
+                    only.join(", ")
+                }
+            };
             bail!(
-                "{} and {} have different channels: [{}] and [{}]; render every part with the \
-                 same options (--aovs)",
+                "{} and {} have different channels: only in the first {}, only in the second \
+                 {}; render every part with the same options (--aovs)",
                 first.path.display(),
                 part.path.display(),
-                first_channels.join(", "),
-                channels.join(", ")
+                only(&first_channels, &channels),
+                only(&channels, &first_channels)
             );
         }
     }

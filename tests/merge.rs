@@ -521,8 +521,8 @@ fn different_channels_are_errors() {
         &parts,
         &[
             "a.exr and ",
-            "b.exr have different channels",
-            "albedo.R (f32)",
+            "b.exr have different channels: only in the first none, only in the second \
+             albedo.B (f32, quantised linearly), albedo.G",
             "--aovs",
         ],
     );
@@ -539,7 +539,10 @@ fn different_channels_are_errors() {
     failing_merge(
         &dir,
         &parts,
-        &["c.exr have different channels", "R (f32)]", "R (f16)]"],
+        &[
+            "c.exr have different channels: only in the first R (f32), only in the second \
+             R (f16);",
+        ],
     );
 }
 
