@@ -529,7 +529,7 @@ mod tests {
         ];
         assert_eq!(first_gap(&display, &tiles), Some(rect(4, 3, 10, 6)));
         assert_eq!(
-            first_gap(&display, &[tiles, [rect(4, 3, 10, 6)]].concat()),
+            first_gap(&display, &[&tiles[..], &[rect(4, 3, 10, 6)]].concat()),
             None
         );
         // A gap at the left edge, and none from parts outside the window.
