@@ -39,8 +39,9 @@ pub fn run(args: MergeArgs) -> Result<()> {
         eprintln!("warning: {warning}");
     }
     eprintln!(
-        "merged {} parts into {} ({} x {}, {} channels)",
+        "merged {} part{} into {} ({} x {}, {} channels)",
         args.parts.len(),
+        if args.parts.len() == 1 { "" } else { "s" },
         args.output.display(),
         merged.width,
         merged.height,
@@ -52,8 +53,9 @@ pub fn run(args: MergeArgs) -> Result<()> {
 /// What [`merge`] wrote.
 #[derive(Debug)]
 pub struct Merged {
-    /// The full image's size.
+    /// The full image's width in pixels.
     pub width: usize,
+    /// The full image's height in pixels.
     pub height: usize,
     /// Channels per pixel.
     pub channels: usize,
