@@ -99,6 +99,35 @@ fn progress_bar(len: u32) -> Option<indicatif::ProgressBar> {
 /// Irradiance of the directional light added to a scene without lights.
 const DEFAULT_LIGHT_IRRADIANCE: f32 = 3.0;
 
+/// What the parts of one image must agree on, as `restir merge` checks it (the EXR attribute
+/// `restir.settings`): every setting but the region and the tile size, the scene (by file
+/// name, and its triangle and light counts: parts rendered on machines that see the file at
+/// different paths still merge), the BVH layout and the default light.
+fn part_settings(
+    settings: &RenderSettings,
+    args: &RenderArgs,
+    renderer: &Renderer,
+) -> Result<String> {
+    let whole = RenderSettings {
+        region: None,
+        max_tile_pixels: None,
+        ..settings.clone()
+    };
+    let scene = args.scene.as_ref().and_then(|p| p.file_name()).map_or_else(
+        || scene::scene_name(None),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    Ok(serde_json::to_string(&serde_json::json!({
+        "settings": whole,
+        "scene": scene,
+        "triangles": renderer.scene.triangle_count,
+        "lights": renderer.scene.light_count,
+        "bvh": args.bvh.layout,
+        "default_light": format!("{:?}", args.default_light).to_lowercase(),
+        "version": env!("CARGO_PKG_VERSION"),
+    }))?)
+}
+
 /// The `render` subcommand.
 pub fn run(args: RenderArgs) -> Result<()> {
     let settings = args.settings()?;
@@ -186,7 +215,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         &args.output,
         &out,
         args.aovs,
-        &serde_json::to_string(&settings)?,
+        &part_settings(&settings, &args, &renderer)?,
     )?;
     if let Some(png) = &args.png {
         output::write_png(png, &out)?;
