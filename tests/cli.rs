@@ -3,36 +3,15 @@
 //! the same image; --stats-json reports the passes and every setting; --time-budget stops
 //! early; compare prints its table and writes its JSON.
 
-use std::{
-    path::{Path, PathBuf},
-    process::Command,
-};
+mod common;
 
+use std::path::{Path, PathBuf};
+
+use common::cli::{files_in, restir, scratch};
 use glam::Vec3;
 use restir_gpu::{schedule::schedule, BiasMode, Method, RenderSettings, RestirSettings, Shading};
 use restir_scene::generate::{GltfBuilder, MaterialDesc};
 use serde_json::Value;
-
-fn restir() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_restir"))
-}
-
-/// A fresh, empty folder for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("restir-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn files_in(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
 
 /// Runs a render of `scene` into `dir/out.exr`, expecting failure; returns stderr.
 fn failing_render(dir: &Path, scene: &Path) -> String {

@@ -7,9 +7,11 @@
 use std::{
     collections::BTreeMap,
     path::{Path, PathBuf},
-    process::Command,
 };
 
+mod common;
+
+use common::cli::{files_in, read_contents, restir, scratch};
 use exr::prelude::*;
 use restir::output::write_exr;
 use restir_gpu::{RayCounts, RenderOutput};
@@ -17,27 +19,6 @@ use restir_gpu::{RayCounts, RenderOutput};
 const W: u32 = 37;
 const H: u32 = 29;
 const SETTINGS: &str = r#"{"spp":16,"seed":0,"method":"restir","scene":"sc\u00e8ne ü"}"#;
-
-fn restir() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_restir"))
-}
-
-/// A fresh, empty folder for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("restir-merge-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn files_in(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
 
 /// Sample `c` of pixel `i`: distinct everywhere, with a few values whose bits a lossy path
 /// would change (NaN payloads, -0, subnormals).
@@ -98,60 +79,6 @@ fn region(full: &RenderOutput, x0: u32, y0: u32, w: u32, h: u32) -> RenderOutput
         normal: crop(&full.normal, fw, x0, y0, w, h),
         depth: crop(&full.depth, fw, x0, y0, w, h),
         ..full.clone()
-    }
-}
-
-/// What a file holds, every sample as bits: display window, data window (position, size),
-/// text attributes, and (channel name, sample type, bits) in the file's order.
-#[derive(Debug, PartialEq)]
-struct Contents {
-    display: IntegerBounds,
-    data: (Vec2<i32>, Vec2<usize>),
-    text: BTreeMap<String, String>,
-    channels: Vec<(String, &'static str, Vec<u32>)>,
-}
-
-fn read_contents(path: &Path) -> Contents {
-    let image = read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .all_layers()
-        .all_attributes()
-        .from_file(path)
-        .unwrap();
-    assert_eq!(image.layer_data.len(), 1);
-    let layer = &image.layer_data[0];
-    let text = layer
-        .attributes
-        .other
-        .iter()
-        .filter_map(|(k, v)| match v {
-            AttributeValue::Text(t) => Some((
-                k.to_string(),
-                String::from_utf8(t.bytes().to_vec()).unwrap(),
-            )),
-            _ => None,
-        })
-        .collect();
-    let channels = layer
-        .channel_data
-        .list
-        .iter()
-        .map(|c| {
-            let (kind, bits) = match &c.sample_data {
-                FlatSamples::F16(v) => ("f16", v.iter().map(|s| s.to_bits() as u32).collect()),
-                FlatSamples::F32(v) => ("f32", v.iter().map(|s| s.to_bits()).collect()),
-                FlatSamples::U32(v) => ("u32", v.clone()),
-            };
-            (c.name.to_string(), kind, bits)
-        })
-        .collect();
-    Contents {
-        display: image.attributes.display_window,
-        data: (layer.attributes.layer_position, layer.size),
-        text,
-        channels,
     }
 }
 
@@ -623,99 +550,4 @@ fn a_data_window_outside_the_display_window_is_an_error() {
         &[a, b],
         &["b.exr: its data window (30, 0)-(39, 28) (10 x 29) is not inside its display window"],
     );
-}
-
-/// `restir render` of the bundled stage at 64 x 48, 2 iterations, with AOVs, into `out`.
-fn render_part(out: &Path, method: &str, extra: &[&str], env: Option<(&str, String)>) {
-    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/many-lights.gltf");
-    let mut cmd = restir();
-    cmd.args([
-        "render", scene, "--width", "64", "--height", "48", "--spp", "2",
-    ])
-    .args(["--aovs", "--method", method, "-o"])
-    .arg(out)
-    .args(extra)
-    .env_remove("SLURM_ARRAY_TASK_ID")
-    .env_remove("JOB_COMPLETION_INDEX");
-    if let Some((name, value)) = env {
-        cmd.env(name, value);
-    }
-    let o = cmd.output().unwrap();
-    assert!(
-        o.status.success(),
-        "render {method} {extra:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
-
-/// The GPU side (lavapipe in CI): `--tile I/N` parts, rendered by separate processes and
-/// merged, are the single-process render bit for bit, every channel and attribute: for nee
-/// and ris, whose pixels are independent, and for the default restir, whose spatial reuse
-/// reads neighbours in an apron around the part. `--tile env/N` reads the index from
-/// SLURM_ARRAY_TASK_ID and JOB_COMPLETION_INDEX. A part of another seed is refused.
-#[test]
-fn rendered_tiles_merge_into_the_single_render() {
-    let dir = scratch("rendered-tiles");
-    for (method, counts) in [("nee", &[4, 7][..]), ("ris", &[4, 7]), ("restir", &[7])] {
-        let single = dir.join(format!("{method}.exr"));
-        render_part(&single, method, &[], None);
-        let expected = read_contents(&single);
-        for &n in counts {
-            let parts: Vec<PathBuf> = (0..n)
-                .map(|i| {
-                    let part = dir.join(format!("{method}-{i}-of-{n}.exr"));
-                    let (tile, env) = match i % 3 {
-                        0 => (format!("{i}/{n}"), None),
-                        1 => (
-                            format!("env/{n}"),
-                            Some(("SLURM_ARRAY_TASK_ID", i.to_string())),
-                        ),
-                        _ => (
-                            format!("env/{n}"),
-                            Some(("JOB_COMPLETION_INDEX", i.to_string())),
-                        ),
-                    };
-                    render_part(&part, method, &["--tile", &tile], env);
-                    let c = read_contents(&part);
-                    assert_eq!(c.display, expected.display, "a part's display window");
-                    assert_eq!(c.data.1.y(), (48 * (i + 1) / n - 48 * i / n) as usize);
-                    part
-                })
-                .collect();
-            let merged = dir.join(format!("{method}-merged-{n}.exr"));
-            let o = restir()
-                .arg("merge")
-                .args(parts.iter().rev())
-                .arg("-o")
-                .arg(&merged)
-                .output()
-                .unwrap();
-            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-            let got = read_contents(&merged);
-            assert_eq!(got.channels.len(), 11, "RGBA and the 7 AOV channels");
-            assert!(
-                got == expected,
-                "{method}: the merge of {n} tiles differs from the single render"
-            );
-        }
-    }
-    // A part of another seed does not merge.
-    let other = dir.join("other-seed.exr");
-    render_part(&other, "nee", &["--tile", "1/4", "--seed", "3"], None);
-    let mut parts: Vec<PathBuf> = (0..4)
-        .map(|i| dir.join(format!("nee-{i}-of-4.exr")))
-        .collect();
-    parts[1] = other;
-    let before = files_in(&dir);
-    let o = restir()
-        .arg("merge")
-        .args(&parts)
-        .arg("-o")
-        .arg(dir.join("bad.exr"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8(o.stderr).unwrap();
-    assert!(!o.status.success() && err.contains("seed"), "{err}");
-    assert_eq!(files_in(&dir), before, "no output file");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -2,6 +2,8 @@
 //! is present (lavapipe in CI); no adapter is a loud failure, never a skip.
 #![allow(dead_code)]
 
+pub mod cli;
+
 use std::sync::{Arc, OnceLock};
 
 use glam::{Mat4, Vec2, Vec3};
