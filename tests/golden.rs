@@ -2,7 +2,9 @@
 //! bundled scenes, rendered at a fixed seed and hashed (FNV-1a over the bits of every output
 //! channel), against `tests/golden/checksums.txt`, recorded before a refactoring that must not
 //! change a single bit. (Recorded before the frame-as-data refactoring; the nee rows were
-//! recorded again when nee gained its BSDF sample, and rows were added with new modes.)
+//! recorded again when nee gained its BSDF sample, rows were added with new modes, and all were
+//! recorded again when the G-buffer was packed: 16-bit octahedral normals and unorm albedo
+//! moved every image's mean luminance by at most 3.5e-6 relative, median 1.3e-6.)
 //!
 //! Floating point on another device (or another Mesa) gives other bits, so the checksums are
 //! keyed by adapter: on the recorded one every checksum must match exactly; on another adapter

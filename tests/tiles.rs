@@ -306,12 +306,13 @@ fn images_over_the_buffer_limit_render_in_tiles() {
     let scene = cornell_box();
     let mut r = renderer(&scene);
     let limit = common::gpu().storage_limit();
+    eprintln!("one storage binding holds {limit} bytes");
     for (w, h) in [(1920, 1080), (3840, 2160)] {
         for method in [Method::Nee, Method::restir()] {
-            let out = render(&mut r, &settings(w, h, 1, method));
+            let s = settings(w, h, 1, method);
+            let out = render(&mut r, &s);
             let plan = out.tiles.as_ref().unwrap();
-            let surface = std::mem::size_of::<restir_gpu::layout::Surface>() as u64;
-            if w as u64 * h as u64 * surface > limit {
+            if w as u64 * h as u64 > r.max_tile_pixels(&s) {
                 assert!(
                     plan.count > 1,
                     "{w} x {h} in one tile over the limit {limit}"

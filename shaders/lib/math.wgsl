@@ -29,3 +29,22 @@ fn offset_ray_origin(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
         select(p_i.z, p.z + float_scale * n.z, abs(p.z) < origin),
     );
 }
+
+// A unit vector in 32 bits: the octahedral map (Cigolle et al. 2014, "A Survey of Efficient
+// Representations for Independent Unit Vectors"), each coordinate a 16-bit snorm.
+fn oct_encode(n: vec3<f32>) -> u32 {
+    var p = n.xy / (abs(n.x) + abs(n.y) + abs(n.z));
+    if n.z < 0.0 {
+        p = (1.0 - abs(p.yx)) * select(vec2<f32>(-1.0), vec2<f32>(1.0), p >= vec2<f32>(0.0));
+    }
+    return pack2x16snorm(p);
+}
+
+fn oct_decode(e: u32) -> vec3<f32> {
+    let p = unpack2x16snorm(e);
+    var n = vec3<f32>(p, 1.0 - abs(p.x) - abs(p.y));
+    let t = max(-n.z, 0.0);
+    n.x += select(t, -t, n.x >= 0.0);
+    n.y += select(t, -t, n.y >= 0.0);
+    return normalize(n);
+}

@@ -70,7 +70,7 @@ fn reuse_inputs(index: u32, m: f32, history_neighbors: bool) -> ReuseInputs {
     inputs.m[0] = m;
     inputs.count = 1u;
     inputs.neighbors_are_history = history_neighbors;
-    inputs.canonical = surfaces[index];
+    inputs.canonical = load_surface(index);
     return inputs;
 }
 
@@ -85,9 +85,9 @@ fn input_surface(inputs: ptr<function, ReuseInputs>, i: u32) -> Surface {
         return (*inputs).canonical;
     }
     if (*inputs).neighbors_are_history {
-        return previous_surfaces[(*inputs).pixels[i]];
+        return load_previous_surface((*inputs).pixels[i]);
     }
-    return surfaces[(*inputs).pixels[i]];
+    return load_surface((*inputs).pixels[i]);
 }
 
 // The input's reservoir, with its M as the pass admitted it.

@@ -127,6 +127,8 @@ fn shades_inputs() -> bool {
 }
 
 // The visible surface of a pixel for this iteration (the G-buffer).
+// The primary hit of a pixel, as the passes use it (unpacked from a PackedSurface by
+// load_surface; the radiance it emits towards the camera is in the radiance buffer).
 struct Surface {
     position: vec3<f32>,
     hit: u32,                   // 0: the camera ray escaped
@@ -136,8 +138,23 @@ struct Surface {
     material: u32,
     albedo: vec3<f32>,          // base colour (black on the back of a one-sided surface)
     roughness: f32,             // perceptual roughness (the GGX alpha is its square)
-    emission: vec3<f32>,        // radiance the camera sees emitted by this surface
     metal_spec: u32,            // pack2x16unorm(metallic, specularFactor); 0 on a black back face
+}
+
+// A Surface as the G-buffer stores it, 36 bytes: the position in full precision (shadow rays
+// start there), the normals in 32-bit octahedral form (pack2x16snorm, about 3e-5 rad), the
+// albedo and roughness as 16-bit unorm; the depth is the distance from the camera to the
+// position, recomputed.
+struct PackedSurface {
+    position_x: f32,
+    position_y: f32,
+    position_z: f32,
+    material: u32,              // NO_HIT: the camera ray escaped
+    normal: u32,
+    geometric_normal: u32,
+    albedo_rg: u32,             // pack2x16unorm(albedo.r, albedo.g)
+    albedo_b_roughness: u32,    // pack2x16unorm(albedo.b, roughness)
+    metal_spec: u32,
 }
 
 // Running statistics of a pixel over iterations (Welford).

@@ -15,7 +15,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let index = pixel_index(p);
     let x = radiance[index];
-    let s = surfaces[index];
+    let s = load_surface(index);
     let n = f32(frame.iteration);
     var acc: Accumulator;
     if frame.iteration != 0u {

@@ -33,7 +33,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let index = pixel_index(p);
-    let s = surfaces[index];
+    let s = load_surface(index);
     var r = reservoir_empty();
     if s.hit == 0u || frame.light_count == 0u {
         reservoirs_out[index] = r;

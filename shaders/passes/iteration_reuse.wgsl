@@ -9,8 +9,8 @@
 // surfaces (previous_surfaces), since that is where its sample was resampled.
 //
 // Reads: reservoirs_canonical (this iteration), reservoirs_neighbors (the history),
-// surfaces, previous_surfaces. Writes: reservoirs_out[pixel]; radiance[pixel] under
-// Shading::Inputs.
+// surfaces, previous_surfaces. Writes: reservoirs_out[pixel]; under Shading::Inputs,
+// adds its estimate to radiance[pixel].
 // Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
 #import types
 #import rng
@@ -29,13 +29,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let index = pixel_index(p);
     let canonical = reservoirs_canonical[index];
-    if surfaces[index].hit == 0u {
+    if !surface_hit(index) {
         reservoirs_out[index] = canonical;
         return;
     }
     let params = reuse_params();
     var inputs = reuse_inputs(index, canonical.m, true);
-    let q = surfaces[index];
+    let q = load_surface(index);
     var rng = rng_for_pixel(pixel_key(p), frame.iteration, frame.seed, STREAM_ITERATION_REUSE);
     let k = clamp(frame.neighbors, 1u, MAX_NEIGHBORS);
     let m_cap = frame.m_cap * f32(frame.candidates) / f32(k);
@@ -49,13 +49,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         let ni = pixel_index(vec2<u32>(np));
         let r = reservoirs_neighbors[ni];
-        if admit_neighbor(params, q, previous_surfaces[ni], r) {
+        if admit_neighbor(params, q, load_previous_surface(ni), r) {
             add_input(&inputs, ni, min(r.m, m_cap));
         }
     }
     let result = resample(&inputs, params, &rng);
     reservoirs_out[index] = result.reservoir;
     if shades_inputs() {
-        radiance[index] = vec4<f32>(result.estimate, 1.0);
+        radiance[index] = vec4<f32>(radiance[index].xyz + result.estimate, 1.0);
     }
 }

@@ -5,7 +5,8 @@
 // + f Le cos / p_b * p_b / (p_b + p_l_solid_angle) for a BSDF ray that hits an emitter's front.
 // Punctual lights have no p_b: their weight is 1.
 //
-// Reads: the scene, surfaces. Writes: radiance[pixel] (this iteration's estimate).
+// Reads: the scene, surfaces, radiance[pixel] (the emission seen). Writes: radiance[pixel]
+// (this iteration's estimate).
 // Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
 #import types
 #import math
@@ -26,8 +27,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let index = pixel_index(p);
-    let s = surfaces[index];
-    var result = s.emission;
+    let s = load_surface(index);
+    var result = radiance[index].xyz;
     if s.hit != 0u && frame.light_count > 0u {
         var rng = rng_for_pixel(pixel_key(p), frame.iteration, frame.seed, STREAM_NEE);
         let light = sample_light_index(rng_next_f32(&rng), rng_next_f32(&rng));

@@ -1,8 +1,9 @@
 // primary_rays: one camera ray per pixel per iteration -> the G-buffer.
 //
-// Reads: the scene (group 0), frame uniforms. Writes: surfaces[pixel] (position, shading and
-// geometric normals turned to the camera's side, base colour, roughness, metallic and
-// specularFactor, depth, the emission the camera sees).
+// Reads: the scene (group 0), frame uniforms. Writes: surfaces[pixel] (packed: position,
+// shading and geometric normals turned to the camera's side, base colour, roughness, metallic
+// and specularFactor), radiance[pixel] (the emission the camera sees, which the method's last
+// pass adds its estimate to).
 // Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
 // The film position is uniform over the pixel's square (box filter), so the image is the plain
 // mean of the iterations (FLAG_PIXEL_CENTERS asks for a point-sampled image instead, which
@@ -41,7 +42,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     s.material = 0u;
     s.depth = F32_MAX;
     if hit.triangle == NO_HIT {
-        surfaces[index] = s;
+        store_surface(index, s);
+        radiance[index] = vec4<f32>(0.0, 0.0, 0.0, 1.0);
         return;
     }
     let tri = triangles[hit.triangle];
@@ -123,6 +125,6 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     s.albedo = albedo;
     s.roughness = roughness;
     s.metal_spec = metal_spec;
-    s.emission = emission;
-    surfaces[index] = s;
+    store_surface(index, s);
+    radiance[index] = vec4<f32>(emission, 1.0);
 }

@@ -5,7 +5,7 @@
 // N passes ping-pong between two reservoir buffers.
 //
 // Reads: reservoirs_canonical (this pixel), reservoirs_neighbors (the same buffer), surfaces.
-// Writes: reservoirs_out[pixel]; radiance[pixel] under Shading::Inputs.
+// Writes: reservoirs_out[pixel]; under Shading::Inputs, adds its estimate to radiance[pixel].
 // Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
 #import types
 #import rng
@@ -24,13 +24,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let index = pixel_index(p);
     let canonical = reservoirs_canonical[index];
-    if surfaces[index].hit == 0u {
+    if !surface_hit(index) {
         reservoirs_out[index] = canonical;
         return;
     }
     let params = reuse_params();
     var inputs = reuse_inputs(index, canonical.m, false);
-    let q = surfaces[index];
+    let q = load_surface(index);
     var rng = rng_for_pixel(pixel_key(p), frame.iteration, frame.seed, STREAM_SPATIAL_REUSE + pass_uniforms.pass_index);
     let k = min(frame.neighbors, MAX_NEIGHBORS);
     for (var n = 0u; n < k; n++) {
@@ -40,13 +40,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         let ni = pixel_index(vec2<u32>(np));
         let r = reservoirs_neighbors[ni];
-        if admit_neighbor(params, q, surfaces[ni], r) {
+        if admit_neighbor(params, q, load_surface(ni), r) {
             add_input(&inputs, ni, r.m);
         }
     }
     let result = resample(&inputs, params, &rng);
     reservoirs_out[index] = result.reservoir;
     if shades_inputs() {
-        radiance[index] = vec4<f32>(result.estimate, 1.0);
+        radiance[index] = vec4<f32>(radiance[index].xyz + result.estimate, 1.0);
     }
 }

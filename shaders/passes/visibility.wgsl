@@ -20,7 +20,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if r.light == NO_LIGHT || r.big_w <= 0.0 {
         return;
     }
-    let s = surfaces[index];
+    let s = load_surface(index);
     let c = unshadowed_contribution(s, r.light, r.u, r.v);
     if !visible(s, c.wi, c.distance) {
         r.big_w = 0.0;

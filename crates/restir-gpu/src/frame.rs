@@ -9,7 +9,7 @@ use wgpu::util::DeviceExt;
 use crate::{
     context::{GpuContext, GpuError},
     layout::{
-        Accumulator, FrameUniforms, LightTileSample, PassUniforms, Reservoir, Status, Surface,
+        Accumulator, FrameUniforms, LightTileSample, PackedSurface, PassUniforms, Reservoir, Status,
     },
     pipeline::{Resource, ResourceKind},
     schedule::Res,
@@ -53,7 +53,7 @@ pub struct Frame {
 /// The bytes per pixel of the per-pixel buffers, the largest first.
 fn pixel_element_sizes() -> [u64; 4] {
     [
-        std::mem::size_of::<Surface>() as u64,
+        std::mem::size_of::<PackedSurface>() as u64,
         std::mem::size_of::<Accumulator>() as u64,
         std::mem::size_of::<Reservoir>() as u64,
         16,
@@ -103,7 +103,7 @@ impl Frame {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let surface = std::mem::size_of::<Surface>();
+        let surface = std::mem::size_of::<PackedSurface>();
         let reservoir = std::mem::size_of::<Reservoir>();
         let surfaces = [
             storage("surfaces_even", surface)?,

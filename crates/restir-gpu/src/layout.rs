@@ -130,19 +130,24 @@ assert_size!(FrameUniforms, 128);
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct Surface {
-    pub position: [f32; 3],
-    pub hit: u32,
-    pub normal: [f32; 3],
-    pub depth: f32,
-    pub geometric_normal: [f32; 3],
+/// A G-buffer entry (`PackedSurface` in WGSL; the passes unpack it into a `Surface`).
+pub struct PackedSurface {
+    pub position_x: f32,
+    pub position_y: f32,
+    pub position_z: f32,
+    /// `NO_HIT` where the camera ray escaped.
     pub material: u32,
-    pub albedo: [f32; 3],
-    pub roughness: f32,
-    pub emission: [f32; 3],
+    /// Octahedral, `pack2x16snorm`.
+    pub normal: u32,
+    pub geometric_normal: u32,
+    /// `pack2x16unorm(albedo.r, albedo.g)`.
+    pub albedo_rg: u32,
+    /// `pack2x16unorm(albedo.b, roughness)`.
+    pub albedo_b_roughness: u32,
+    /// `pack2x16unorm(metallic, specularFactor)`.
     pub metal_spec: u32,
 }
-assert_size!(Surface, 80);
+assert_size!(PackedSurface, 36);
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -271,10 +276,10 @@ mod tests {
             "light_count" => light_count, "candidates" => candidates, "neighbors" => neighbors,
             "bsdf_candidates" => bsdf_candidates, "radius" => radius, "m_cap" => m_cap, "_pad1" => _pad1,
             "scene_scale" => scene_scale, "image" => image]);
-        check_layout!(m, "Surface", Surface, [
-            "position" => position, "hit" => hit, "normal" => normal, "depth" => depth,
-            "geometric_normal" => geometric_normal, "material" => material,
-            "albedo" => albedo, "roughness" => roughness, "emission" => emission,
+        check_layout!(m, "PackedSurface", PackedSurface, [
+            "position_x" => position_x, "position_y" => position_y, "position_z" => position_z,
+            "material" => material, "normal" => normal, "geometric_normal" => geometric_normal,
+            "albedo_rg" => albedo_rg, "albedo_b_roughness" => albedo_b_roughness,
             "metal_spec" => metal_spec]);
         check_layout!(m, "Accumulator", Accumulator,
             ["mean" => mean, "m2" => m2, "albedo_depth" => albedo_depth, "normal" => normal]);

@@ -69,7 +69,7 @@ impl Res {
                 size(size_of::<FrameUniforms>()),
             ),
             Res::Surfaces | Res::PreviousSurfaces => {
-                (ResourceKind::Storage, size(size_of::<Surface>()))
+                (ResourceKind::Storage, size(size_of::<PackedSurface>()))
             }
             Res::Radiance => (ResourceKind::Storage, 16),
             Res::Accumulators => (ResourceKind::Storage, size(size_of::<Accumulator>())),

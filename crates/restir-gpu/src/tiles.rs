@@ -287,9 +287,12 @@ mod tests {
     }
 
     #[test]
-    fn full_hd_under_llvmpipe_limits_is_two_tiles() {
-        // 128 MiB over an 80-byte surface: two halves, side by side (an apron of 2 x 1080
-        // pixels, where two strips would have 2 x 1920).
+    fn full_hd_under_llvmpipe_limits() {
+        // 128 MiB over the 64-byte accumulator: 1080p fits in one tile.
+        let plan = TilePlan::new(Region::full(1920, 1080), 1920, 1080, 30, (128 << 20) / 64);
+        assert_eq!(plan.count, 1);
+        // Over the 80-byte G-buffer entry of old: two halves side by side (an apron of
+        // 2 x 1080 pixels, where two strips would have 2 x 1920).
         let plan = TilePlan::new(Region::full(1920, 1080), 1920, 1080, 30, (128 << 20) / 80);
         assert_eq!(plan.count, 2);
         assert_eq!((plan.tile_width, plan.tile_height), (960, 1080));
