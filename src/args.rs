@@ -306,7 +306,7 @@ impl std::str::FromStr for TileArg {
                 let i: u32 = i.parse().map_err(|_| bad())?;
                 if i >= count {
                     return Err(format!(
-                        "`{s}`: tile {i} does not exist, the tiles of an {count}-way split are \
+                        "`{s}`: tile {i} does not exist, the tiles of a split into {count} are \
                          0 to {}",
                         count - 1
                     ));
@@ -438,6 +438,83 @@ mod tests {
         assert_eq!(s.method, Method::Restir(expected));
         let s = settings(&["--no-reuse-iterations", "--reuse-iterations"]).unwrap();
         assert!(s.method.restir_settings().unwrap().reuse_iterations);
+    }
+
+    #[test]
+    fn regions_and_tiles() {
+        let s = settings(&["--width=100", "--height=70", "--region=10,20,30,40"]).unwrap();
+        assert_eq!(
+            s.region,
+            Some(Region {
+                x0: 10,
+                y0: 20,
+                x1: 30,
+                y1: 40
+            })
+        );
+        let s = settings(&["--width=100", "--height=70", "--tile=6/7"]).unwrap();
+        assert_eq!(
+            s.region,
+            Some(Region {
+                x0: 0,
+                y0: 60,
+                x1: 100,
+                y1: 70
+            })
+        );
+        for bad in [
+            "--region=10,20,5,40",
+            "--region=1,2,3",
+            "--region=0,0,101,10",
+            "--tile=7/7",
+            "--tile=1/0",
+            "--tile=a/2",
+            "--tile=3",
+        ] {
+            assert!(
+                settings(&["--width=100", "--height=70", bad]).is_err(),
+                "{bad}"
+            );
+        }
+        assert!(
+            settings(&["--region=0,0,1,1", "--tile=0/2"]).is_err(),
+            "both"
+        );
+        // env/N: SLURM_ARRAY_TASK_ID first, then JOB_COMPLETION_INDEX.
+        let args = |tile: &str| {
+            Render::try_parse_from(["restir", "--height=70", "--tile", tile])
+                .unwrap()
+                .args
+        };
+        let env = |vars: &'static [(&'static str, &'static str)]| {
+            move |name: &str| {
+                vars.iter()
+                    .find(|(k, _)| *k == name)
+                    .map(|(_, v)| v.to_string())
+            }
+        };
+        let region = |vars, tile: &str| {
+            args(tile)
+                .settings_with_env(&env(vars))
+                .map(|s| s.region.unwrap().y0)
+        };
+        assert_eq!(
+            region(&[("SLURM_ARRAY_TASK_ID", "1")], "env/7").unwrap(),
+            10
+        );
+        assert_eq!(
+            region(&[("JOB_COMPLETION_INDEX", "2")], "env/7").unwrap(),
+            20
+        );
+        let both = &[("SLURM_ARRAY_TASK_ID", "3"), ("JOB_COMPLETION_INDEX", "2")];
+        assert_eq!(region(both, "env/7").unwrap(), 30);
+        let err = region(&[], "env/7").unwrap_err().to_string();
+        assert!(err.contains("SLURM_ARRAY_TASK_ID"), "{err}");
+        let err = region(&[("SLURM_ARRAY_TASK_ID", "7")], "env/7")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("--array=0-6"), "{err}");
+        assert!(region(&[("SLURM_ARRAY_TASK_ID", "x")], "env/7").is_err());
     }
 
     #[test]

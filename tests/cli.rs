@@ -471,6 +471,30 @@ fn time_budget_stops_before_spp() {
     assert!(v["seconds"]["render"].as_f64().unwrap() < 5.0);
     assert_eq!(v["settings"]["time_budget_s"], 0.5);
     assert_eq!(v["settings"]["spp"], 100_000);
+
+    // In 4 tiles: the first spends its share, the others render as many iterations.
+    let status = restir()
+        .args(["render", "-o"])
+        .arg(dir.join("t.exr"))
+        .args([
+            "--width", "64", "--height", "64", "--spp", "100000", "--method", "nee",
+        ])
+        .args([
+            "--time-budget",
+            "0.5",
+            "--max-tile-pixels",
+            "1024",
+            "--stats-json",
+        ])
+        .arg(&stats)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let v = read_json(&stats);
+    assert_eq!(v["tiles"]["count"], 4);
+    let n = v["iterations"].as_u64().unwrap();
+    assert!((1..100_000).contains(&n), "{n} iterations");
+    assert!(v["seconds"]["render"].as_f64().unwrap() < 5.0);
 }
 
 #[test]

@@ -3,7 +3,7 @@
 # part-(N-1).exr) into one EXR with `restir merge`. scripts/slurm/submit.sh submits it with
 # --dependency=afterok on the array; by hand:
 #
-#   N=8 OUTDIR=/shared/frame sbatch --dependency=afterok:ARRAY_JOB_ID scripts/slurm/merge.sbatch
+#   N=8 OUTDIR=/nfs/frames/frame sbatch --dependency=afterok:ARRAY_JOB_ID scripts/slurm/merge.sbatch
 #
 # The parts are listed from N, not globbed, so stale parts of an earlier run with another N
 # are never merged in; a missing part is an error that names it.

@@ -4,11 +4,11 @@
 # $OUTDIR/part-I.exr. scripts/slurm/submit.sh submits it with --array=0-(N-1) and the merge
 # after it; by hand (from the repository, OUTDIR on a file system every node sees):
 #
-#   SCENE=assets/city.gltf OUTDIR=/shared/frame sbatch --array=0-7 scripts/slurm/render-array.sbatch
+#   SCENE=assets/city.gltf OUTDIR=/nfs/frames/frame sbatch --array=0-7 scripts/slurm/render-array.sbatch
 #
 # Rerunning one failed task of that array: name N, since the array is then 1 task long:
 #
-#   N=8 SCENE=assets/city.gltf OUTDIR=/shared/frame sbatch --array=5 scripts/slurm/render-array.sbatch
+#   N=8 SCENE=assets/city.gltf OUTDIR=/nfs/frames/frame sbatch --array=5 scripts/slurm/render-array.sbatch
 #
 # Environment (relative paths are relative to the directory sbatch was run from):
 #   RESTIR       the restir binary (default: target/release/restir, else restir on PATH)

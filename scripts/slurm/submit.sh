@@ -5,7 +5,7 @@
 # Prints the two job ids. Run it from anywhere; OUTDIR must be on a file system that every
 # node sees (and so must RESTIR and SCENE).
 #
-#   RESTIR=target/release/restir SCENE=assets/city.gltf N=8 OUTDIR=/shared/city \
+#   RESTIR=target/release/restir SCENE=assets/city.gltf N=8 OUTDIR=/nfs/frames/city \
 #       RESTIR_ARGS="--width 1920 --height 1080 --spp 256" scripts/slurm/submit.sh --partition=gpu
 #
 # Arguments: passed to both sbatch calls (--partition, --account, --qos, ...).

@@ -111,8 +111,9 @@ impl TilePlan {
     /// each, such that no tile's buffers exceed `max_pixels` pixels. Of the grids that fit,
     /// the one that traces the fewest pixels (tiles and aprons) is chosen, the one with fewer
     /// tiles among equals: one tile when the region fits, then full-width strips, then a grid.
-    /// Where not even a one-pixel tile with its apron fits, the apron is narrowed until one
-    /// does.
+    /// The apron is at most a third of the side of the largest square buffer (so that it is
+    /// never wider than the tile it surrounds) and is narrowed further until a tile fits; only
+    /// a limit far below any device's narrows it.
     pub fn new(
         region: Region,
         full_width: u32,
@@ -121,7 +122,7 @@ impl TilePlan {
         max_pixels: u64,
     ) -> Self {
         let max_pixels = max_pixels.max(1);
-        let mut apron = apron;
+        let mut apron = apron.min(((max_pixels as f64).sqrt() / 3.0) as u32);
         loop {
             if let Some(plan) = Self::with_apron(region, full_width, full_height, apron, max_pixels)
             {
@@ -309,9 +310,11 @@ mod tests {
             (plan.tile_width, plan.tile_height, plan.count),
             (24, 24, 16)
         );
-        // An apron that does not fit is narrowed.
+        // An apron that would leave tiles narrower than itself is narrowed.
         let plan = TilePlan::new(Region::full(5, 5), 5, 5, 100, 1);
         assert_eq!((plan.apron, plan.count), (0, 25));
+        let plan = TilePlan::new(Region::full(64, 64), 64, 64, 30, 1024);
+        assert_eq!((plan.apron, plan.tile_width, plan.count), (10, 13, 30));
     }
 
     #[test]
