@@ -12,6 +12,12 @@ pub enum GpuError {
          VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json forces it ({0})"
     )]
     NoAdapter(String),
+    #[error(
+        "{ADAPTER_VARIABLE}={wanted:?} names none of the Vulkan adapters: {available}. Give an \
+         index from that list or a part of an adapter's name, or unset {ADAPTER_VARIABLE} for \
+         the first GPU"
+    )]
+    AdapterNotFound { wanted: String, available: String },
     #[error("the Vulkan adapter `{adapter}` refused a device: {source}")]
     Device {
         adapter: String,
@@ -48,6 +54,40 @@ pub enum GpuError {
     Validation { context: String, message: String },
 }
 
+/// The environment variable that picks the Vulkan adapter (on a node with several GPUs): its
+/// index in the list of adapters, or a part of its name, case-insensitive. Unset, the first
+/// discrete GPU is taken, else the first adapter.
+pub const ADAPTER_VARIABLE: &str = "RESTIR_ADAPTER";
+
+/// The adapter of `adapters` that `wanted` names: an index, or a part of a name.
+fn pick_adapter(adapters: Vec<wgpu::Adapter>, wanted: &str) -> Result<wgpu::Adapter, GpuError> {
+    let w = wanted.trim();
+    let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
+    let index = match w.parse::<usize>() {
+        Ok(i) => (i < adapters.len()).then_some(i),
+        Err(_) => {
+            let w = w.to_lowercase();
+            names.iter().position(|n| n.to_lowercase().contains(&w))
+        }
+    };
+    match index {
+        Some(i) => Ok(adapters.into_iter().nth(i).expect("index in range")),
+        None => Err(GpuError::AdapterNotFound {
+            wanted: wanted.to_string(),
+            available: if names.is_empty() {
+                "there are none".to_string()
+            } else {
+                names
+                    .iter()
+                    .enumerate()
+                    .map(|(i, n)| format!("{i}: {n}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            },
+        }),
+    }
+}
+
 /// An open device and what the renderer needs to know about it.
 pub struct GpuContext {
     pub device: wgpu::Device,
@@ -68,15 +108,24 @@ impl GpuContext {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = wgpu::Backends::VULKAN;
         let instance = wgpu::Instance::new(desc);
-        let adapter = instance
-            .request_adapter(&wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::HighPerformance,
-                force_fallback_adapter: false,
-                compatible_surface: None,
-                apply_limit_buckets: false,
-            })
-            .await
-            .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        let wanted = std::env::var(ADAPTER_VARIABLE)
+            .ok()
+            .filter(|w| !w.trim().is_empty());
+        let adapter = match wanted {
+            Some(w) => pick_adapter(
+                instance.enumerate_adapters(wgpu::Backends::VULKAN).await,
+                &w,
+            )?,
+            None => instance
+                .request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::HighPerformance,
+                    force_fallback_adapter: false,
+                    compatible_surface: None,
+                    apply_limit_buckets: false,
+                })
+                .await
+                .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
+        };
         let adapter_info = adapter.get_info();
         let wanted =
             wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS;
