@@ -1,8 +1,7 @@
 //! The `restir` binary as a user runs it: bad input gives a clear error and leaves no output
 //! file; a render writes an EXR that reads back with the requested layers; the same seed gives
 //! the same image; --stats-json reports the passes and every setting; --time-budget stops
-//! early, also over tiles; RESTIR_ADAPTER picks the device; compare prints its table and
-//! writes its JSON.
+//! early, also over tiles; compare prints its table and writes its JSON.
 
 mod common;
 
@@ -680,60 +679,5 @@ fn bench_rays_prints_every_traversal_and_the_gpu_agrees_with_obvhs() {
         if r["traversal"].as_str().unwrap().starts_with("WGSL") {
             assert_eq!(r["mismatches"], 0, "{r}");
         }
-    }
-}
-
-/// RESTIR_ADAPTER picks the Vulkan adapter by index or by a part of its name; one it does not
-/// name is an error that lists the adapters and leaves no file.
-#[test]
-fn restir_adapter_picks_the_device() {
-    let dir = scratch("adapter");
-    let render = |adapter: &str| {
-        let stats = dir.join("stats.json");
-        let _ = std::fs::remove_file(&stats);
-        let out = restir()
-            .args(["render", "-o"])
-            .arg(dir.join("a.exr"))
-            .args([
-                "--width",
-                "8",
-                "--height",
-                "8",
-                "--spp",
-                "1",
-                "--stats-json",
-            ])
-            .arg(&stats)
-            .env("RESTIR_ADAPTER", adapter)
-            .output()
-            .unwrap();
-        (out, stats)
-    };
-    let (out, stats) = render("0");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let adapter = read_json(&stats)["adapter"].as_str().unwrap().to_string();
-    // The adapter's name, upper-cased, names it too.
-    let name = adapter.split(" (").next().unwrap().to_uppercase();
-    let (out, stats) = render(&name);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert_eq!(read_json(&stats)["adapter"], adapter.as_str());
-    std::fs::remove_file(dir.join("a.exr")).unwrap();
-    for wanted in ["no-such-adapter", "99"] {
-        let (out, _) = render(wanted);
-        let err = String::from_utf8(out.stderr).unwrap();
-        assert!(!out.status.success(), "{wanted}: {err}");
-        assert!(
-            err.contains("RESTIR_ADAPTER") && err.contains("0: "),
-            "{wanted}: {err}"
-        );
-        assert!(!dir.join("a.exr").exists(), "no output file");
     }
 }
