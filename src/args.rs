@@ -23,6 +23,32 @@ fn render_defaults() -> RenderSettings {
     RenderSettings::default()
 }
 
+/// Indirect light, shared by `render` and `compare`.
+#[derive(Args, Debug, Clone)]
+pub struct TransportArgs {
+    /// Scattering vertices of a path. 1 (the default) is direct light only. N >= 2 adds
+    /// N - 1 bounces of indirect light, path traced with next-event estimation and MIS
+    /// against BSDF sampling; the first hit's direct light stays the method's (nee, ris or
+    /// restir). Russian roulette ends paths from --rr-start on.
+    #[arg(long, default_value_t = render_defaults().max_depth)]
+    pub max_depth: u32,
+    /// The first path vertex (the camera's hit is vertex 1) at which Russian roulette may end
+    /// a path.
+    #[arg(long, default_value_t = render_defaults().rr_start)]
+    pub rr_start: u32,
+}
+
+impl TransportArgs {
+    /// `base` with these settings.
+    pub fn apply(&self, base: RenderSettings) -> RenderSettings {
+        RenderSettings {
+            max_depth: self.max_depth,
+            rr_start: self.rr_start,
+            ..base
+        }
+    }
+}
+
 /// The resampling parameters, shared by `render` and `compare`.
 #[derive(Args, Debug, Clone)]
 pub struct ResamplingArgs {
@@ -169,6 +195,8 @@ pub struct RenderArgs {
     pub seed: u32,
     #[command(flatten)]
     pub estimator: EstimatorArgs,
+    #[command(flatten)]
+    pub transport: TransportArgs,
     /// Also write a tonemapped sRGB PNG preview.
     #[arg(long)]
     pub png: Option<PathBuf>,
@@ -233,7 +261,7 @@ impl RenderArgs {
             (None, Some(t)) => Some(t.region(self.width, self.height, env)?),
             (None, None) => None,
         };
-        self.estimator.settings(RenderSettings {
+        self.estimator.settings(self.transport.apply(RenderSettings {
             width: self.width,
             height: self.height,
             spp: self.spp,
@@ -242,7 +270,7 @@ impl RenderArgs {
             region,
             max_tile_pixels: self.max_tile_pixels,
             ..Default::default()
-        })
+        }))
     }
 }
 

@@ -21,9 +21,13 @@ struct EmitterHit {
 
 // Traces `ray` to its closest hit; `found` when that is the front face of a sampled emitter.
 fn find_emitter(ray: Ray) -> EmitterHit {
+    return emitter_at_hit(ray, trace_closest(ray));
+}
+
+// What `ray` finds at `hit`: `found` when it is the front face of a sampled emitter.
+fn emitter_at_hit(ray: Ray, hit: Hit) -> EmitterHit {
     var e: EmitterHit;
     e.found = false;
-    let hit = trace_closest(ray);
     if hit.triangle == NO_HIT {
         return e;
     }
@@ -54,10 +58,19 @@ fn find_emitter(ray: Ray) -> EmitterHit {
 // The BSDF-sampling pdf of light point `lp` seen from `s` along `wi` at `distance`, in the
 // light sample's measure (area; 0 for punctual lights, which a BSDF sample cannot hit).
 fn bsdf_pdf_of_light_point(s: Surface, lp: LightPoint, wi: vec3<f32>, distance: f32) -> f32 {
+    return bsdf_pdf_of_light_point_towards(s, view_direction(s), lp, wi, distance);
+}
+
+// The same for light leaving `s` towards `wo`.
+fn bsdf_pdf_of_light_point_towards(s: Surface, wo: vec3<f32>, lp: LightPoint, wi: vec3<f32>, distance: f32) -> f32 {
     if lp.is_delta {
         return 0.0;
     }
+    let pdf = bsdf_pdf(surface_material(s), s.normal, wo, wi);
+    if lp.is_directional {
+        // The environment: its samples are directions, measured in solid angle.
+        return pdf;
+    }
     let cos_light = max(dot(lp.normal, -wi), 0.0);
-    let pdf = bsdf_pdf(surface_material(s), s.normal, view_direction(s), wi);
     return pdf * cos_light / max(distance * distance, 1e-12);
 }

@@ -141,3 +141,17 @@ fn incident_from(light_index: u32, lp: LightPoint, x: vec3<f32>) -> Incident {
     }
     return inc;
 }
+
+// What a ray that escapes the scene along `direction` sees of the environment light, and the
+// light-sampling pdf of that direction in solid angle (pmf x the map's pdf).
+struct EnvironmentHit {
+    found: bool,
+    radiance: vec3<f32>,
+    light_pdf_solid_angle: f32,
+}
+
+fn environment_seen(direction: vec3<f32>) -> EnvironmentHit {
+    var e: EnvironmentHit;
+    e.found = false;
+    return e;
+}

@@ -25,6 +25,12 @@ fn unshadowed_contribution(s: Surface, light_index: u32, u: f32, v: f32) -> Cont
 // f * Le * G at surface `s` for the point `lp` of light `light_index` (a light sample rebuilt
 // once and evaluated at several surfaces, as the reuse passes do).
 fn contribution_at(s: Surface, light_index: u32, lp: LightPoint) -> Contribution {
+    return contribution_towards(s, vec3<f32>(0.0), light_index, lp);
+}
+
+// contribution_at for light leaving `s` towards `wo` (the zero vector: towards the camera,
+// as for a G-buffer surface); the path tracer's vertices give their own.
+fn contribution_towards(s: Surface, wo: vec3<f32>, light_index: u32, lp: LightPoint) -> Contribution {
     var c: Contribution;
     c.value = vec3<f32>(0.0);
     if s.hit == 0u || light_index == NO_LIGHT {
@@ -40,7 +46,8 @@ fn contribution_at(s: Surface, light_index: u32, lp: LightPoint) -> Contribution
         // tested before anything is unpacked: the reuse passes evaluate this many times.
         var f = s.albedo * INV_PI;
         if s.metal_spec != 0u {
-            f = brdf_eval(surface_material(s), s.normal, view_direction(s), inc.wi);
+            let towards = select(wo, view_direction(s), all(wo == vec3<f32>(0.0)));
+            f = brdf_eval(surface_material(s), s.normal, towards, inc.wi);
         }
         c.value = f * inc.radiance * cos_s;
     }

@@ -108,11 +108,15 @@ struct FrameUniforms {
     bsdf_candidates: u32,           // restir's BSDF-sampled candidates per pixel
     radius: f32,
     m_cap: f32,
-    _pad1: u32,
+    max_depth: u32,                 // path vertices that scatter (1: direct light only)
     scene_scale: f32,               // largest absolute coordinate, for ray offsets
     // The full image the frame's buffers hold a tile of: xy the tile's top-left pixel in it,
     // zw its width and height (width x height is the tile's own size).
     image: vec4<u32>,
+    environment_light: u32,         // light-table index of the environment, NO_LIGHT for none
+    rr_start: u32,                  // first path vertex Russian roulette may end a path at
+    _pad2: u32,
+    _pad3: u32,
 }
 
 // Each pipeline is compiled for one bias-correction mode SPEC_BIAS_MODE (a BIAS_* code) and
@@ -198,6 +202,33 @@ struct LightTileSample {
     position: vec4<f32>,        // w: 1 for a punctual light, 2 for a directional one, else 0
     normal: vec4<f32>,          // w: area pdf (1/area, 1 for punctual lights)
     emission: vec4<f32>,
+}
+
+// A path of the wavefront path tracer (passes path_*), between its passes: the ray leaving
+// its last vertex, the throughput up to there, and (path_extend) what the ray hit.
+struct PathState {
+    origin: vec3<f32>,
+    pixel: u32,                 // index into the frame's per-pixel buffers
+    direction: vec3<f32>,
+    pdf: f32,                   // BSDF pdf of `direction` in solid angle; 0: emission found
+                                // along it is not counted (the first bounce's direct light is
+                                // the method's)
+    throughput: vec3<f32>,
+    hit_t: f32,
+    hit_triangle: u32,          // NO_HIT: the ray escaped
+    hit_u: f32,                 // barycentric weights of p1 and p2
+    hit_v: f32,
+    _pad: u32,
+}
+
+// A shadow ray of the path tracer, and what it adds to its pixel when unoccluded.
+struct ShadowRay {
+    origin: vec3<f32>,
+    pixel: u32,
+    direction: vec3<f32>,
+    distance: f32,              // F32_MAX: towards a directional light or the environment
+    contribution: vec3<f32>,
+    _pad: u32,
 }
 
 // Per-pass constants of the reuse passes (one small uniform per prebuilt bind group).

@@ -48,6 +48,8 @@ pub struct CompareArgs {
     #[command(flatten)]
     pub resampling: ResamplingArgs,
     #[command(flatten)]
+    pub transport: crate::args::TransportArgs,
+    #[command(flatten)]
     pub bvh: crate::args::BvhArgs,
     /// Seed of the test renders (the reference uses seed + 0x5EED0000).
     #[arg(long, default_value_t = 1)]
@@ -81,13 +83,13 @@ impl CompareArgs {
     /// The settings every configuration starts from: the image, the seed and the resampling
     /// parameters (as restir's), validated.
     pub fn base(&self) -> Result<RenderSettings> {
-        let base = RenderSettings {
+        let base = self.transport.apply(RenderSettings {
             width: self.width,
             height: self.height,
             seed: self.seed,
             method: Method::Restir(self.resampling.restir()),
             ..Default::default()
-        };
+        });
         base.validate()?;
         Ok(base)
     }

@@ -49,6 +49,13 @@ pub const LIGHT_TRIANGLE: u32 = 0;
 pub const LIGHT_POINT: u32 = 1;
 pub const LIGHT_SPOT: u32 = 2;
 pub const LIGHT_DIRECTIONAL: u32 = 3;
+/// The environment map (at most one, the last entry of the light table).
+pub const LIGHT_ENVIRONMENT: u32 = 4;
+
+/// The most scattering vertices of a path (`--max-depth`).
+pub const MAX_PATH_DEPTH: u32 = 64;
+/// The first path vertex at which Russian roulette may end a path, unless set.
+pub const DEFAULT_RR_START: u32 = 3;
 
 /// `FrameUniforms.flags`. Test only: m_i = M_i / sum M whatever the mode.
 pub const FLAG_PLANT_UNIFORM_WEIGHTS: u32 = 1;
@@ -69,6 +76,9 @@ pub const FLAG_PLANT_CANONICAL_VISIBLE: u32 = 32;
 pub const FLAG_BSDF_CANDIDATES: u32 = 64;
 /// `RestirSettings::light_tiles`: initial RIS takes its light candidates from a tile.
 pub const FLAG_LIGHT_TILES: u32 = 128;
+/// Test only: Russian roulette that ends paths without dividing the survivors' throughput by
+/// their survival probability (a planted bias).
+pub const FLAG_PLANT_RR_BIAS: u32 = 256;
 
 /// `FrameUniforms.bias_mode` of a bias-correction mode.
 pub fn bias_code(mode: BiasMode) -> u32 {
@@ -137,6 +147,8 @@ pub fn shared() -> Vec<(String, Value)> {
         ("LIGHT_POINT", LIGHT_POINT),
         ("LIGHT_SPOT", LIGHT_SPOT),
         ("LIGHT_DIRECTIONAL", LIGHT_DIRECTIONAL),
+        ("LIGHT_ENVIRONMENT", LIGHT_ENVIRONMENT),
+        ("MAX_PATH_DEPTH", MAX_PATH_DEPTH),
         ("FLAG_PLANT_UNIFORM_WEIGHTS", FLAG_PLANT_UNIFORM_WEIGHTS),
         (
             "FLAG_PLANT_NO_WEIGHT_VISIBILITY",
@@ -148,6 +160,7 @@ pub fn shared() -> Vec<(String, Value)> {
         ("FLAG_PLANT_CANONICAL_VISIBLE", FLAG_PLANT_CANONICAL_VISIBLE),
         ("FLAG_BSDF_CANDIDATES", FLAG_BSDF_CANDIDATES),
         ("FLAG_LIGHT_TILES", FLAG_LIGHT_TILES),
+        ("FLAG_PLANT_RR_BIAS", FLAG_PLANT_RR_BIAS),
         ("LIGHT_TILE_COUNT", LIGHT_TILE_COUNT),
         ("LIGHT_TILE_SIZE", LIGHT_TILE_SIZE),
     ]

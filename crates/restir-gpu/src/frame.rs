@@ -8,8 +8,10 @@ use wgpu::util::DeviceExt;
 
 use crate::{
     context::{GpuContext, GpuError},
+    constants::MAX_PATH_DEPTH,
     layout::{
-        Accumulator, FrameUniforms, LightTileSample, PackedSurface, PassUniforms, Reservoir, Status,
+        Accumulator, FrameUniforms, LightTileSample, PackedSurface, PassUniforms, PathState,
+        Reservoir, ShadowRay, Status,
     },
     pipeline::{Resource, ResourceKind},
     schedule::Res,
@@ -39,6 +41,7 @@ pub struct Frame {
     pub width: u32,
     pub height: u32,
     pub spatial_passes: u32,
+    pub max_depth: u32,
     pub uniforms: wgpu::Buffer,
     pub uniform_stride: u32,
     surfaces: [Named; 2],
@@ -47,6 +50,9 @@ pub struct Frame {
     status: Named,
     reservoirs: [Named; 3],
     light_tiles: Named,
+    paths: [Named; 2],
+    shadow_rays: Named,
+    path_counts: Named,
     pass_uniforms: Vec<wgpu::Buffer>,
 }
 
@@ -68,17 +74,23 @@ impl Frame {
         ctx.storage_limit() / largest
     }
 
-    /// The buffers of a `width` x `height` tile (with its apron).
+    /// The buffers of a `width` x `height` tile (with its apron), for `spatial_passes` reuse
+    /// passes and paths of `max_depth` vertices (the path queues are allocated only for
+    /// `max_depth` > 1).
     pub fn new(
         ctx: &GpuContext,
         width: u32,
         height: u32,
         spatial_passes: u32,
+        max_depth: u32,
     ) -> Result<Self, GpuError> {
         let pixels = width as u64 * height as u64;
         let device = &ctx.device;
-        let storage = |label: &'static str, element_size: usize| -> Result<Named, GpuError> {
-            let bytes = pixels * element_size as u64;
+        let sized = |label: &'static str,
+                     element_size: usize,
+                     count: u64|
+         -> Result<Named, GpuError> {
+            let bytes = count * element_size as u64;
             ctx.check_storage_size(label, bytes)?;
             let buffer = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -94,6 +106,7 @@ impl Frame {
                 element_size: element_size as u32,
             })
         };
+        let storage = |label: &'static str, element_size: usize| sized(label, element_size, pixels);
         let uniform_size = std::mem::size_of::<FrameUniforms>() as u32;
         let align = ctx.limits.min_uniform_buffer_offset_alignment;
         let uniform_stride = uniform_size.div_ceil(align) * align;
@@ -129,6 +142,15 @@ impl Frame {
             }),
             element_size: std::mem::size_of::<LightTileSample>() as u32,
         };
+        let path_slots = if max_depth > 1 { pixels } else { 1 };
+        let path = std::mem::size_of::<PathState>();
+        let paths = [
+            sized("paths_a", path, path_slots)?,
+            sized("paths_b", path, path_slots)?,
+        ];
+        let shadow_rays = sized("shadow_rays", std::mem::size_of::<ShadowRay>(), path_slots)?;
+        // Per bounce b: [2b] the paths queued for it, [2b + 1] its shadow rays.
+        let path_counts = sized("path_counts", 4, 2 * (MAX_PATH_DEPTH as u64 + 1))?;
         let status = Named {
             label: "status",
             buffer: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -140,7 +162,7 @@ impl Frame {
             }),
             element_size: std::mem::size_of::<Status>() as u32,
         };
-        let pass_uniforms = (0..spatial_passes.max(1))
+        let pass_uniforms = (0..spatial_passes.max(max_depth).max(1))
             .map(|k| {
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("pass_uniforms"),
@@ -156,6 +178,7 @@ impl Frame {
             width,
             height,
             spatial_passes,
+            max_depth,
             uniforms,
             uniform_stride,
             surfaces,
@@ -164,6 +187,9 @@ impl Frame {
             status,
             reservoirs,
             light_tiles,
+            paths,
+            shadow_rays,
+            path_counts,
             pass_uniforms,
         })
     }
@@ -187,6 +213,10 @@ impl Frame {
             Res::ReservoirsB => self.reservoirs[1].storage(),
             Res::ReservoirsHistory => self.reservoirs[2].storage(),
             Res::LightTiles => self.light_tiles.storage(),
+            Res::PathsA => self.paths[0].storage(),
+            Res::PathsB => self.paths[1].storage(),
+            Res::ShadowRays => self.shadow_rays.storage(),
+            Res::PathCounts => self.path_counts.storage(),
             Res::PassUniforms(k) => Resource {
                 label: "pass_uniforms",
                 buffer: self.pass_uniforms.get(k as usize)?,

@@ -35,7 +35,7 @@ impl KernelHost {
         quality: BuildQuality,
     ) -> Result<Self, GpuError> {
         let scene = SceneBuffers::with_quality(&ctx, scene, lights, layout, quality)?;
-        let frame = Frame::new(&ctx, 1, 1, 0)?;
+        let frame = Frame::new(&ctx, 1, 1, 0, 1)?;
         let host = Self { ctx, scene, frame };
         host.write_uniforms(&FrameUniforms::default());
         Ok(host)

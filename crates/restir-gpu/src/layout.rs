@@ -120,13 +120,20 @@ pub struct FrameUniforms {
     pub bsdf_candidates: u32,
     pub radius: f32,
     pub m_cap: f32,
-    pub _pad1: u32,
+    /// Path vertices that scatter (1: direct light only).
+    pub max_depth: u32,
     pub scene_scale: f32,
     /// The full image the frame holds a tile of: the tile's top-left pixel (x, y) in it, and
     /// its width and height.
     pub image: [u32; 4],
+    /// The light-table index of the environment light, `NO_LIGHT` for none.
+    pub environment_light: u32,
+    /// The first path vertex at which Russian roulette may end a path.
+    pub rr_start: u32,
+    pub _pad2: u32,
+    pub _pad3: u32,
 }
-assert_size!(FrameUniforms, 128);
+assert_size!(FrameUniforms, 144);
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -195,6 +202,36 @@ pub struct LightTileSample {
     pub emission: [f32; 4],
 }
 assert_size!(LightTileSample, 64);
+
+/// A path of the wavefront path tracer between its passes (`PathState` in WGSL).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct PathState {
+    pub origin: [f32; 3],
+    pub pixel: u32,
+    pub direction: [f32; 3],
+    pub pdf: f32,
+    pub throughput: [f32; 3],
+    pub hit_t: f32,
+    pub hit_triangle: u32,
+    pub hit_u: f32,
+    pub hit_v: f32,
+    pub _pad: u32,
+}
+assert_size!(PathState, 64);
+
+/// A shadow ray of the path tracer and what it carries if unoccluded (`ShadowRay` in WGSL).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct ShadowRay {
+    pub origin: [f32; 3],
+    pub pixel: u32,
+    pub direction: [f32; 3],
+    pub distance: f32,
+    pub contribution: [f32; 3],
+    pub _pad: u32,
+}
+assert_size!(ShadowRay, 48);
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -274,8 +311,10 @@ mod tests {
             "camera_up" => camera_up, "camera_forward" => camera_forward,
             "width" => width, "height" => height, "iteration" => iteration, "seed" => seed,
             "light_count" => light_count, "candidates" => candidates, "neighbors" => neighbors,
-            "bsdf_candidates" => bsdf_candidates, "radius" => radius, "m_cap" => m_cap, "_pad1" => _pad1,
-            "scene_scale" => scene_scale, "image" => image]);
+            "bsdf_candidates" => bsdf_candidates, "radius" => radius, "m_cap" => m_cap,
+            "max_depth" => max_depth, "scene_scale" => scene_scale, "image" => image,
+            "environment_light" => environment_light, "rr_start" => rr_start,
+            "_pad2" => _pad2, "_pad3" => _pad3]);
         check_layout!(m, "PackedSurface", PackedSurface, [
             "position_x" => position_x, "position_y" => position_y, "position_z" => position_z,
             "material" => material, "normal" => normal, "geometric_normal" => geometric_normal,
@@ -292,6 +331,13 @@ mod tests {
         check_layout!(m, "LightTileSample", LightTileSample, [
             "light" => light, "u" => u, "v" => v, "pdf" => pdf, "position" => position,
             "normal" => normal, "emission" => emission]);
+        check_layout!(m, "PathState", PathState, [
+            "origin" => origin, "pixel" => pixel, "direction" => direction, "pdf" => pdf,
+            "throughput" => throughput, "hit_t" => hit_t, "hit_triangle" => hit_triangle,
+            "hit_u" => hit_u, "hit_v" => hit_v, "_pad" => _pad]);
+        check_layout!(m, "ShadowRay", ShadowRay, [
+            "origin" => origin, "pixel" => pixel, "direction" => direction,
+            "distance" => distance, "contribution" => contribution, "_pad" => _pad]);
         check_layout!(m, "PassUniforms", PassUniforms,
             ["pass_index" => pass_index, "_pad0" => _pad0, "_pad1" => _pad1, "_pad2" => _pad2]);
     }

@@ -82,6 +82,27 @@ pass!(
     "running mean and variance of the estimates, and the AOVs"
 );
 
+pass!(
+    PATH_START,
+    "path_start",
+    "a BSDF-sampled direction at the first hit starts each pixel's path"
+);
+pass!(
+    PATH_EXTEND,
+    "path_extend",
+    "the closest hit of each queued path ray"
+);
+pass!(
+    PATH_SHADE,
+    "path_shade",
+    "emission with MIS at each path vertex, a light sample and a BSDF sample, Russian roulette"
+);
+pass!(
+    PATH_SHADOW,
+    "path_shadow",
+    "the shadow rays of the path vertices' light samples"
+);
+
 pub const LIGHT_TILES: Pass = Pass {
     name: "light_tiles",
     source: crate::pass_source!("light_tiles"),
@@ -101,6 +122,10 @@ pub const ALL: &[&Pass] = &[
     &ITERATION_REUSE,
     &SPATIAL_REUSE,
     &SHADE,
+    &PATH_START,
+    &PATH_EXTEND,
+    &PATH_SHADE,
+    &PATH_SHADOW,
     &ACCUMULATE,
 ];
 

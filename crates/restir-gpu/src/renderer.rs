@@ -162,6 +162,7 @@ enum Recorded {
         from: Res,
         to: Res,
     },
+    Clear(Res),
 }
 
 /// The renderer of one scene.
@@ -227,6 +228,10 @@ impl Renderer {
         if s.pixel_centers {
             flags |= constants::FLAG_PIXEL_CENTERS;
         }
+        #[cfg(feature = "testing")]
+        if s.planted_rr_bias {
+            flags |= constants::FLAG_PLANT_RR_BIAS;
+        }
         if Self::shades_inputs(s, iteration) {
             flags |= constants::FLAG_SHADE_INPUTS;
         }
@@ -271,6 +276,9 @@ impl Renderer {
             m_cap: restir.m_cap,
             scene_scale: self.scene.scene_scale,
             image: [outer.x0, outer.y0, s.width, s.height],
+            max_depth: s.max_depth,
+            rr_start: s.rr_start,
+            environment_light: self.scene.environment_light,
             ..Default::default()
         }
     }
@@ -318,6 +326,7 @@ impl Renderer {
                     from: *from,
                     to: *to,
                 }),
+                Step::Clear(res) => Ok(Recorded::Clear(*res)),
             })
             .collect()
     }
@@ -364,6 +373,10 @@ impl Renderer {
                     let to = frame.buffer(*to, parity).expect("a frame buffer");
                     enc.copy_buffer_to_buffer(from, 0, to, 0, to.size());
                 }
+                Recorded::Clear(res) => {
+                    let buffer = frame.buffer(*res, parity).expect("a frame buffer");
+                    enc.clear_buffer(buffer, 0, None);
+                }
             }
         }
     }
@@ -406,6 +419,7 @@ impl Renderer {
                 f.width != plan.buffer_width
                     || f.height != plan.buffer_height
                     || f.spatial_passes < spatial_passes
+                    || f.max_depth < s.max_depth
             }
             None => true,
         };
@@ -417,6 +431,7 @@ impl Renderer {
                 plan.buffer_width,
                 plan.buffer_height,
                 spatial_passes,
+                s.max_depth,
             )?);
         }
         // The first iteration's steps, and every later one's.

@@ -38,6 +38,8 @@ pub struct SceneBuffers {
     pub gpu_triangles: Vec<[Vec3; 3]>,
     /// The scene's feature bits (SCENE_*): what its pipelines are compiled with.
     pub features: u32,
+    /// The light-table index of the environment light, `NO_LIGHT` for none.
+    pub environment_light: u32,
 }
 
 /// Host-side arrays, ready to upload. Separate from the upload so it can be tested on the CPU.
@@ -411,6 +413,7 @@ impl SceneBuffers {
             bvh: arrays.bvh,
             gpu_triangles,
             features: arrays.features,
+            environment_light: crate::constants::NO_LIGHT,
         })
     }
 }

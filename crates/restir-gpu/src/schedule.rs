@@ -9,6 +9,8 @@
 //!   spatial_reuse x N -> shade -> accumulate, then the final reservoirs are copied to the
 //!   history. iteration_reuse runs from the second iteration on (the first has no history),
 //!   so the first iteration's schedule differs from the others'.
+//! - with `max_depth` N >= 2, before accumulate: path_start, then per bounce path_extend ->
+//!   path_shade -> path_shadow ([`path_steps`]).
 
 use crate::{
     passes::{self, Pass},
@@ -42,6 +44,12 @@ pub enum Res {
     ReservoirsB,
     ReservoirsHistory,
     LightTiles,
+    /// The path tracer's queues of paths (ping-pong between bounces) and of shadow rays, and
+    /// their counters.
+    PathsA,
+    PathsB,
+    ShadowRays,
+    PathCounts,
     /// The constants of spatial pass k.
     PassUniforms(u32),
 }
@@ -78,6 +86,9 @@ impl Res {
                 (ResourceKind::Storage, size(size_of::<Reservoir>()))
             }
             Res::LightTiles => (ResourceKind::Storage, size(size_of::<LightTileSample>())),
+            Res::PathsA | Res::PathsB => (ResourceKind::Storage, size(size_of::<PathState>())),
+            Res::ShadowRays => (ResourceKind::Storage, size(size_of::<ShadowRay>())),
+            Res::PathCounts => (ResourceKind::Storage, 4),
             Res::PassUniforms(_) => (
                 ResourceKind::Uniform { dynamic: false },
                 size(size_of::<PassUniforms>()),
@@ -131,6 +142,8 @@ pub fn default_resource(name: &str) -> Option<Res> {
         "accumulators" => Res::Accumulators,
         "status" => Res::Status,
         "light_tiles" => Res::LightTiles,
+        "shadow_rays" => Res::ShadowRays,
+        "path_counts" => Res::PathCounts,
         _ => return None,
     })
 }
@@ -145,6 +158,8 @@ pub enum Step {
     },
     /// A buffer copy.
     Copy { from: Res, to: Res },
+    /// A buffer set to zero.
+    Clear(Res),
 }
 
 impl Step {
@@ -163,14 +178,14 @@ impl Step {
                 .find(|(n, _)| *n == name)
                 .map(|(_, r)| *r)
                 .or_else(|| default_resource(name)),
-            Step::Copy { .. } => None,
+            Step::Copy { .. } | Step::Clear(_) => None,
         }
     }
 
     pub fn pass(&self) -> Option<&'static Pass> {
         match self {
             Step::Dispatch { pass, .. } => Some(pass),
-            Step::Copy { .. } => None,
+            Step::Copy { .. } | Step::Clear(_) => None,
         }
     }
 }
@@ -242,8 +257,37 @@ pub fn schedule(s: &RenderSettings, iteration: u32) -> Vec<Step> {
             }
         }
     }
+    if s.max_depth > 1 {
+        path_steps(s.max_depth, &mut steps);
+    }
     steps.push(Step::dispatch(&passes::ACCUMULATE, &[]));
     steps
+}
+
+/// The path tracer's steps after the first hit's direct light (docs/DESIGN.md, "Paths"):
+/// path_start samples a direction at the first hit; bounce b (0-based) traces the paths of
+/// queue b to vertex b + 2 (path_extend), adds the emission found there and, while vertex
+/// b + 2 <= `max_depth`, samples a light (a shadow ray into the shadow queue of bounce b) and
+/// the BSDF (a path into queue b + 1) there (path_shade); path_shadow traces the shadow
+/// queue. The last bounce only looks for emission, to complete the MIS of the vertex before.
+/// The queues alternate between two buffers; each bounce has its own counters.
+fn path_steps(max_depth: u32, steps: &mut Vec<Step>) {
+    use Res::*;
+    let queue = |b: u32| if b % 2 == 0 { PathsA } else { PathsB };
+    steps.push(Step::Clear(PathCounts));
+    steps.push(Step::dispatch(&passes::PATH_START, &[("paths_out", PathsA)]));
+    for b in 0..max_depth {
+        let io = [
+            ("paths_in", queue(b)),
+            ("paths_out", queue(b + 1)),
+            ("bounce_uniforms", PassUniforms(b)),
+        ];
+        steps.push(Step::dispatch(&passes::PATH_EXTEND, &io));
+        steps.push(Step::dispatch(&passes::PATH_SHADE, &io));
+        if b + 2 <= max_depth {
+            steps.push(Step::dispatch(&passes::PATH_SHADOW, &io));
+        }
+    }
 }
 
 /// Timed dispatches per iteration (the most of any iteration).

@@ -6,7 +6,10 @@ use std::time::Duration;
 use restir_math::gris::BiasMode;
 use serde::Serialize;
 
-use crate::{constants::MAX_NEIGHBORS, tiles::Region};
+use crate::{
+    constants::{DEFAULT_RR_START, MAX_NEIGHBORS, MAX_PATH_DEPTH},
+    tiles::Region,
+};
 
 /// Most spatial reuse passes per iteration.
 pub const MAX_SPATIAL_PASSES: u32 = 32;
@@ -258,6 +261,16 @@ pub struct RenderSettings {
     /// The most pixels a tile's buffers may hold (None: as many as the device's limits
     /// allow). Smaller tiles need less GPU memory.
     pub max_tile_pixels: Option<u64>,
+    /// Scattering vertices of a path: 1 is direct light only; N >= 2 follows N - 1 bounces
+    /// after the first hit, whose direct light stays the method's (docs/DESIGN.md, "Paths").
+    pub max_depth: u32,
+    /// The first path vertex (the camera's hit is vertex 1) at which Russian roulette may end
+    /// a path.
+    pub rr_start: u32,
+    /// Test only: Russian roulette without dividing by the survival probability.
+    #[cfg(feature = "testing")]
+    #[serde(skip)]
+    pub planted_rr_bias: bool,
 }
 
 fn seconds<S: serde::Serializer>(d: &Option<Duration>, s: S) -> Result<S::Ok, S::Error> {
@@ -279,6 +292,10 @@ impl Default for RenderSettings {
             pixel_centers: false,
             region: None,
             max_tile_pixels: None,
+            max_depth: 1,
+            rr_start: DEFAULT_RR_START,
+            #[cfg(feature = "testing")]
+            planted_rr_bias: false,
         }
     }
 }
@@ -305,6 +322,10 @@ pub enum SettingsError {
         width: u32,
         height: u32,
     },
+    #[error("--max-depth must be between 1 (direct light only) and {MAX_PATH_DEPTH} (got {0})")]
+    BadMaxDepth(u32),
+    #[error("--rr-start must be at least 2: Russian roulette never ends a path at its first vertex (got {0})")]
+    BadRrStart(u32),
     #[error("the tile size must be at least 1 pixel")]
     NoTilePixels,
 }
@@ -325,6 +346,12 @@ impl RenderSettings {
                     height: self.height,
                 });
             }
+        }
+        if self.max_depth == 0 || self.max_depth > MAX_PATH_DEPTH {
+            return Err(SettingsError::BadMaxDepth(self.max_depth));
+        }
+        if self.rr_start < 2 {
+            return Err(SettingsError::BadRrStart(self.rr_start));
         }
         if self.max_tile_pixels == Some(0) {
             return Err(SettingsError::NoTilePixels);
