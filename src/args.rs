@@ -36,9 +36,64 @@ pub struct TransportArgs {
     /// a path.
     #[arg(long, default_value_t = render_defaults().rr_start)]
     pub rr_start: u32,
+    /// An environment light: an equirectangular (latitude-longitude) map in a .hdr or .exr
+    /// file, linear radiance, its top row up (+Y) and its centre towards -Z. Importance-sampled
+    /// by luminance x sin(theta) as one light of the light table; rays that escape see it.
+    #[arg(long, value_name = "FILE.hdr|FILE.exr", conflicts_with = "env_color")]
+    pub env: Option<PathBuf>,
+    /// A constant environment light of this linear radiance.
+    #[arg(long, value_name = "R,G,B")]
+    pub env_color: Option<ColorArg>,
+    /// Multiplies the environment's radiance.
+    #[arg(long, default_value_t = 1.0)]
+    pub env_scale: f32,
+    /// Turns the environment about the up axis (+Y) by this many degrees (positive: the map's
+    /// centre moves from -Z towards -X).
+    #[arg(long, default_value_t = 0.0)]
+    pub env_rotation: f32,
+}
+
+/// `--env-color R,G,B`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColorArg(pub glam::Vec3);
+
+impl std::str::FromStr for ColorArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let parts: Vec<f32> = s
+            .split(',')
+            .map(|p| p.trim().parse::<f32>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("`{s}` is not a colour: give R,G,B, three numbers, e.g. 0.5,0.6,1.0"))?;
+        match parts[..] {
+            [r, g, b] if [r, g, b].iter().all(|c| c.is_finite() && *c >= 0.0) => {
+                Ok(ColorArg(glam::Vec3::new(r, g, b)))
+            }
+            [_, _, _] => Err(format!(
+                "`{s}`: the environment's colour is a radiance, finite and not negative"
+            )),
+            _ => Err(format!(
+                "`{s}` is not a colour: give R,G,B, three numbers, e.g. 0.5,0.6,1.0"
+            )),
+        }
+    }
 }
 
 impl TransportArgs {
+    /// The environment light these arguments ask for (None without --env or --env-color).
+    pub fn environment(&self) -> Result<Option<restir_scene::Environment>> {
+        let env = match (&self.env, self.env_color) {
+            (Some(path), _) => {
+                restir_scene::Environment::load(path, self.env_scale, self.env_rotation)?
+            }
+            (None, Some(ColorArg(rgb))) => {
+                restir_scene::Environment::try_constant(rgb, self.env_scale)?
+            }
+            (None, None) => return Ok(None),
+        };
+        Ok(Some(env))
+    }
+
     /// `base` with these settings.
     pub fn apply(&self, base: RenderSettings) -> RenderSettings {
         RenderSettings {

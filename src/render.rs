@@ -134,6 +134,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
 
     let t0 = Instant::now();
     let (mut scene, times) = scene::load_scene_timed(args.scene.as_deref())?;
+    scene.environment = args.transport.environment()?;
     let t_lights = Instant::now();
     let mut lights = LightTable::build(&scene);
     let add_light = match args.default_light {

@@ -86,6 +86,7 @@ fn many_lights_scene() -> Scene {
         });
     }
     Scene {
+        environment: None,
         triangles,
         materials,
         textures: vec![],

@@ -17,3 +17,7 @@
 // Per triangle, TEXCOORD_1 as two entries (u0, v0, u1, v1), (u2, v2, -, -); one zero entry
 // when no texture reads TEXCOORD_1.
 @group(0) @binding(10) var<storage, read> triangle_uv1: array<vec4<f32>>;
+// The environment light (environment.wgsl): per texel RGB radiance and w its probability; the
+// marginal CDF over rows, then each row's conditional CDF. One zero entry each without one.
+@group(0) @binding(11) var<storage, read> environment_texels: array<vec4<f32>>;
+@group(0) @binding(12) var<storage, read> environment_cdf: array<f32>;

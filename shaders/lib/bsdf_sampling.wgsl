@@ -19,7 +19,8 @@ struct EmitterHit {
     light_pdf_solid_angle: f32,
 }
 
-// Traces `ray` to its closest hit; `found` when that is the front face of a sampled emitter.
+// Traces `ray` to its closest hit; `found` when that is the front face of a sampled emitter,
+// or the environment where the ray escapes.
 fn find_emitter(ray: Ray) -> EmitterHit {
     return emitter_at_hit(ray, trace_closest(ray));
 }
@@ -29,6 +30,16 @@ fn emitter_at_hit(ray: Ray, hit: Hit) -> EmitterHit {
     var e: EmitterHit;
     e.found = false;
     if hit.triangle == NO_HIT {
+        // The ray escapes: the environment, if any.
+        let env = environment_seen(ray.direction);
+        if env.found && frame.light_count > 0u {
+            e.found = true;
+            e.light = frame.environment_light;
+            e.u = env.u;
+            e.v = env.v;
+            e.radiance = env.radiance;
+            e.light_pdf_solid_angle = env.light_pdf_solid_angle;
+        }
         return e;
     }
     let light = bitcast<u32>(triangle_attributes[hit.triangle].uv2.z);

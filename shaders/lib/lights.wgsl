@@ -6,6 +6,8 @@
 #import bindings_scene
 #import texture
 #import material
+#import environment
+#import bindings_frame
 
 // Picks a light from two uniforms (the arithmetic of restir_math::AliasTable::sample).
 fn sample_light_index(u_column: f32, u_accept: f32) -> u32 {
@@ -30,10 +32,13 @@ fn uniform_triangle_barycentrics(u: f32, v: f32) -> vec3<f32> {
 struct LightPoint {
     position: vec3<f32>,    // point on the light (point/spot/triangle)
     is_delta: bool,         // punctual: no area measure
-    normal: vec3<f32>,      // emissive triangle: front-facing geometric normal
-    is_directional: bool,
-    emission: vec3<f32>,    // triangle: Le at the point; point/spot: intensity; directional: irradiance
-    area_pdf: f32,          // 1/area for a triangle, 1 for punctual lights (measure of the sample)
+    normal: vec3<f32>,      // emissive triangle: front-facing geometric normal; directional
+                            // and environment: the direction of travel
+    is_directional: bool,   // directional or environment: from -normal, unbounded distance
+    emission: vec3<f32>,    // triangle: Le at the point; point/spot: intensity; directional:
+                            // irradiance; environment: radiance
+    area_pdf: f32,          // 1/area for a triangle, 1 for punctual lights, the map's
+                            // solid-angle pdf for the environment (measure of the sample)
 }
 
 fn triangle_emission(tri_index: u32, bary: vec3<f32>) -> vec3<f32> {
@@ -56,6 +61,16 @@ fn light_point(light_index: u32, u: f32, v: f32) -> LightPoint {
     lp.emission = light.intensity.rgb;
     lp.position = light.position.xyz;
     lp.normal = light.direction.xyz;
+    if light.kind == LIGHT_ENVIRONMENT {
+        let e = environment_sample(light, u, v);
+        lp.is_delta = false;
+        lp.is_directional = true;
+        lp.normal = -e.direction;
+        lp.emission = e.radiance;
+        // A sample at a pole has pdf 0 and no radiance: any positive measure keeps it out.
+        lp.area_pdf = select(1.0, e.pdf, e.pdf > 0.0);
+        return lp;
+    }
     if light.kind == LIGHT_TRIANGLE {
         // The record's copies of the triangle's vertices and emission (the same values as
         // triangles[light.triangle] and its material's).
@@ -79,13 +94,22 @@ fn light_point(light_index: u32, u: f32, v: f32) -> LightPoint {
     return lp;
 }
 
+// The kind of a light point as a light tile stores it (position.w): 0 a triangle, 1 a point
+// or spot light, 2 a directional light, 3 the environment.
+fn tile_point_kind(lp: LightPoint) -> f32 {
+    if lp.is_directional {
+        return select(3.0, 2.0, lp.is_delta);
+    }
+    return select(0.0, 1.0, lp.is_delta);
+}
+
 // The light point a light tile stored.
 fn tile_light_point(t: LightTileSample) -> LightPoint {
     var lp: LightPoint;
     lp.position = t.position.xyz;
-    lp.is_delta = t.position.w != 0.0;
+    lp.is_delta = t.position.w == 1.0 || t.position.w == 2.0;
     lp.normal = t.normal.xyz;
-    lp.is_directional = t.position.w == 2.0;
+    lp.is_directional = t.position.w >= 2.0;
     lp.emission = t.emission.rgb;
     lp.area_pdf = t.normal.w;
     return lp;
@@ -148,10 +172,22 @@ struct EnvironmentHit {
     found: bool,
     radiance: vec3<f32>,
     light_pdf_solid_angle: f32,
+    u: f32,                 // the light sample (u, v) of that direction
+    v: f32,
 }
 
 fn environment_seen(direction: vec3<f32>) -> EnvironmentHit {
     var e: EnvironmentHit;
     e.found = false;
+    if frame.environment_light == NO_LIGHT {
+        return e;
+    }
+    let light = lights[frame.environment_light];
+    let l = environment_lookup(light, direction);
+    e.found = true;
+    e.radiance = l.radiance;
+    e.light_pdf_solid_angle = light.pmf * l.pdf;
+    e.u = l.u;
+    e.v = l.v;
     return e;
 }

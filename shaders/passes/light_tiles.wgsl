@@ -33,7 +33,7 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) l
     t.u = u;
     t.v = v;
     t.pdf = light_source_pdf(light, lp);
-    t.position = vec4<f32>(lp.position, select(select(0.0, 1.0, lp.is_delta), 2.0, lp.is_directional));
+    t.position = vec4<f32>(lp.position, tile_point_kind(lp));
     t.normal = vec4<f32>(lp.normal, lp.area_pdf);
     t.emission = vec4<f32>(lp.emission, 0.0);
     light_tiles[i] = t;

@@ -18,6 +18,7 @@
 #import bvh
 #import camera
 #import hit_surface
+#import lights
 
 const STREAM_PRIMARY: u32 = 0u;
 
@@ -42,7 +43,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     s.depth = F32_MAX;
     if hit.triangle == NO_HIT {
         store_surface(index, s);
-        radiance[index] = vec4<f32>(0.0, 0.0, 0.0, 1.0);
+        // The environment seen directly (black without one).
+        let env = environment_seen(ray.direction);
+        radiance[index] = vec4<f32>(select(vec3<f32>(0.0), env.radiance, env.found), 1.0);
         return;
     }
     let spread = 2.0 * frame.camera_position.w / f32(frame.image.w);

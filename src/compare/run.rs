@@ -211,7 +211,8 @@ pub fn run(args: CompareArgs) -> Result<()> {
     let plan = args.plan()?;
     let base = args.base()?;
 
-    let scene = scene::load_scene(args.scene.as_deref())?;
+    let mut scene = scene::load_scene(args.scene.as_deref())?;
+    scene.environment = args.transport.environment()?;
     let lights = LightTable::build(&scene);
     let ctx = Arc::new(GpuContext::new()?);
     let mut renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, args.bvh.layout)?;

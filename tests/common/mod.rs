@@ -26,6 +26,7 @@ pub fn gpu() -> Arc<GpuContext> {
 /// A scene of bare triangles with one diffuse material.
 pub fn scene_from_triangles(triangles: &[[Vec3; 3]]) -> Scene {
     Scene {
+        environment: None,
         triangles: triangles
             .iter()
             .map(|&positions| {

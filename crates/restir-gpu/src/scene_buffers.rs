@@ -49,6 +49,12 @@ pub struct SceneArrays {
     pub materials: Vec<layout::Material>,
     pub lights: Vec<layout::Light>,
     pub alias: Vec<layout::AliasEntry>,
+    /// The environment map: per texel RGB radiance and its probability; the marginal CDF
+    /// then the rows' conditional CDFs.
+    pub environment_texels: Vec<[f32; 4]>,
+    pub environment_cdf: Vec<f32>,
+    /// The environment's index in the light table, `NO_LIGHT` for none.
+    pub environment_light: u32,
     pub texels: Vec<u32>,
     pub texture_infos: Vec<layout::TextureInfo>,
     /// Three per triangle when some material has a normal texture, else empty.
@@ -242,8 +248,44 @@ impl SceneArrays {
                         intensity: v4(l.intensity, 0.0),
                     }
                 }
+                LightSource::Environment => {
+                    let env = scene.environment.as_ref().expect("the scene's environment");
+                    let (s, c) = env.rotation.sin_cos();
+                    layout::Light {
+                        kind: constants::LIGHT_ENVIRONMENT,
+                        triangle: 0,
+                        pmf: pmf(i),
+                        emissive_texture: constants::NO_TEXTURE,
+                        position: [env.width as f32, env.height as f32, c, s],
+                        direction: v4(Vec3::ZERO, 0.0),
+                        intensity: v4(env.mean_radiance(), 0.0),
+                    }
+                }
             })
             .collect();
+        // The environment's texels (RGB radiance, w its probability) and CDFs; one zero
+        // entry each without one.
+        let (environment_texels, environment_cdf) = match &scene.environment {
+            Some(env) => (
+                env.texels
+                    .iter()
+                    .zip(&env.texel_probability)
+                    .map(|(t, &p)| [t.x, t.y, t.z, p])
+                    .collect(),
+                env.marginal_cdf
+                    .iter()
+                    .chain(&env.conditional_cdf)
+                    .copied()
+                    .collect(),
+            ),
+            None => (vec![[0.0f32; 4]], vec![0.0f32]),
+        };
+        let environment_light = lights
+            .sources
+            .iter()
+            .position(|s| *s == LightSource::Environment)
+            .filter(|_| lights.alias.is_some())
+            .map_or(constants::NO_LIGHT, |i| i as u32);
         let alias = lights
             .alias
             .as_ref()
@@ -290,6 +332,9 @@ impl SceneArrays {
             materials,
             lights: gpu_lights,
             alias,
+            environment_texels,
+            environment_cdf,
+            environment_light,
             texels,
             texture_infos,
             tangents,
@@ -393,6 +438,14 @@ impl SceneBuffers {
                 upload(ctx, "triangle_tangents", &arrays.tangents)?,
             ),
             (Res::TriangleUv1, upload(ctx, "triangle_uv1", &arrays.uv1)?),
+            (
+                Res::EnvironmentTexels,
+                upload(ctx, "environment_texels", &arrays.environment_texels)?,
+            ),
+            (
+                Res::EnvironmentCdf,
+                upload(ctx, "environment_cdf", &arrays.environment_cdf)?,
+            ),
         ];
         let gpu_triangles = arrays
             .bvh
@@ -413,7 +466,7 @@ impl SceneBuffers {
             bvh: arrays.bvh,
             gpu_triangles,
             features: arrays.features,
-            environment_light: crate::constants::NO_LIGHT,
+            environment_light: arrays.environment_light,
         })
     }
 }

@@ -34,6 +34,8 @@ pub enum Res {
     TextureInfos,
     TriangleTangents,
     TriangleUv1,
+    EnvironmentTexels,
+    EnvironmentCdf,
     FrameUniforms,
     Surfaces,
     PreviousSurfaces,
@@ -71,7 +73,10 @@ impl Res {
             Res::AliasTable => (ResourceKind::Storage, size(size_of::<AliasEntry>())),
             Res::Texels => (ResourceKind::Storage, 4),
             Res::TextureInfos => (ResourceKind::Storage, size(size_of::<TextureInfo>())),
-            Res::TriangleTangents | Res::TriangleUv1 => (ResourceKind::Storage, 16),
+            Res::TriangleTangents | Res::TriangleUv1 | Res::EnvironmentTexels => {
+                (ResourceKind::Storage, 16)
+            }
+            Res::EnvironmentCdf => (ResourceKind::Storage, 4),
             Res::FrameUniforms => (
                 ResourceKind::Uniform { dynamic: true },
                 size(size_of::<FrameUniforms>()),
@@ -111,6 +116,8 @@ impl Res {
                 | Res::TextureInfos
                 | Res::TriangleTangents
                 | Res::TriangleUv1
+                | Res::EnvironmentTexels
+                | Res::EnvironmentCdf
                 | Res::FrameUniforms
                 | Res::PreviousSurfaces
                 | Res::Accumulators
@@ -135,6 +142,8 @@ pub fn default_resource(name: &str) -> Option<Res> {
         "texture_infos" => Res::TextureInfos,
         "triangle_tangents" => Res::TriangleTangents,
         "triangle_uv1" => Res::TriangleUv1,
+        "environment_texels" => Res::EnvironmentTexels,
+        "environment_cdf" => Res::EnvironmentCdf,
         "frame" => Res::FrameUniforms,
         "surfaces" => Res::Surfaces,
         "previous_surfaces" => Res::PreviousSurfaces,

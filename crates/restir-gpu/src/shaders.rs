@@ -24,7 +24,7 @@ pub const LIBRARY: &[(&str, &str)] = wgsl_table!("lib":
     "types", "math", "rng", "bindings_scene", "bindings_frame", "bindings_reservoirs", "ray",
     "bvh2", "cwbvh", "bvh",
     "texture", "material", "brdf", "lights", "shading", "bsdf_sampling", "camera", "reservoir", "mis", "resampling",
-    "hit_surface", "bindings_path", "path",
+    "hit_surface", "bindings_path", "path", "environment",
 );
 
 /// Test kernels, `shaders/tests/*.wgsl`: the GPU side of the GPU-vs-CPU kernel tests.

@@ -10,7 +10,10 @@
 //! - spot light: `2 pi (1 - (cos_inner + cos_outer) / 2) Y(I)`, the solid angle of a cone
 //!   halfway between the inner and the outer cone (the falloff is smooth between the two);
 //! - directional light of irradiance E: `pi r^2 Y(E)`, the power through the disc of the
-//!   scene's bounding sphere (radius r), i.e. what can reach the scene.
+//!   scene's bounding sphere (radius r), i.e. what can reach the scene;
+//! - environment map of radiance L: `pi r^2` x the integral of Y(L) over the sphere, the
+//!   same for a continuum of directional lights
+//!   ([`Environment::power`](crate::environment::Environment::power)).
 //!
 //! The pmf only has to be positive wherever a light emits (that is what keeps the estimators
 //! unbiased); its proportionality to power is an efficiency choice. A light with zero power is
@@ -33,6 +36,8 @@ pub enum LightSource {
     Triangle { triangle: u32 },
     /// Index into [`Scene::punctual_lights`].
     Punctual { index: u32 },
+    /// [`Scene::environment`] (the last entry, when the scene has one).
+    Environment,
 }
 
 /// All lights of a scene (emissive triangles in triangle order, then punctual lights in
@@ -119,6 +124,10 @@ impl LightTable {
             };
             sources.push(LightSource::Punctual { index: i as u32 });
             power.push(sanitize(p));
+        }
+        if let Some(env) = &scene.environment {
+            sources.push(LightSource::Environment);
+            power.push(sanitize(env.power(radius)));
         }
         // Every weight is finite and >= 0, so the only failures are "no lights" and "all
         // zero", both of which mean there is nothing to sample.

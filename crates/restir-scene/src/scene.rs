@@ -346,6 +346,8 @@ pub struct Scene {
     pub materials: Vec<Material>,
     pub textures: Vec<Texture>,
     pub punctual_lights: Vec<PunctualLight>,
+    /// The environment light (`--env`, `--env-color`), if any: what rays that escape see.
+    pub environment: Option<crate::environment::Environment>,
     /// The first perspective camera of the default scene, or [`Camera::looking_at`] the
     /// scene's bounds when the file has none (`camera_is_default` then says so).
     pub camera: Camera,

@@ -536,6 +536,7 @@ fn sphere_grid_has_the_roughness_metallic_grid_smooth_spheres_and_lights_out_of_
                 assert!(t.positions.iter().all(|&p| !in_view(p)), "{t:?}");
             }
             LightSource::Punctual { .. } => punctual += 1,
+            LightSource::Environment => panic!("the asset has no environment"),
         }
     }
     assert_eq!(punctual, 1);

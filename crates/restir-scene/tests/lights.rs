@@ -30,6 +30,7 @@ fn emissive(emission: Vec3, texture: Option<u32>) -> Material {
 
 fn scene(triangles: Vec<Triangle>, materials: Vec<Material>) -> Scene {
     Scene {
+        environment: None,
         triangles,
         materials,
         textures: vec![],

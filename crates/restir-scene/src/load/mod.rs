@@ -191,6 +191,7 @@ pub fn load_slice_timed(
         });
     }
     let mut scene = Scene {
+        environment: None,
         triangles: loader.triangles,
         materials: loader.materials,
         textures: loader.textures,
