@@ -22,7 +22,8 @@ use std::sync::{Mutex, OnceLock};
 use restir_gpu::{
     BiasMode, Method, PlantedBias, RenderSettings, Renderer, RestirSettings, Shading, Visibility,
 };
-use restir_scene::lights::{luminance, LightTable};
+use common::estimate::{self, Estimate};
+use restir_scene::lights::LightTable;
 
 const SIZE: u32 = 32;
 /// Independent runs per configuration, and iterations per run. 64 runs make the run-to-run
@@ -94,12 +95,6 @@ fn renderer(which: TestScene) -> &'static Mutex<Renderer> {
     })
 }
 
-/// Per-pixel mean and standard error (RGB).
-struct Estimate {
-    mean: Vec<[f64; 3]>,
-    se: Vec<[f64; 3]>,
-}
-
 fn reference(which: TestScene) -> &'static Estimate {
     static REF: [OnceLock<Estimate>; 2] = [OnceLock::new(), OnceLock::new()];
     REF[which as usize].get_or_init(|| {
@@ -108,100 +103,12 @@ fn reference(which: TestScene) -> &'static Estimate {
             seed: 1_000_003,
             ..settings(Method::Nee)
         };
-        let out = renderer(which)
-            .lock()
-            .unwrap()
-            .render(&s, &mut |_| {})
-            .unwrap();
-        let n = out.iterations as f64;
-        Estimate {
-            mean: out
-                .mean
-                .iter()
-                .map(|p| [p[0] as f64, p[1] as f64, p[2] as f64])
-                .collect(),
-            se: out
-                .variance
-                .iter()
-                .map(|v| {
-                    [
-                        (v[0] as f64 / n).sqrt(),
-                        (v[1] as f64 / n).sqrt(),
-                        (v[2] as f64 / n).sqrt(),
-                    ]
-                })
-                .collect(),
-        }
+        estimate::single(&mut renderer(which).lock().unwrap(), &s)
     })
 }
 
 fn estimate(which: TestScene, base: &RenderSettings) -> Estimate {
-    let pixels = (SIZE * SIZE) as usize;
-    let mut sum = vec![[0.0f64; 3]; pixels];
-    let mut sum2 = vec![[0.0f64; 3]; pixels];
-    for run in 0..RUNS {
-        let s = RenderSettings {
-            spp: SPP_PER_RUN,
-            seed: 17 + run,
-            ..base.clone()
-        };
-        let out = renderer(which)
-            .lock()
-            .unwrap()
-            .render(&s, &mut |_| {})
-            .unwrap();
-        for (i, p) in out.mean.iter().enumerate() {
-            for c in 0..3 {
-                sum[i][c] += p[c] as f64;
-                sum2[i][c] += (p[c] as f64).powi(2);
-            }
-        }
-    }
-    let r = RUNS as f64;
-    let mean: Vec<[f64; 3]> = sum.iter().map(|s| [s[0] / r, s[1] / r, s[2] / r]).collect();
-    let se = (0..pixels)
-        .map(|i| {
-            let mut e = [0.0; 3];
-            for c in 0..3 {
-                let var = ((sum2[i][c] - r * mean[i][c].powi(2)) / (r - 1.0)).max(0.0);
-                e[c] = (var / r).sqrt();
-            }
-            e
-        })
-        .collect();
-    Estimate { mean, se }
-}
-
-/// An absolute error every pixel is allowed, as a fraction of the reference's mean: the faces
-/// the lights graze (radiance ~1e-5 against a mean of ~0.1) are rare events for a resampling
-/// estimator, whose few runs then mostly see nothing and report a near-zero standard error.
-/// 1e-3 of the mean is far below any bias that matters (a planted one moves pixels by 10%).
-const ABSOLUTE_FLOOR: f64 = 1e-3;
-
-/// (fraction of pixels within 3 combined standard errors, mean-luminance ratio).
-fn compare(test: &Estimate, reference: &Estimate) -> (f64, f64) {
-    let pixels = test.mean.len() as f64;
-    let floor = ABSOLUTE_FLOOR
-        * reference
-            .mean
-            .iter()
-            .map(|m| (m[0] + m[1] + m[2]) / 3.0)
-            .sum::<f64>()
-        / pixels;
-    let (mut inside, mut lum_test, mut lum_ref) = (0usize, 0.0f64, 0.0f64);
-    for i in 0..test.mean.len() {
-        let ok = (0..3).all(|c| {
-            let se = (test.se[i][c].powi(2) + reference.se[i][c].powi(2) + floor.powi(2)).sqrt();
-            let diff = (test.mean[i][c] - reference.mean[i][c]).abs();
-            diff <= 3.0 * se
-        });
-        inside += ok as usize;
-        let lum =
-            |v: [f64; 3]| luminance(glam::Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32)) as f64;
-        lum_test += lum(test.mean[i]);
-        lum_ref += lum(reference.mean[i]);
-    }
-    (inside as f64 / test.mean.len() as f64, lum_test / lum_ref)
+    estimate::runs(&mut renderer(which).lock().unwrap(), base, RUNS, SPP_PER_RUN)
 }
 
 /// Renders `s` and returns whether it passes both criteria, printing the figures.
@@ -210,15 +117,7 @@ fn passes(name: &str, s: &RenderSettings) -> bool {
 }
 
 fn passes_in(which: TestScene, name: &str, s: &RenderSettings) -> bool {
-    let reference = reference(which);
-    let (fraction, ratio) = compare(&estimate(which, s), reference);
-    let ok = fraction >= 0.99 && (ratio - 1.0).abs() <= 0.005;
-    eprintln!(
-        "{name}: {:.2}% of pixels within 3 SE, mean ratio {ratio:.4} -> {}",
-        100.0 * fraction,
-        if ok { "unbiased" } else { "BIASED" }
-    );
-    ok
+    estimate::agrees(name, &estimate(which, s), reference(which))
 }
 
 fn restir(bias: BiasMode, reuse_iterations: bool) -> RenderSettings {

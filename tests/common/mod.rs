@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod cli;
+pub mod estimate;
 
 use std::sync::{Arc, OnceLock};
 

@@ -1,0 +1,122 @@
+//! Per-pixel estimates with standard errors, and the test that two agree: the machinery of
+//! the unbiasedness tests (tests/unbiased.rs, tests/unbiased_paths.rs).
+
+use restir_gpu::{RenderSettings, Renderer};
+use restir_scene::lights::luminance;
+
+/// Per-pixel mean and standard error (RGB).
+pub struct Estimate {
+    pub mean: Vec<[f64; 3]>,
+    pub se: Vec<[f64; 3]>,
+}
+
+/// One render's mean, with standard errors from its own independent iterations (no reuse
+/// across iterations: a reference).
+pub fn single(renderer: &mut Renderer, s: &RenderSettings) -> Estimate {
+    let out = renderer.render(s, &mut |_| {}).unwrap();
+    let n = out.iterations as f64;
+    Estimate {
+        mean: out
+            .mean
+            .iter()
+            .map(|p| [p[0] as f64, p[1] as f64, p[2] as f64])
+            .collect(),
+        se: out
+            .variance
+            .iter()
+            .map(|v| {
+                [
+                    (v[0] as f64 / n).sqrt(),
+                    (v[1] as f64 / n).sqrt(),
+                    (v[2] as f64 / n).sqrt(),
+                ]
+            })
+            .collect(),
+    }
+}
+
+/// The mean of `runs` independent runs (seeds 17, 18, ...) of `spp_per_run` iterations each,
+/// with standard errors from the spread of the runs (reuse across iterations correlates a
+/// run's iterations, not the runs).
+pub fn runs(renderer: &mut Renderer, base: &RenderSettings, runs: u32, spp_per_run: u32) -> Estimate {
+    let pixels = (base.width * base.height) as usize;
+    let mut sum = vec![[0.0f64; 3]; pixels];
+    let mut sum2 = vec![[0.0f64; 3]; pixels];
+    for run in 0..runs {
+        let s = RenderSettings {
+            spp: spp_per_run,
+            seed: 17 + run,
+            ..base.clone()
+        };
+        let out = renderer.render(&s, &mut |_| {}).unwrap();
+        for (i, p) in out.mean.iter().enumerate() {
+            for c in 0..3 {
+                sum[i][c] += p[c] as f64;
+                sum2[i][c] += (p[c] as f64).powi(2);
+            }
+        }
+    }
+    let r = runs as f64;
+    let mean: Vec<[f64; 3]> = sum.iter().map(|s| [s[0] / r, s[1] / r, s[2] / r]).collect();
+    let se = (0..pixels)
+        .map(|i| {
+            let mut e = [0.0; 3];
+            for c in 0..3 {
+                let var = ((sum2[i][c] - r * mean[i][c].powi(2)) / (r - 1.0)).max(0.0);
+                e[c] = (var / r).sqrt();
+            }
+            e
+        })
+        .collect();
+    Estimate { mean, se }
+}
+
+/// An absolute error every pixel is allowed, as a fraction of the reference's mean: the faces
+/// the lights graze (radiance ~1e-5 against a mean of ~0.1) are rare events for a resampling
+/// estimator, whose few runs then mostly see nothing and report a near-zero standard error.
+/// 1e-3 of the mean is far below any bias that matters (a planted one moves pixels by 10%).
+pub const ABSOLUTE_FLOOR: f64 = 1e-3;
+
+/// (fraction of pixels within 3 combined standard errors, mean-luminance ratio).
+pub fn compare(test: &Estimate, reference: &Estimate) -> (f64, f64) {
+    let pixels = test.mean.len() as f64;
+    let floor = ABSOLUTE_FLOOR
+        * reference
+            .mean
+            .iter()
+            .map(|m| (m[0] + m[1] + m[2]) / 3.0)
+            .sum::<f64>()
+        / pixels;
+    let (mut inside, mut lum_test, mut lum_ref) = (0usize, 0.0f64, 0.0f64);
+    for i in 0..test.mean.len() {
+        let ok = (0..3).all(|c| {
+            let se = (test.se[i][c].powi(2) + reference.se[i][c].powi(2) + floor.powi(2)).sqrt();
+            let diff = (test.mean[i][c] - reference.mean[i][c]).abs();
+            diff <= 3.0 * se
+        });
+        inside += ok as usize;
+        let lum =
+            |v: [f64; 3]| luminance(glam::Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32)) as f64;
+        lum_test += lum(test.mean[i]);
+        lum_ref += lum(reference.mean[i]);
+    }
+    (inside as f64 / test.mean.len() as f64, lum_test / lum_ref)
+}
+
+/// Whether `test` agrees with `reference`: at least 99% of the pixels within 3 combined
+/// standard errors and the mean luminance within 0.5%. Prints the figures.
+pub fn agrees(name: &str, test: &Estimate, reference: &Estimate) -> bool {
+    agrees_within(name, test, reference, 0.99)
+}
+
+/// [`agrees`] with at least `min_fraction` of the pixels within 3 standard errors.
+pub fn agrees_within(name: &str, test: &Estimate, reference: &Estimate, min_fraction: f64) -> bool {
+    let (fraction, ratio) = compare(test, reference);
+    let ok = fraction >= min_fraction && (ratio - 1.0).abs() <= 0.005;
+    eprintln!(
+        "{name}: {:.2}% of pixels within 3 SE, mean ratio {ratio:.4} -> {}",
+        100.0 * fraction,
+        if ok { "unbiased" } else { "BIASED" }
+    );
+    ok
+}
