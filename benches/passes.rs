@@ -25,6 +25,10 @@
 //! `iteration_reuse` runs only from iteration 1 on (iteration 0 has no history): the routine
 //! renders N + 1 iterations and returns the time of the N reuse dispatches.
 //!
+//! - path_start, path_extend, path_shade and path_shadow (the path tracer of `--max-depth`):
+//!   under nee with max depth 3 (`BENCH_MAX_DEPTH`). Their unit is all the dispatches of one
+//!   iteration: path_extend and path_shade run 3 times (bounces 0-2), path_shadow twice.
+//!
 //! The group `frame` measures the wall time of one whole iteration (recording, submission, GPU
 //! work, wait, timestamp readback) per method (nee, ris, restir) with the restir settings
 //! above, so their ratios come from one run; see `frame_wall_time` for how iteration 0 (restir
@@ -72,22 +76,31 @@ fn methods() -> [Method; 3] {
     ]
 }
 
-/// Every pass with the method whose frame it is timed in (see the header): the methods of
-/// the frame group, then restir with light tiles for the light_tiles pass.
-fn timed_passes() -> Vec<(&'static str, Method)> {
+/// The max depth the path tracer's passes are timed at.
+const BENCH_MAX_DEPTH: u32 = 3;
+
+/// Every pass with the method and max depth whose frame it is timed in (see the header): the
+/// methods of the frame group at max depth 1, restir with light tiles for the light_tiles
+/// pass, and nee at max depth `BENCH_MAX_DEPTH` for the path tracer's passes.
+fn timed_passes() -> Vec<(&'static str, Method, u32)> {
     let tiled = Method::Restir(RestirSettings {
         light_tiles: true,
         ..RestirSettings::default()
     });
+    let frames = methods()
+        .into_iter()
+        .chain([tiled])
+        .map(|m| (m, 1))
+        .chain([(Method::Nee, BENCH_MAX_DEPTH)]);
     passes::ALL
         .iter()
         .map(|pass| {
-            let method = methods()
-                .into_iter()
-                .chain([tiled])
-                .find(|&method| {
+            let (method, max_depth) = frames
+                .clone()
+                .find(|&(method, max_depth)| {
                     let s = RenderSettings {
                         method,
+                        max_depth,
                         ..Default::default()
                     };
                     schedule(&s, 1)
@@ -95,7 +108,7 @@ fn timed_passes() -> Vec<(&'static str, Method)> {
                         .any(|step| step.pass().map(|p| p.name) == Some(pass.name))
                 })
                 .unwrap_or_else(|| panic!("no method records the pass {}", pass.name));
-            (pass.name, method)
+            (pass.name, method, max_depth)
         })
         .collect()
 }
@@ -160,7 +173,17 @@ fn main() {
             let mut renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, bvh_layout())
                 .unwrap_or_else(|e| panic!("building the renderer for {name}: {e}"));
             for method in methods() {
-                render(&mut renderer, width, height, method, PRE_WARM_ITERATIONS);
+                render(
+                    &mut renderer,
+                    width,
+                    height,
+                    (method, 1),
+                    PRE_WARM_ITERATIONS,
+                );
+            }
+            for max_depth in [1, BENCH_MAX_DEPTH] {
+                let frame = (Method::Nee, max_depth);
+                render(&mut renderer, width, height, frame, PRE_WARM_ITERATIONS);
             }
             (name, renderer)
         })
@@ -171,14 +194,15 @@ fn main() {
     // summary printed at the end.
     let mut summary: BTreeMap<(String, &str), (Duration, u64)> = BTreeMap::new();
 
-    for (pass, method) in timed_passes() {
+    for (pass, method, max_depth) in timed_passes() {
         let mut group = criterion.benchmark_group(pass);
         group.sampling_mode(SamplingMode::Flat);
         for &mut (scene, ref mut renderer) in scenes.iter_mut() {
             let total = summary.entry((pass.to_string(), scene)).or_default();
             group.bench_function(BenchmarkId::new(scene, &size), |b| {
                 b.iter_custom(|units| {
-                    let t = pass_gpu_time(renderer, width, height, pass, method, units);
+                    let frame = (method, max_depth);
+                    let t = pass_gpu_time(renderer, width, height, pass, frame, units);
                     total.0 += t;
                     total.1 += units;
                     t
@@ -199,7 +223,7 @@ fn main() {
                 BenchmarkId::new(method.name(), format!("{scene}/{size}")),
                 |b| {
                     b.iter_custom(|units| {
-                        let t = frame_wall_time(renderer, width, height, method, units);
+                        let t = frame_wall_time(renderer, width, height, (method, 1), units);
                         total.0 += t;
                         total.1 += units;
                         t
@@ -214,25 +238,33 @@ fn main() {
     print_summary(&summary, &size);
 }
 
-fn settings(width: u32, height: u32, method: Method, spp: u32) -> RenderSettings {
+fn settings(
+    width: u32,
+    height: u32,
+    (method, max_depth): (Method, u32),
+    spp: u32,
+) -> RenderSettings {
     RenderSettings {
         width,
         height,
         spp,
         method,
+        max_depth,
         ..RenderSettings::default()
     }
 }
 
 /// Renders `spp` iterations; fails loudly on any error and on a render without GPU timings.
+/// `frame`: the method and the max depth.
 fn render(
     renderer: &mut Renderer,
     width: u32,
     height: u32,
-    method: Method,
+    frame: (Method, u32),
     spp: u32,
 ) -> RenderOutput {
-    let s = settings(width, height, method, spp);
+    let method = frame.0;
+    let s = settings(width, height, frame, spp);
     s.validate()
         .unwrap_or_else(|e| panic!("bench settings are invalid: {e}"));
     let out = renderer
@@ -255,9 +287,10 @@ fn pass_gpu_time(
     width: u32,
     height: u32,
     pass: &str,
-    method: Method,
+    frame: (Method, u32),
     units: u64,
 ) -> Duration {
+    let method = frame.0;
     if units == 0 {
         return Duration::ZERO;
     }
@@ -268,7 +301,7 @@ fn pass_gpu_time(
     } else {
         units
     };
-    let gpu_ms = render(renderer, width, height, method, spp).gpu_ms;
+    let gpu_ms = render(renderer, width, height, frame, spp).gpu_ms;
     let ms = *gpu_ms.get(pass).unwrap_or_else(|| {
         panic!(
             "{} recorded no timestamp span `{pass}` (spans: {:?})",
@@ -287,15 +320,15 @@ fn frame_wall_time(
     renderer: &mut Renderer,
     width: u32,
     height: u32,
-    method: Method,
+    frame: (Method, u32),
     units: u64,
 ) -> Duration {
     if units == 0 {
         return Duration::ZERO;
     }
     let units = u32::try_from(units).expect("criterion asked for over 2^32 iterations");
-    let first = render(renderer, width, height, method, 1).render_seconds;
-    let all = render(renderer, width, height, method, units + 1).render_seconds;
+    let first = render(renderer, width, height, frame, 1).render_seconds;
+    let all = render(renderer, width, height, frame, units + 1).render_seconds;
     // Noise could make a difference of one cheap iteration negative; criterion needs >= 0.
     Duration::from_secs_f64((all - first).max(0.0))
 }
@@ -314,12 +347,13 @@ fn print_summary(summary: &BTreeMap<(String, &str), (Duration, u64)>, size: &str
         print!("{s:>18}");
     }
     println!();
-    for (pass, method) in timed_passes() {
+    for (pass, method, max_depth) in timed_passes() {
         let label = match pass {
             "spatial_reuse" => format!(
                 "spatial_reuse ({SPATIAL_PASSES}x{NEIGHBORS}, {})",
                 method.name()
             ),
+            _ if max_depth > 1 => format!("{pass} ({}, depth {max_depth})", method.name()),
             _ => format!("{pass} ({})", method.name()),
         };
         print!("{label:<34}");

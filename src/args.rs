@@ -64,7 +64,9 @@ impl std::str::FromStr for ColorArg {
             .split(',')
             .map(|p| p.trim().parse::<f32>())
             .collect::<Result<_, _>>()
-            .map_err(|_| format!("`{s}` is not a colour: give R,G,B, three numbers, e.g. 0.5,0.6,1.0"))?;
+            .map_err(|_| {
+                format!("`{s}` is not a colour: give R,G,B, three numbers, e.g. 0.5,0.6,1.0")
+            })?;
         match parts[..] {
             [r, g, b] if [r, g, b].iter().all(|c| c.is_finite() && *c >= 0.0) => {
                 Ok(ColorArg(glam::Vec3::new(r, g, b)))
@@ -316,16 +318,17 @@ impl RenderArgs {
             (None, Some(t)) => Some(t.region(self.width, self.height, env)?),
             (None, None) => None,
         };
-        self.estimator.settings(self.transport.apply(RenderSettings {
-            width: self.width,
-            height: self.height,
-            spp: self.spp,
-            seed: self.seed,
-            time_budget: time_budget(self.time_budget)?,
-            region,
-            max_tile_pixels: self.max_tile_pixels,
-            ..Default::default()
-        }))
+        self.estimator
+            .settings(self.transport.apply(RenderSettings {
+                width: self.width,
+                height: self.height,
+                spp: self.spp,
+                seed: self.seed,
+                time_budget: time_budget(self.time_budget)?,
+                region,
+                max_tile_pixels: self.max_tile_pixels,
+                ..Default::default()
+            }))
     }
 }
 

@@ -130,10 +130,12 @@ fn light_direction(scene: &Scene, source: LightSource, p: Vec3, u: Vec2) -> (Vec
                 ),
             }
         }
-        LightSource::Environment => match scene.environment.as_ref().and_then(|e| e.sample(u.x, u.y)) {
-            Some((d, _)) => (d, f32::MAX),
-            None => (Vec3::Y, f32::MAX),
-        },
+        LightSource::Environment => {
+            match scene.environment.as_ref().and_then(|e| e.sample(u.x, u.y)) {
+                Some((d, _)) => (d, f32::MAX),
+                None => (Vec3::Y, f32::MAX),
+            }
+        }
     }
 }
 

@@ -122,6 +122,12 @@ fn part_settings(
         "scene": scene,
         "triangles": renderer.scene.triangle_count,
         "lights": renderer.scene.light_count,
+        "environment": {
+            "file": args.transport.env.as_ref().and_then(|p| p.file_name()).map(|n| n.to_string_lossy().into_owned()),
+            "color": args.transport.env_color.map(|c| c.0.to_array()),
+            "scale": args.transport.env_scale,
+            "rotation": args.transport.env_rotation,
+        },
         "bvh": args.bvh.layout,
         "default_light": format!("{:?}", args.default_light).to_lowercase(),
         "version": env!("CARGO_PKG_VERSION"),

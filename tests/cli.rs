@@ -109,6 +109,20 @@ fn bad_settings_are_clear_errors() {
         (vec!["--shading", "smooth"], "expected inputs or selected"),
         (vec!["--time-budget=-1"], "--time-budget"),
         (vec!["--bvh", "bvh4"], "expected bvh2 or cwbvh"),
+        (vec!["--max-depth", "0"], "--max-depth"),
+        (vec!["--max-depth", "65"], "--max-depth"),
+        (vec!["--rr-start", "1"], "--rr-start"),
+        (
+            vec!["--env", "no/such/sky.hdr"],
+            "environment map no/such/sky.hdr not found",
+        ),
+        (vec!["--env", "README.md"], "must be .hdr or .exr"),
+        (vec!["--env-color", "1,2"], "give R,G,B"),
+        (vec!["--env-color", "1,-2,0"], "not negative"),
+        (
+            vec!["--env-color", "1,1,1", "--env-scale=-1"],
+            "scale -1 is invalid",
+        ),
     ] {
         let out = restir()
             .args(["render", "-o"])

@@ -99,7 +99,7 @@ fn a_diffuse_plane_under_a_constant_sky_reflects_albedo_times_le() {
     ];
     for (name, method) in methods {
         for max_depth in [1, 3] {
-            let out = render(&scene, &settings(method.clone(), max_depth, 64));
+            let out = render(&scene, &settings(method, max_depth, 64));
             let n = out.iterations as f64;
             let (mut plane_pixels, mut inside, mut sky_pixels) = (0usize, 0usize, 0usize);
             let (mut sum, mut sum_expected, mut var) = (0.0f64, 0.0f64, 0.0f64);
@@ -126,7 +126,10 @@ fn a_diffuse_plane_under_a_constant_sky_reflects_albedo_times_le() {
                     }) as usize;
                 }
             }
-            assert!(plane_pixels > 300 && sky_pixels > 100, "{plane_pixels} / {sky_pixels}");
+            assert!(
+                plane_pixels > 300 && sky_pixels > 100,
+                "{plane_pixels} / {sky_pixels}"
+            );
             let z = (sum - sum_expected) / var.sqrt();
             let ratio = sum / sum_expected;
             let fraction = inside as f64 / plane_pixels as f64;
@@ -192,7 +195,10 @@ fn importance_sampling_a_bright_patch_beats_uniform_sampling() {
     let (importance, uniform) = (stats[0], stats[1]);
     let ratio = uniform.1 / importance.1;
     eprintln!("variance ratio uniform / importance: {ratio:.1}");
-    assert!(ratio >= 10.0, "importance sampling lowered the variance only {ratio:.2}x");
+    assert!(
+        ratio >= 10.0,
+        "importance sampling lowered the variance only {ratio:.2}x"
+    );
     let z = (importance.0 - uniform.0) / (importance.2.powi(2) + uniform.2.powi(2)).sqrt();
     assert!(z.abs() <= 4.0, "the means differ: z = {z:.2}");
 }

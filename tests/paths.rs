@@ -142,7 +142,7 @@ fn a_closed_emissive_box_sums_the_geometric_series() {
     let scene = closed_box(albedo);
     for (name, method) in methods() {
         for max_depth in [1, 2, 4] {
-            let out = render(&scene, &settings(method.clone(), max_depth, 64));
+            let out = render(&scene, &settings(method, max_depth, 64));
             check(
                 &format!("{name}, max depth {max_depth}"),
                 &out,

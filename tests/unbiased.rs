@@ -19,10 +19,10 @@ mod common;
 
 use std::sync::{Mutex, OnceLock};
 
+use common::estimate::{self, Estimate};
 use restir_gpu::{
     BiasMode, Method, PlantedBias, RenderSettings, Renderer, RestirSettings, Shading, Visibility,
 };
-use common::estimate::{self, Estimate};
 use restir_scene::lights::LightTable;
 
 const SIZE: u32 = 32;
@@ -108,7 +108,12 @@ fn reference(which: TestScene) -> &'static Estimate {
 }
 
 fn estimate(which: TestScene, base: &RenderSettings) -> Estimate {
-    estimate::runs(&mut renderer(which).lock().unwrap(), base, RUNS, SPP_PER_RUN)
+    estimate::runs(
+        &mut renderer(which).lock().unwrap(),
+        base,
+        RUNS,
+        SPP_PER_RUN,
+    )
 }
 
 /// Renders `s` and returns whether it passes both criteria, printing the figures.

@@ -72,7 +72,11 @@ fn the_path_traced_reference_is_sharp_and_has_indirect_light() {
         se += r.se[i][1];
         mean += r.mean[i][1];
     }
-    assert!(se / mean < 0.05, "mean relative SE of the reference {}", se / mean);
+    assert!(
+        se / mean < 0.05,
+        "mean relative SE of the reference {}",
+        se / mean
+    );
     // Indirect light is a visible part of the image (the box's walls light each other).
     let direct = estimate::single(
         &mut renderer().lock().unwrap(),

@@ -38,7 +38,12 @@ pub fn single(renderer: &mut Renderer, s: &RenderSettings) -> Estimate {
 /// The mean of `runs` independent runs (seeds 17, 18, ...) of `spp_per_run` iterations each,
 /// with standard errors from the spread of the runs (reuse across iterations correlates a
 /// run's iterations, not the runs).
-pub fn runs(renderer: &mut Renderer, base: &RenderSettings, runs: u32, spp_per_run: u32) -> Estimate {
+pub fn runs(
+    renderer: &mut Renderer,
+    base: &RenderSettings,
+    runs: u32,
+    spp_per_run: u32,
+) -> Estimate {
     let pixels = (base.width * base.height) as usize;
     let mut sum = vec![[0.0f64; 3]; pixels];
     let mut sum2 = vec![[0.0f64; 3]; pixels];

@@ -7,8 +7,8 @@
 use wgpu::util::DeviceExt;
 
 use crate::{
-    context::{GpuContext, GpuError},
     constants::MAX_PATH_DEPTH,
+    context::{GpuContext, GpuError},
     layout::{
         Accumulator, FrameUniforms, LightTileSample, PackedSurface, PassUniforms, PathState,
         Reservoir, ShadowRay, Status,
@@ -86,26 +86,24 @@ impl Frame {
     ) -> Result<Self, GpuError> {
         let pixels = width as u64 * height as u64;
         let device = &ctx.device;
-        let sized = |label: &'static str,
-                     element_size: usize,
-                     count: u64|
-         -> Result<Named, GpuError> {
-            let bytes = count * element_size as u64;
-            ctx.check_storage_size(label, bytes)?;
-            let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: bytes,
-                usage: wgpu::BufferUsages::STORAGE
-                    | wgpu::BufferUsages::COPY_SRC
-                    | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            Ok(Named {
-                label,
-                buffer,
-                element_size: element_size as u32,
-            })
-        };
+        let sized =
+            |label: &'static str, element_size: usize, count: u64| -> Result<Named, GpuError> {
+                let bytes = count * element_size as u64;
+                ctx.check_storage_size(label, bytes)?;
+                let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size: bytes,
+                    usage: wgpu::BufferUsages::STORAGE
+                        | wgpu::BufferUsages::COPY_SRC
+                        | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                Ok(Named {
+                    label,
+                    buffer,
+                    element_size: element_size as u32,
+                })
+            };
         let storage = |label: &'static str, element_size: usize| sized(label, element_size, pixels);
         let uniform_size = std::mem::size_of::<FrameUniforms>() as u32;
         let align = ctx.limits.min_uniform_buffer_offset_alignment;

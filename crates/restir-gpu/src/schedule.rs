@@ -282,9 +282,12 @@ pub fn schedule(s: &RenderSettings, iteration: u32) -> Vec<Step> {
 /// The queues alternate between two buffers; each bounce has its own counters.
 fn path_steps(max_depth: u32, steps: &mut Vec<Step>) {
     use Res::*;
-    let queue = |b: u32| if b % 2 == 0 { PathsA } else { PathsB };
+    let queue = |b: u32| if b.is_multiple_of(2) { PathsA } else { PathsB };
     steps.push(Step::Clear(PathCounts));
-    steps.push(Step::dispatch(&passes::PATH_START, &[("paths_out", PathsA)]));
+    steps.push(Step::dispatch(
+        &passes::PATH_START,
+        &[("paths_out", PathsA)],
+    ));
     for b in 0..max_depth {
         let io = [
             ("paths_in", queue(b)),
