@@ -4,6 +4,7 @@
 //! generator of the bundled assets.
 
 pub mod environment;
+pub mod color;
 pub mod error;
 pub mod generate;
 pub mod gltf_writer;

@@ -24,10 +24,7 @@ use restir_math::AliasTable;
 
 use crate::scene::{PunctualKind, Scene, Texture, Triangle};
 
-/// Luminance of linear Rec.709 RGB (the estimators' target function is luminance).
-pub fn luminance(rgb: Vec3) -> f32 {
-    0.2126 * rgb.x + 0.7152 * rgb.y + 0.0722 * rgb.z
-}
+pub use crate::color::luminance;
 
 /// One entry of the light list.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -35,7 +35,7 @@
 //! # Sampling distribution
 //! Texel (x, y) has weight `w = luminance(texel) sin(theta_y)`, with `theta_y = (y + 0.5) pi / H`
 //! its row centre and `luminance = 0.2126 R + 0.7152 G + 0.0722 B`
-//! ([`crate::lights::luminance`]). For a black map (all weights 0) every texel gets weight 1
+//! ([`crate::color::luminance`]). For a black map (all weights 0) every texel gets weight 1
 //! (uniform over texels) and [`Environment::power`] is 0. The GPU gets three f32 tables:
 //! - `marginal_cdf`, H + 1 entries: 0 first, exactly 1 last, nondecreasing;
 //!   `marginal_cdf[y + 1] - marginal_cdf[y]` is the probability of row y.
@@ -68,7 +68,7 @@ use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 
-use crate::lights::luminance;
+use crate::color::luminance;
 
 #[cfg(test)]
 mod tests;
