@@ -3,8 +3,8 @@
 //! plus the power-proportional light table, the equirectangular environment light and the
 //! generator of the bundled assets.
 
-pub mod environment;
 pub mod color;
+pub mod environment;
 pub mod error;
 pub mod generate;
 pub mod gltf_writer;
