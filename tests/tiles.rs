@@ -4,7 +4,8 @@
 //!   render for nee and ris, whose pixels are independent, and for restir without reuse
 //!   across iterations, whose spatial reuse reads the tile's apron: a pixel at a tile border
 //!   finds the neighbours it finds untiled. A region of the image is bit for bit that part of
-//!   the full render. Without the apron (planted), restir's tiled render differs.
+//!   the full render. Both hold with indirect light (max depth 3: nee, restir). Without the
+//!   apron (planted), restir's tiled render differs.
 //! - With reuse across iterations a pixel's history reaches beyond any apron, so there the
 //!   test is statistical: the error of pixels at tile borders, against a high-spp reference,
 //!   is that of the untiled render at the same pixels, within noise; a planted tiling without
@@ -111,9 +112,19 @@ fn tiles_and_regions_are_bitwise_the_untiled_render() {
             "restir (r 6, 2 passes)",
             Method::Restir(small_radius_restir(2)),
         ),
+        ("nee, max depth 3", Method::Nee),
+        (
+            "restir (r 6), max depth 3",
+            Method::Restir(small_radius_restir(1)),
+        ),
     ];
     for (name, method) in methods {
-        let base = settings(w, h, 3, method);
+        // The path tracer's random streams are keyed by the full-image pixel too.
+        let max_depth = if name.ends_with("max depth 3") { 3 } else { 1 };
+        let base = RenderSettings {
+            max_depth,
+            ..settings(w, h, 3, method)
+        };
         let full = render(&mut r, &base);
         assert_eq!(full.tiles.as_ref().unwrap().count, 1);
         // Tiles of 32 x 32 pixels and their apron.
