@@ -9,3 +9,7 @@
 @group(3) @binding(2) var<storage, read_write> shadow_rays: array<ShadowRay>;
 @group(3) @binding(3) var<storage, read_write> path_counts: array<atomic<u32>>;
 @group(3) @binding(4) var<uniform> bounce_uniforms: PassUniforms;
+// Per bounce b: [6b .. 6b + 3) the workgroup counts (x, 1, 1) of its paths' passes, [6b + 3 ..
+// 6b + 6) those of its shadow rays' (path_args writes them; the passes are dispatched
+// indirectly from them).
+@group(3) @binding(5) var<storage, read_write> path_dispatch: array<u32>;

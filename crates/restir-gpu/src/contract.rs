@@ -103,6 +103,14 @@ pub fn covering_settings() -> Vec<RenderSettings> {
         method,
         ..Default::default()
     })
+    // The path tracer's steps, after nee and after restir.
+    .chain([Method::Nee, Method::Restir(RestirSettings::default())].map(|method| {
+        RenderSettings {
+            method,
+            max_depth: 3,
+            ..Default::default()
+        }
+    }))
     .collect()
 }
 
@@ -211,11 +219,16 @@ mod tests {
             .into_iter()
             .find(|st| st.pass() == Some(&passes::SPATIAL_REUSE))
             .unwrap();
-        let Step::Dispatch { pass, mut io } = step else {
+        let Step::Dispatch {
+            pass,
+            mut io,
+            indirect,
+        } = step
+        else {
             unreachable!()
         };
         io[0].1 = schedule::Res::Surfaces;
-        let swapped = Step::Dispatch { pass, io };
+        let swapped = Step::Dispatch { pass, io, indirect };
         let entry = reflect_source(pass.name, pass.source).unwrap();
         let errors = step_mismatches(&entry, &swapped);
         assert_eq!(errors.len(), 1, "{errors:?}");
@@ -236,6 +249,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let step = Step::Dispatch {
             pass: &passes::ACCUMULATE,
             io: vec![],
+            indirect: None,
         };
         let errors = step_mismatches(&entry, &step);
         assert_eq!(errors.len(), 2, "{errors:?}");

@@ -53,6 +53,7 @@ pub struct Frame {
     paths: [Named; 2],
     shadow_rays: Named,
     path_counts: Named,
+    path_dispatch: Named,
     pass_uniforms: Vec<wgpu::Buffer>,
 }
 
@@ -149,6 +150,18 @@ impl Frame {
         let shadow_rays = sized("shadow_rays", std::mem::size_of::<ShadowRay>(), path_slots)?;
         // Per bounce b: [2b] the paths queued for it, [2b + 1] its shadow rays.
         let path_counts = sized("path_counts", 4, 2 * (MAX_PATH_DEPTH as u64 + 1))?;
+        // Per bounce: (x, 1, 1) for its paths, then (x, 1, 1) for its shadow rays.
+        let dispatch_bytes = 4 * 6 * (MAX_PATH_DEPTH as u64 + 1);
+        let path_dispatch = Named {
+            label: "path_dispatch",
+            buffer: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("path_dispatch"),
+                size: dispatch_bytes,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
+                mapped_at_creation: false,
+            }),
+            element_size: 4,
+        };
         let status = Named {
             label: "status",
             buffer: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -188,6 +201,7 @@ impl Frame {
             paths,
             shadow_rays,
             path_counts,
+            path_dispatch,
             pass_uniforms,
         })
     }
@@ -215,6 +229,7 @@ impl Frame {
             Res::PathsB => self.paths[1].storage(),
             Res::ShadowRays => self.shadow_rays.storage(),
             Res::PathCounts => self.path_counts.storage(),
+            Res::PathDispatch => self.path_dispatch.storage(),
             Res::PassUniforms(k) => Resource {
                 label: "pass_uniforms",
                 buffer: self.pass_uniforms.get(k as usize)?,

@@ -87,6 +87,12 @@ pass!(
     "path_start",
     "a BSDF-sampled direction at the first hit starts each pixel's path"
 );
+pub const PATH_ARGS: Pass = Pass {
+    name: "path_args",
+    source: crate::pass_source!("path_args"),
+    summary: "the indirect dispatch arguments of a bounce's path and shadow queues",
+    dispatch: Dispatch::Threads(1),
+};
 pass!(
     PATH_EXTEND,
     "path_extend",
@@ -123,6 +129,7 @@ pub const ALL: &[&Pass] = &[
     &SPATIAL_REUSE,
     &SHADE,
     &PATH_START,
+    &PATH_ARGS,
     &PATH_EXTEND,
     &PATH_SHADE,
     &PATH_SHADOW,

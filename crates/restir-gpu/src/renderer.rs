@@ -157,6 +157,7 @@ enum Recorded {
         key: (&'static str, Specialization),
         groups: [BindGroups; 2],
         dispatch: Dispatch,
+        indirect: Option<u64>,
     },
     Copy {
         from: Res,
@@ -304,7 +305,7 @@ impl Renderer {
             .iter()
             .enumerate()
             .map(|(i, step)| match step {
-                Step::Dispatch { pass, .. } => {
+                Step::Dispatch { pass, indirect, .. } => {
                     let mut spec = spec;
                     if is_reuse(step) && Some(i) != last_reuse {
                         spec.flags &= !constants::FLAG_SHADE_INPUTS;
@@ -320,6 +321,7 @@ impl Renderer {
                         key: (pass.name, spec),
                         groups: [groups(0)?, groups(1)?],
                         dispatch: pass.dispatch,
+                        indirect: *indirect,
                     })
                 }
                 Step::Copy { from, to } => Ok(Recorded::Copy {
@@ -349,6 +351,7 @@ impl Renderer {
                     key,
                     groups,
                     dispatch,
+                    indirect,
                 } => {
                     let pipeline = self.pipelines.get(key);
                     let name = key.0;
@@ -359,6 +362,11 @@ impl Renderer {
                     pass.set_pipeline(&pipeline.pipeline);
                     groups[parity].set(&mut pass, uniform_offset);
                     let [wx, wy, wz] = pipeline.entry.workgroup_size;
+                    if let Some(offset) = *indirect {
+                        let args = frame.buffer(Res::PathDispatch, parity).expect("a frame buffer");
+                        pass.dispatch_workgroups_indirect(args, offset);
+                        continue;
+                    }
                     match dispatch {
                         Dispatch::PerPixel => {
                             pass.dispatch_workgroups(width.div_ceil(wx), height.div_ceil(wy), 1)

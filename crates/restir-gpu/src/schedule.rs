@@ -9,8 +9,8 @@
 //!   spatial_reuse x N -> shade -> accumulate, then the final reservoirs are copied to the
 //!   history. iteration_reuse runs from the second iteration on (the first has no history),
 //!   so the first iteration's schedule differs from the others'.
-//! - with `max_depth` N >= 2, before accumulate: path_start, then per bounce path_extend ->
-//!   path_shade -> path_shadow ([`path_steps`]).
+//! - with `max_depth` N >= 2, before accumulate: path_start, then per bounce path_args ->
+//!   [path_shadow of the bounce before] -> path_extend -> path_shade ([`path_steps`]).
 
 use crate::{
     passes::{self, Pass},
@@ -52,6 +52,8 @@ pub enum Res {
     PathsB,
     ShadowRays,
     PathCounts,
+    /// The indirect dispatch arguments of the path passes (written by path_args).
+    PathDispatch,
     /// The constants of spatial pass k.
     PassUniforms(u32),
 }
@@ -93,7 +95,7 @@ impl Res {
             Res::LightTiles => (ResourceKind::Storage, size(size_of::<LightTileSample>())),
             Res::PathsA | Res::PathsB => (ResourceKind::Storage, size(size_of::<PathState>())),
             Res::ShadowRays => (ResourceKind::Storage, size(size_of::<ShadowRay>())),
-            Res::PathCounts => (ResourceKind::Storage, 4),
+            Res::PathCounts | Res::PathDispatch => (ResourceKind::Storage, 4),
             Res::PassUniforms(_) => (
                 ResourceKind::Uniform { dynamic: false },
                 size(size_of::<PassUniforms>()),
@@ -153,6 +155,7 @@ pub fn default_resource(name: &str) -> Option<Res> {
         "light_tiles" => Res::LightTiles,
         "shadow_rays" => Res::ShadowRays,
         "path_counts" => Res::PathCounts,
+        "path_dispatch" => Res::PathDispatch,
         _ => return None,
     })
 }
@@ -160,10 +163,13 @@ pub fn default_resource(name: &str) -> Option<Res> {
 /// One step of an iteration.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Step {
-    /// A per-pixel dispatch of `pass`; `io` binds its pass-specific bindings by name.
+    /// A dispatch of `pass` (per pixel, or as its descriptor says); `io` binds its
+    /// pass-specific bindings by name. With `indirect`, the workgroup counts are read from
+    /// `Res::PathDispatch` at that byte offset instead.
     Dispatch {
         pass: &'static Pass,
         io: Vec<(&'static str, Res)>,
+        indirect: Option<u64>,
     },
     /// A buffer copy.
     Copy { from: Res, to: Res },
@@ -176,6 +182,15 @@ impl Step {
         Step::Dispatch {
             pass,
             io: io.to_vec(),
+            indirect: None,
+        }
+    }
+
+    fn dispatch_indirect(pass: &'static Pass, io: &[(&'static str, Res)], offset: u64) -> Self {
+        Step::Dispatch {
+            pass,
+            io: io.to_vec(),
+            indirect: Some(offset),
         }
     }
 
@@ -279,27 +294,38 @@ pub fn schedule(s: &RenderSettings, iteration: u32) -> Vec<Step> {
 /// b + 2 <= `max_depth`, samples a light (a shadow ray into the shadow queue of bounce b) and
 /// the BSDF (a path into queue b + 1) there (path_shade); path_shadow traces the shadow
 /// queue. The last bounce only looks for emission, to complete the MIS of the vertex before.
-/// The queues alternate between two buffers; each bounce has its own counters.
+/// The queues alternate between two buffers; each bounce has its own counters. Each queue's
+/// passes are dispatched indirectly, with as many workgroups as it holds paths or shadow rays:
+/// path_args(b), after the passes that fill them, writes the arguments of bounce b's paths and
+/// of bounce b - 1's shadow rays ([`path_dispatch_offset`]).
 fn path_steps(max_depth: u32, steps: &mut Vec<Step>) {
     use Res::*;
     let queue = |b: u32| if b.is_multiple_of(2) { PathsA } else { PathsB };
-    steps.push(Step::Clear(PathCounts));
-    steps.push(Step::dispatch(
-        &passes::PATH_START,
-        &[("paths_out", PathsA)],
-    ));
-    for b in 0..max_depth {
-        let io = [
+    let io = |b: u32| {
+        [
             ("paths_in", queue(b)),
             ("paths_out", queue(b + 1)),
             ("bounce_uniforms", PassUniforms(b)),
-        ];
-        steps.push(Step::dispatch(&passes::PATH_EXTEND, &io));
-        steps.push(Step::dispatch(&passes::PATH_SHADE, &io));
-        if b + 2 <= max_depth {
-            steps.push(Step::dispatch(&passes::PATH_SHADOW, &io));
+        ]
+    };
+    steps.push(Step::Clear(PathCounts));
+    steps.push(Step::dispatch(&passes::PATH_START, &[("paths_out", PathsA)]));
+    for b in 0..max_depth {
+        steps.push(Step::dispatch(&passes::PATH_ARGS, &io(b)));
+        if b > 0 {
+            let offset = path_dispatch_offset(b - 1, true);
+            steps.push(Step::dispatch_indirect(&passes::PATH_SHADOW, &io(b - 1), offset));
         }
+        let offset = path_dispatch_offset(b, false);
+        steps.push(Step::dispatch_indirect(&passes::PATH_EXTEND, &io(b), offset));
+        steps.push(Step::dispatch_indirect(&passes::PATH_SHADE, &io(b), offset));
     }
+}
+
+/// Byte offset in `Res::PathDispatch` of the indirect arguments (x, 1, 1) of bounce `b`'s
+/// paths, or of its shadow rays.
+pub fn path_dispatch_offset(b: u32, shadows: bool) -> u64 {
+    4 * (6 * b as u64 + if shadows { 3 } else { 0 })
 }
 
 /// Timed dispatches per iteration (the most of any iteration).
