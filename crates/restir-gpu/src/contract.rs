@@ -104,13 +104,13 @@ pub fn covering_settings() -> Vec<RenderSettings> {
         ..Default::default()
     })
     // The path tracer's steps, after nee and after restir.
-    .chain([Method::Nee, Method::Restir(RestirSettings::default())].map(|method| {
-        RenderSettings {
+    .chain(
+        [Method::Nee, Method::Restir(RestirSettings::default())].map(|method| RenderSettings {
             method,
             max_depth: 3,
             ..Default::default()
-        }
-    }))
+        }),
+    )
     .collect()
 }
 

@@ -363,7 +363,9 @@ impl Renderer {
                     groups[parity].set(&mut pass, uniform_offset);
                     let [wx, wy, wz] = pipeline.entry.workgroup_size;
                     if let Some(offset) = *indirect {
-                        let args = frame.buffer(Res::PathDispatch, parity).expect("a frame buffer");
+                        let args = frame
+                            .buffer(Res::PathDispatch, parity)
+                            .expect("a frame buffer");
                         pass.dispatch_workgroups_indirect(args, offset);
                         continue;
                     }

@@ -309,15 +309,26 @@ fn path_steps(max_depth: u32, steps: &mut Vec<Step>) {
         ]
     };
     steps.push(Step::Clear(PathCounts));
-    steps.push(Step::dispatch(&passes::PATH_START, &[("paths_out", PathsA)]));
+    steps.push(Step::dispatch(
+        &passes::PATH_START,
+        &[("paths_out", PathsA)],
+    ));
     for b in 0..max_depth {
         steps.push(Step::dispatch(&passes::PATH_ARGS, &io(b)));
         if b > 0 {
             let offset = path_dispatch_offset(b - 1, true);
-            steps.push(Step::dispatch_indirect(&passes::PATH_SHADOW, &io(b - 1), offset));
+            steps.push(Step::dispatch_indirect(
+                &passes::PATH_SHADOW,
+                &io(b - 1),
+                offset,
+            ));
         }
         let offset = path_dispatch_offset(b, false);
-        steps.push(Step::dispatch_indirect(&passes::PATH_EXTEND, &io(b), offset));
+        steps.push(Step::dispatch_indirect(
+            &passes::PATH_EXTEND,
+            &io(b),
+            offset,
+        ));
         steps.push(Step::dispatch_indirect(&passes::PATH_SHADE, &io(b), offset));
     }
 }
