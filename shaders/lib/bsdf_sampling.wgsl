@@ -30,9 +30,10 @@ fn emitter_at_hit(ray: Ray, hit: Hit) -> EmitterHit {
     var e: EmitterHit;
     e.found = false;
     if hit.triangle == NO_HIT {
-        // The ray escapes: the environment, if any.
+        // The ray escapes: the environment, if any. A direction light sampling never picks
+        // (a black texel) is no light sample: its (u, v) would rebuild another direction.
         let env = environment_seen(ray.direction);
-        if env.found && frame.light_count > 0u {
+        if env.found && frame.light_count > 0u && env.light_pdf_solid_angle > 0.0 {
             e.found = true;
             e.light = frame.environment_light;
             e.u = env.u;
