@@ -7,6 +7,9 @@
 //!   10x lower variance than the same map sampled uniformly on the sphere, with the same mean;
 //! - the camera sees, through every sky pixel, the texel the CPU looks up for that direction,
 //!   the map rotated.
+//! - a plane under a bright patch over a dim sky, black below the horizon and rotated: nee,
+//!   ris, restir and restir with a BSDF candidate give albedo / pi x the exact irradiance of
+//!   the piecewise-constant map.
 
 mod common;
 
@@ -233,4 +236,91 @@ fn the_camera_sees_the_texel_the_cpu_looks_up() {
         same as f64 >= 0.97 * sky as f64,
         "only {same} of {sky} sky pixels show the CPU's texel"
     );
+}
+
+/// A map of a bright patch over a dim sky, black below the horizon band (rows 20-31: light
+/// sampling never picks them).
+fn patch_with_black_rows() -> Environment {
+    let mut texels = patch_texels();
+    for t in texels.iter_mut().skip(20 * 64) {
+        *t = Vec3::ZERO;
+    }
+    Environment::from_texels(64, 32, texels, 1.0, 30.0).unwrap()
+}
+
+/// The irradiance from `env` on an upward-facing plane, exactly: each texel is constant over
+/// its (phi, theta) rectangle, on which the integral of cos theta over solid angle is
+/// (2 pi / W) (sin^2 theta_1 - sin^2 theta_0) / 2, theta clipped to the upper hemisphere.
+fn irradiance_from(env: &Environment) -> Vec3 {
+    let (w, h) = (env.width as usize, env.height as usize);
+    let mut sum = Vec3::ZERO;
+    for y in 0..h {
+        let theta = |row: usize| {
+            (row as f64 * std::f64::consts::PI / h as f64).min(std::f64::consts::FRAC_PI_2)
+        };
+        let band = (theta(y + 1).sin().powi(2) - theta(y).sin().powi(2)) / 2.0;
+        for x in 0..w {
+            sum += env.texels[y * w + x] * (band * 2.0 * std::f64::consts::PI / w as f64) as f32;
+        }
+    }
+    sum
+}
+
+#[test]
+fn a_plane_under_a_bright_patch_matches_the_exact_integral() {
+    let env = patch_with_black_rows();
+    let expected = irradiance_from(&env) * (ALBEDO / PI);
+    let scene = plane(env);
+    let methods = [
+        ("nee", Method::Nee),
+        ("ris", Method::ris()),
+        ("restir", Method::Restir(RestirSettings::default())),
+        (
+            "restir, a BSDF candidate",
+            Method::Restir(RestirSettings {
+                bsdf_candidates: 1,
+                ..Default::default()
+            }),
+        ),
+    ];
+    for (name, method) in methods {
+        let out = render(&scene, &settings(method, 1, 64));
+        let n = out.iterations as f64;
+        let (mut sum, mut var, mut count, mut inside) = (0.0f64, 0.0f64, 0usize, 0usize);
+        for y in 0..SIZE {
+            for x in 0..SIZE {
+                if !sees_plane(&scene, x, y) {
+                    continue;
+                }
+                let i = (y * SIZE + x) as usize;
+                let m = out.mean[i][1] as f64;
+                let v = out.variance[i][1] as f64 / n;
+                sum += m;
+                var += v;
+                count += 1;
+                inside += ((m - expected.y as f64).abs() <= 3.0 * v.sqrt()) as usize;
+            }
+        }
+        let mean = sum / count as f64;
+        let z = (sum - count as f64 * expected.y as f64) / var.sqrt();
+        let fraction = inside as f64 / count as f64;
+        eprintln!(
+            "{name}: mean {mean:.5} against {:.5} (z {z:+.2}), {:.2}% of plane pixels within 3 SE",
+            expected.y,
+            100.0 * fraction
+        );
+        // restir's neighbours share samples: its pixels' errors are correlated, so its z is
+        // wider than independent pixels' would be.
+        let z_limit = if name.starts_with("restir") { 6.0 } else { 4.0 };
+        assert!(
+            z.abs() <= z_limit && (mean / expected.y as f64 - 1.0).abs() <= 0.01,
+            "{name}: mean {mean} against {} (z = {z:.2})",
+            expected.y
+        );
+        assert!(
+            fraction >= 0.97,
+            "{name}: only {:.2}% within 3 SE",
+            100.0 * fraction
+        );
+    }
 }
