@@ -16,11 +16,10 @@ mod common;
 use std::f32::consts::PI;
 
 use glam::Vec3;
-use restir_gpu::{Method, RenderOutput, RenderSettings, Renderer, RestirSettings};
+use restir_gpu::{Method, RenderSettings, RestirSettings};
 use restir_scene::{
     environment::Environment,
     generate::{look_at, GltfBuilder, MaterialDesc},
-    lights::LightTable,
     Scene,
 };
 
@@ -52,12 +51,6 @@ fn plane(environment: Environment) -> Scene {
     assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
     scene.environment = Some(environment);
     scene
-}
-
-fn render(scene: &Scene, settings: &RenderSettings) -> RenderOutput {
-    let table = LightTable::build(scene);
-    let mut renderer = Renderer::new(common::gpu(), scene, &table).unwrap();
-    renderer.render(settings, &mut |_| {}).unwrap()
 }
 
 fn settings(method: Method, max_depth: u32, spp: u32) -> RenderSettings {
@@ -102,7 +95,7 @@ fn a_diffuse_plane_under_a_constant_sky_reflects_albedo_times_le() {
     ];
     for (name, method) in methods {
         for max_depth in [1, 3] {
-            let out = render(&scene, &settings(method, max_depth, 64));
+            let out = common::render(&scene, &settings(method, max_depth, 64));
             let n = out.iterations as f64;
             let (mut plane_pixels, mut inside, mut sky_pixels) = (0usize, 0usize, 0usize);
             let (mut sum, mut sum_expected, mut var) = (0.0f64, 0.0f64, 0.0f64);
@@ -176,7 +169,7 @@ fn importance_sampling_a_bright_patch_beats_uniform_sampling() {
     let mut stats = Vec::new();
     for (name, env) in [("importance", importance), ("uniform", uniform)] {
         let scene = plane(env);
-        let out = render(&scene, &settings(Method::Nee, 1, 64));
+        let out = common::render(&scene, &settings(Method::Nee, 1, 64));
         let n = out.iterations as f64;
         let (mut sum, mut var, mut count) = (0.0f64, 0.0f64, 0usize);
         for y in 0..SIZE {
@@ -215,7 +208,7 @@ fn the_camera_sees_the_texel_the_cpu_looks_up() {
         .collect();
     let env = Environment::from_texels(w, h, texels, 1.0, 60.0).unwrap();
     let scene = plane(env.clone());
-    let out = render(&scene, &settings(Method::Nee, 1, 1));
+    let out = common::render(&scene, &settings(Method::Nee, 1, 1));
     let (mut sky, mut same) = (0usize, 0usize);
     for y in 0..SIZE {
         for x in 0..SIZE {
@@ -284,7 +277,7 @@ fn a_plane_under_a_bright_patch_matches_the_exact_integral() {
         ),
     ];
     for (name, method) in methods {
-        let out = render(&scene, &settings(method, 1, 64));
+        let out = common::render(&scene, &settings(method, 1, 64));
         let n = out.iterations as f64;
         let (mut sum, mut var, mut count, mut inside) = (0.0f64, 0.0f64, 0usize, 0usize);
         for y in 0..SIZE {

@@ -14,10 +14,9 @@ mod common;
 use std::f32::consts::PI;
 
 use glam::Vec3;
-use restir_gpu::{Method, RenderOutput, RenderSettings, Renderer, RestirSettings};
+use restir_gpu::{Method, RenderOutput, RenderSettings, RestirSettings};
 use restir_scene::{
     generate::{look_at, GltfBuilder, MaterialDesc},
-    lights::LightTable,
     Scene,
 };
 
@@ -71,12 +70,6 @@ fn furnace(albedo: f32, max_depth: u32) -> f64 {
     (0..=max_depth)
         .map(|k| LE as f64 * (albedo as f64).powi(k as i32))
         .sum()
-}
-
-fn render(scene: &Scene, settings: &RenderSettings) -> RenderOutput {
-    let table = LightTable::build(scene);
-    let mut renderer = Renderer::new(common::gpu(), scene, &table).unwrap();
-    renderer.render(settings, &mut |_| {}).unwrap()
 }
 
 fn settings(method: Method, max_depth: u32, spp: u32) -> RenderSettings {
@@ -142,7 +135,7 @@ fn a_closed_emissive_box_sums_the_geometric_series() {
     let scene = closed_box(albedo);
     for (name, method) in methods() {
         for max_depth in [1, 2, 4] {
-            let out = render(&scene, &settings(method, max_depth, 64));
+            let out = common::render(&scene, &settings(method, max_depth, 64));
             check(
                 &format!("{name}, max depth {max_depth}"),
                 &out,
@@ -162,10 +155,10 @@ fn russian_roulette_is_unbiased_and_a_planted_one_is_caught() {
         rr_start: 2,
         ..settings(Method::Nee, max_depth, 64)
     };
-    let out = render(&scene, &base);
+    let out = common::render(&scene, &base);
     check("nee, roulette from vertex 2", &out, expected);
     // Fewer paths reach the deep vertices than without roulette.
-    let no_roulette = render(
+    let no_roulette = common::render(
         &scene,
         &RenderSettings {
             rr_start: max_depth + 1,
@@ -179,7 +172,7 @@ fn russian_roulette_is_unbiased_and_a_planted_one_is_caught() {
         out.rays.closest,
         no_roulette.rays.closest
     );
-    let planted = render(
+    let planted = common::render(
         &scene,
         &RenderSettings {
             planted_rr_bias: true,

@@ -43,15 +43,8 @@ fn emitter_at_hit(ray: Ray, hit: Hit) -> EmitterHit {
         }
         return e;
     }
-    let light = bitcast<u32>(triangle_attributes[hit.triangle].uv2.z);
-    if light == NO_LIGHT {
-        return e;
-    }
-    let tri = triangles[hit.triangle];
-    let c = cross(tri.p1.xyz - tri.p0.xyz, tri.p2.xyz - tri.p0.xyz);
-    let len = length(c);
-    let cos_light = -dot(c / len, ray.direction);
-    if cos_light <= 0.0 {
+    let l = triangle_light_at_hit(ray, hit);
+    if l.light == NO_LIGHT {
         return e;
     }
     // (u, v) that uniform_triangle_barycentrics maps to the hit's barycentrics.
@@ -59,12 +52,38 @@ fn emitter_at_hit(ray: Ray, hit: Hit) -> EmitterHit {
     let su = 1.0 - b0;
     e.u = su * su;
     e.v = select(0.0, hit.barycentrics.x / su, su > 0.0);
-    e.light = light;
+    e.light = l.light;
     e.radiance = triangle_emission(hit.triangle, vec3<f32>(b0, hit.barycentrics.x, hit.barycentrics.y));
-    let area_pdf = lights[light].pmf * 2.0 / len;
-    e.light_pdf_solid_angle = area_pdf * hit.t * hit.t / cos_light;
+    e.light_pdf_solid_angle = l.pdf_solid_angle;
     e.found = true;
     return e;
+}
+
+// The light a ray sees at triangle hit `hit`: its light-table index (NO_LIGHT unless the hit
+// is the front face of a sampled emitter) and the light-sampling pdf of the hit point in
+// solid angle at the ray's origin.
+struct TriangleLightHit {
+    light: u32,
+    pdf_solid_angle: f32,
+}
+
+fn triangle_light_at_hit(ray: Ray, hit: Hit) -> TriangleLightHit {
+    var l = TriangleLightHit(NO_LIGHT, 0.0);
+    let light = bitcast<u32>(triangle_attributes[hit.triangle].uv2.z);
+    if light == NO_LIGHT {
+        return l;
+    }
+    let tri = triangles[hit.triangle];
+    let c = cross(tri.p1.xyz - tri.p0.xyz, tri.p2.xyz - tri.p0.xyz);
+    let len = length(c);
+    let cos_light = -dot(c / len, ray.direction);
+    if cos_light <= 0.0 {
+        return l;
+    }
+    let area_pdf = lights[light].pmf * 2.0 / len;
+    l.light = light;
+    l.pdf_solid_angle = area_pdf * hit.t * hit.t / cos_light;
+    return l;
 }
 
 // The BSDF-sampling pdf of light point `lp` seen from `s` along `wi` at `distance`, in the

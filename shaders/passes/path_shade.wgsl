@@ -51,8 +51,9 @@ fn main(
     // A zero spread: the finest texture level (the path's cone is not tracked).
     let h = hit_surface(ray, hit, 0.0);
     if state.pdf > 0.0 && any(h.emission > vec3<f32>(0.0)) {
-        let e = emitter_at_hit(ray, hit);
-        let p_l = select(0.0, e.light_pdf_solid_angle, e.found && frame.light_count > 0u);
+        // Only the light pdf: the emission itself is the hit surface's (its texture filtered).
+        let l = triangle_light_at_hit(ray, hit);
+        let p_l = select(0.0, l.pdf_solid_angle, l.light != NO_LIGHT && frame.light_count > 0u);
         result += state.throughput * h.emission * balance(state.pdf, p_l);
     }
     if vertex > frame.max_depth {

@@ -24,6 +24,13 @@ pub fn gpu() -> Arc<GpuContext> {
     .clone()
 }
 
+/// `settings` rendered on `scene` by a renderer of its own (the scene's light table built).
+pub fn render(scene: &Scene, settings: &restir_gpu::RenderSettings) -> restir_gpu::RenderOutput {
+    let table = restir_scene::lights::LightTable::build(scene);
+    let mut renderer = restir_gpu::Renderer::new(gpu(), scene, &table).unwrap();
+    renderer.render(settings, &mut |_| {}).unwrap()
+}
+
 /// A scene of bare triangles with one diffuse material.
 pub fn scene_from_triangles(triangles: &[[Vec3; 3]]) -> Scene {
     Scene {
