@@ -37,7 +37,7 @@ fn view_direction(s: Surface) -> vec3<f32> {
 }
 
 fn is_lambert(m: MetalRough) -> bool {
-    return m.metallic == 0.0 && m.specular == 0.0;
+    return !scene_has_glossy() || (m.metallic == 0.0 && m.specular == 0.0);
 }
 
 fn material_alpha(m: MetalRough) -> f32 {

@@ -94,11 +94,11 @@ fn bsdf_pdf_of_light_point(s: Surface, lp: LightPoint, wi: vec3<f32>, distance: 
 
 // The same for light leaving `s` towards `wo`.
 fn bsdf_pdf_of_light_point_towards(s: Surface, wo: vec3<f32>, lp: LightPoint, wi: vec3<f32>, distance: f32) -> f32 {
-    if lp.is_delta {
+    if (scene_has_punctual() || scene_has_directional()) && lp.is_delta {
         return 0.0;
     }
     let pdf = bsdf_pdf(surface_material(s), s.normal, wo, wi);
-    if lp.is_directional {
+    if scene_has_environment() && lp.is_directional {
         // The environment: its samples are directions, measured in solid angle.
         return pdf;
     }

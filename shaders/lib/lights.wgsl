@@ -61,7 +61,7 @@ fn light_point(light_index: u32, u: f32, v: f32) -> LightPoint {
     lp.emission = light.intensity.rgb;
     lp.position = light.position.xyz;
     lp.normal = light.direction.xyz;
-    if light.kind == LIGHT_ENVIRONMENT {
+    if scene_has_environment() && light.kind == LIGHT_ENVIRONMENT {
         let e = environment_sample(light, u, v);
         lp.is_delta = false;
         lp.is_directional = true;
@@ -140,7 +140,7 @@ struct Incident {
 
 fn incident_from(light_index: u32, lp: LightPoint, x: vec3<f32>) -> Incident {
     var inc: Incident;
-    if lp.is_directional {
+    if (scene_has_directional() || scene_has_environment()) && lp.is_directional {
         inc.wi = -lp.normal;
         inc.distance = F32_MAX;
         inc.radiance = lp.emission;
@@ -151,7 +151,7 @@ fn incident_from(light_index: u32, lp: LightPoint, x: vec3<f32>) -> Incident {
     let dist = sqrt(dist2);
     inc.wi = d / dist;
     inc.distance = dist;
-    if lp.is_delta {
+    if scene_has_punctual() && lp.is_delta {
         var intensity = lp.emission;
         let light = lights[light_index];
         if light.kind == LIGHT_SPOT {
@@ -179,7 +179,7 @@ struct EnvironmentHit {
 fn environment_seen(direction: vec3<f32>) -> EnvironmentHit {
     var e: EnvironmentHit;
     e.found = false;
-    if frame.environment_light == NO_LIGHT {
+    if !scene_has_environment() || frame.environment_light == NO_LIGHT {
         return e;
     }
     let light = lights[frame.environment_light];

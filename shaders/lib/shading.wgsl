@@ -45,7 +45,7 @@ fn contribution_towards(s: Surface, wo: vec3<f32>, light_index: u32, lp: LightPo
         // metal_spec == 0: metallic 0 and specularFactor 0, pure Lambert (the bundled scenes),
         // tested before anything is unpacked: the reuse passes evaluate this many times.
         var f = s.albedo * INV_PI;
-        if s.metal_spec != 0u {
+        if scene_has_glossy() && s.metal_spec != 0u {
             let towards = select(wo, view_direction(s), all(wo == vec3<f32>(0.0)));
             f = brdf_eval(surface_material(s), s.normal, towards, inc.wi);
         }

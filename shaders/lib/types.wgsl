@@ -124,6 +124,24 @@ struct FrameUniforms {
 // (restir_gpu::constants::Specialization): a branch on them costs nothing at run time, where a
 // branch on a uniform would still cost on a SIMD CPU rasteriser that runs both sides masked.
 
+// What the scene uses (SPEC_SCENE, restir_gpu::constants::SCENE_*): without a bit the code of
+// that feature is compiled out, which on lavapipe saves even branches never taken.
+fn scene_has_glossy() -> bool {
+    return (SPEC_SCENE & SCENE_GLOSSY) != 0u;
+}
+
+fn scene_has_punctual() -> bool {
+    return (SPEC_SCENE & SCENE_PUNCTUAL) != 0u;
+}
+
+fn scene_has_directional() -> bool {
+    return (SPEC_SCENE & SCENE_DIRECTIONAL) != 0u;
+}
+
+fn scene_has_environment() -> bool {
+    return (SPEC_SCENE & SCENE_ENVIRONMENT) != 0u;
+}
+
 // Whether this iteration's reuse passes write the selection-averaged estimate to radiance and
 // shade adds it (Shading::Inputs).
 fn shades_inputs() -> bool {

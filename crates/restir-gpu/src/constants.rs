@@ -41,8 +41,26 @@ pub const MATERIAL_ALPHA_MASK: u32 = 2;
 pub const SCENE_ALPHA_TEST: u32 = 1;
 /// Some material has a texture.
 pub const SCENE_TEXTURES: u32 = 2;
-/// Every scene feature bit.
-pub const SCENE_ALL: u32 = SCENE_ALPHA_TEST | SCENE_TEXTURES;
+/// Some material is not pure Lambert (metallic or specularFactor above 0): the GGX lobe.
+pub const SCENE_GLOSSY: u32 = 4;
+/// Some light is a point or spot light.
+pub const SCENE_PUNCTUAL: u32 = 8;
+/// Some light is a directional light.
+pub const SCENE_DIRECTIONAL: u32 = 16;
+/// The scene has an environment light.
+pub const SCENE_ENVIRONMENT: u32 = 32;
+/// Every scene feature bit. Compiled with all of them, the shaders run every feature's code
+/// behind its run-time test; a bit left out promises that test false everywhere.
+pub const SCENE_ALL: u32 = SCENE_ALPHA_TEST
+    | SCENE_TEXTURES
+    | SCENE_GLOSSY
+    | SCENE_PUNCTUAL
+    | SCENE_DIRECTIONAL
+    | SCENE_ENVIRONMENT;
+/// The scene bits a test kernel is always compiled with: kernels take materials and lights
+/// from their inputs, not from the scene.
+pub const SCENE_KERNEL_INPUTS: u32 =
+    SCENE_GLOSSY | SCENE_PUNCTUAL | SCENE_DIRECTIONAL | SCENE_ENVIRONMENT;
 
 /// `Light.kind`.
 pub const LIGHT_TRIANGLE: u32 = 0;
@@ -143,6 +161,10 @@ pub fn shared() -> Vec<(String, Value)> {
         ("MATERIAL_ALPHA_MASK", MATERIAL_ALPHA_MASK),
         ("SCENE_ALPHA_TEST", SCENE_ALPHA_TEST),
         ("SCENE_TEXTURES", SCENE_TEXTURES),
+        ("SCENE_GLOSSY", SCENE_GLOSSY),
+        ("SCENE_PUNCTUAL", SCENE_PUNCTUAL),
+        ("SCENE_DIRECTIONAL", SCENE_DIRECTIONAL),
+        ("SCENE_ENVIRONMENT", SCENE_ENVIRONMENT),
         ("LIGHT_TRIANGLE", LIGHT_TRIANGLE),
         ("LIGHT_POINT", LIGHT_POINT),
         ("LIGHT_SPOT", LIGHT_SPOT),

@@ -83,6 +83,15 @@ fn texture_slot(t: Option<&TextureRef>) -> layout::TextureSlot {
     }
 }
 
+fn texture_refs(m: &restir_scene::Material) -> [Option<TextureRef>; 4] {
+    [
+        m.base_color_texture,
+        m.emissive_texture,
+        m.metallic_roughness_texture,
+        m.normal_texture,
+    ]
+}
+
 fn is_masked(m: &restir_scene::Material) -> bool {
     m.alpha_mode != AlphaMode::Opaque
 }
@@ -116,14 +125,6 @@ impl SceneArrays {
                 }
             }
         }
-        let texture_refs = |m: &restir_scene::Material| {
-            [
-                m.base_color_texture,
-                m.emissive_texture,
-                m.metallic_roughness_texture,
-                m.normal_texture,
-            ]
-        };
         let needs_tangents = scene.materials.iter().any(|m| m.normal_texture.is_some());
         let needs_uv1 = scene
             .materials
@@ -206,7 +207,7 @@ impl SceneArrays {
             .collect();
 
         let pmf = |i: usize| lights.alias.as_ref().map_or(0.0, |a| a.pmf[i]);
-        let gpu_lights = lights
+        let gpu_lights: Vec<layout::Light> = lights
             .sources
             .iter()
             .enumerate()
@@ -326,6 +327,7 @@ impl SceneArrays {
             }
         }
 
+        let features = scene_features(scene, &gpu_lights);
         Self {
             triangles,
             attributes,
@@ -341,21 +343,51 @@ impl SceneArrays {
             uv1,
             scene_scale,
             bvh,
-            features: if scene.materials.iter().any(is_masked) {
-                constants::SCENE_ALPHA_TEST
-            } else {
-                0
-            } | if scene
-                .materials
-                .iter()
-                .any(|m| texture_refs(m).iter().any(Option::is_some))
-            {
-                constants::SCENE_TEXTURES
-            } else {
-                0
-            },
+            features,
         }
     }
+}
+
+/// The SCENE_* bits of what the scene uses, for the pipelines' specialization.
+fn scene_features(scene: &Scene, lights: &[layout::Light]) -> u32 {
+    let mut bits = 0;
+    let mut set = |bit: u32, on: bool| {
+        if on {
+            bits |= bit;
+        }
+    };
+    set(
+        constants::SCENE_ALPHA_TEST,
+        scene.materials.iter().any(is_masked),
+    );
+    set(
+        constants::SCENE_TEXTURES,
+        scene
+            .materials
+            .iter()
+            .any(|m| texture_refs(m).iter().any(Option::is_some)),
+    );
+    set(
+        constants::SCENE_GLOSSY,
+        scene
+            .materials
+            .iter()
+            .any(|m| m.metallic != 0.0 || m.specular_factor != 0.0),
+    );
+    let kind = |k: u32| lights.iter().any(|l| l.kind == k);
+    set(
+        constants::SCENE_PUNCTUAL,
+        kind(constants::LIGHT_POINT) || kind(constants::LIGHT_SPOT),
+    );
+    set(
+        constants::SCENE_DIRECTIONAL,
+        kind(constants::LIGHT_DIRECTIONAL),
+    );
+    set(
+        constants::SCENE_ENVIRONMENT,
+        kind(constants::LIGHT_ENVIRONMENT),
+    );
+    bits
 }
 
 fn upload<T: bytemuck::Pod + Default>(

@@ -76,7 +76,7 @@ impl KernelRunner {
             .ok_or_else(|| shaders::ShaderError::Unknown(shader.to_string()))?;
         let spec = Specialization {
             bvh: self.host.scene.bvh.layout,
-            scene: self.host.scene.features,
+            scene: self.host.scene.features | crate::constants::SCENE_KERNEL_INPUTS,
             ..Default::default()
         };
         let mut wgsl = shaders::compose_specialized(shader, source, &spec)?;
