@@ -121,10 +121,14 @@ fn admit_neighbor(params: ReuseParams, q: Surface, n: Surface, r: Reservoir) -> 
 
 // p_hat_j(x) as the weights see it: with visibility in the unbiased modes.
 fn weight_target(inputs: ptr<function, ReuseInputs>, params: ReuseParams, j: u32, x: Reservoir, lp: LightPoint) -> f32 {
+    return weight_target_at(params, input_surface(inputs, j), x, lp);
+}
+
+fn weight_target_at(params: ReuseParams, s: Surface, x: Reservoir, lp: LightPoint) -> f32 {
     if params.weights_use_visibility {
-        return target_pdf_visible_at(input_surface(inputs, j), x.light, lp);
+        return target_pdf_visible_at(s, x.light, lp);
     }
-    return target_pdf_at(input_surface(inputs, j), x.light, lp);
+    return target_pdf_at(s, x.light, lp);
 }
 
 // p_hat_j(X_i) for the weights, reusing the values already known: the canonical target
@@ -227,11 +231,105 @@ fn resample_post_selection(inputs: ptr<function, ReuseInputs>, params: ReusePara
     return result;
 }
 
+// The share of input i's sample in the inputs' estimate of f V_q: f = f(X_i) at q, with
+// V_q(X_i) traced where no target has (unshadowed targets, Shading::Inputs; see resample).
+fn shaded_input(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32, c: Contribution) -> vec3<f32> {
+    let planted = i == 0u && (SPEC_FLAGS & FLAG_PLANT_CANONICAL_VISIBLE) != 0u;
+    if shades_inputs() && !params.target_uses_visibility && !planted {
+        if !visible(input_surface(inputs, 0u), c.wi, c.distance) {
+            return vec3<f32>(0.0);
+        }
+    }
+    return c.value;
+}
+
+// resample for pairwise MIS, with every input's surface and sample read once and every
+// target evaluated once: for neighbour i, p_hat_q(X_i) (which is also p_hat_0(X_i) in the
+// weights), p_hat_i(X_i) and p_hat_i(X_0) for the canonical weight. The same numbers in the
+// same order as the general path (mis_weight with weight_pairwise_*), so the same images bit
+// for bit; the general path evaluates p_hat_0(X_i) twice and reads each neighbour's surface
+// for every weight it enters.
+fn resample_pairwise(inputs: ptr<function, ReuseInputs>, params: ReuseParams, rng: ptr<function, Rng>) -> ReuseResult {
+    let count = (*inputs).count;
+    let kf = f32(count - 1u);
+    let s0 = (*inputs).canonical;
+    let x0 = input_reservoir(inputs, 0u);
+    var lp0: LightPoint;
+    var p_q0 = 0.0;
+    var c0: Contribution;
+    if x0.light != NO_LIGHT && x0.big_w > 0.0 {
+        lp0 = light_point(x0.light, x0.u, x0.v);
+        c0 = canonical_contribution(inputs, params, 0u, x0, lp0);
+        p_q0 = luminance(c0.value);
+    }
+    // The canonical's pairwise terms c / (M_j p_hat_j(X_0) + c), c = (M_0 / k) p_hat_q(X_0).
+    let c_canonical = p_q0 * ((*inputs).m[0] / kf);
+    var canonical_sum = 0.0;
+    // Each neighbour's resampling weight, p_hat_q(X_i) and share of the estimate.
+    var weight: array<f32, MAX_INPUTS>;
+    var p_q: array<f32, MAX_INPUTS>;
+    var share: array<vec3<f32>, MAX_INPUTS>;
+    for (var i = 1u; i < count; i++) {
+        let x = input_reservoir(inputs, i);
+        let s = input_surface(inputs, i);
+        weight[i] = 0.0;
+        p_q[i] = 0.0;
+        if p_q0 > 0.0 {
+            let p_j = weight_target_at(params, s, x0, lp0);
+            let a = p_j * (*inputs).m[i];
+            canonical_sum += select(0.0, c_canonical / (a + c_canonical), a + c_canonical > 0.0);
+        }
+        if x.light != NO_LIGHT && x.big_w > 0.0 {
+            let lp = light_point(x.light, x.u, x.v);
+            let c = canonical_contribution(inputs, params, i, x, lp);
+            p_q[i] = luminance(c.value);
+            if p_q[i] > 0.0 {
+                // p_hat_0(X_i) in the weights: p_hat_q(X_i) itself, unless a test leaves the
+                // visibility out of the weights but not of the target.
+                var p_0 = p_q[i];
+                if params.target_uses_visibility && !params.weights_use_visibility {
+                    p_0 = target_pdf_at(s0, x.light, lp);
+                }
+                let p_i = target_pdf_at(s, x.light, lp);
+                let m_i = weight_pairwise_neighbor(kf, (*inputs).m[0], (*inputs).m[i], p_0, p_i);
+                weight[i] = m_i * p_q[i] * x.big_w;
+                share[i] = shaded_input(inputs, params, i, c) * (weight[i] / p_q[i]);
+            }
+        }
+    }
+    var out = reservoir_empty();
+    var p_selected = 0.0;
+    var estimate = vec3<f32>(0.0);
+    weight[0] = 0.0;
+    if p_q0 > 0.0 {
+        let m_0 = select(1.0, canonical_sum / kf, count > 1u);
+        weight[0] = m_0 * p_q0 * x0.big_w;
+        estimate += shaded_input(inputs, params, 0u, c0) * (weight[0] / p_q0);
+    }
+    if reservoir_merge(&out, x0, weight[0], x0.m, rng_next_f32(rng)) {
+        p_selected = p_q0;
+    }
+    for (var i = 1u; i < count; i++) {
+        if p_q[i] > 0.0 {
+            estimate += share[i];
+        }
+        let x = input_reservoir(inputs, i);
+        if reservoir_merge(&out, x, weight[i], x.m, rng_next_f32(rng)) {
+            p_selected = p_q[i];
+        }
+    }
+    reservoir_finalize_gris(&out, p_selected);
+    return ReuseResult(out, estimate);
+}
+
 // Combines the inputs into one reservoir for the canonical surface (input 0), and the
 // selection-averaged estimate of its shading.
 fn resample(inputs: ptr<function, ReuseInputs>, params: ReuseParams, rng: ptr<function, Rng>) -> ReuseResult {
     if params.bias_mode == BIAS_POST_MIS {
         return resample_post_selection(inputs, params, rng);
+    }
+    if params.bias_mode == BIAS_PAIRWISE && !params.uniform_weights {
+        return resample_pairwise(inputs, params, rng);
     }
     var out = reservoir_empty();
     var p_selected = 0.0;
@@ -249,14 +347,7 @@ fn resample(inputs: ptr<function, ReuseInputs>, params: ReuseParams, rng: ptr<fu
                 weight = mis_weight(inputs, params, i, x, lp, p_q) * p_q * x.big_w;
                 // Unshadowed targets: the estimate of f V_q needs V_q(X_i) itself, for every
                 // input of the last pass (no visibility pass has filtered even the canonical).
-                var shaded = f;
-                let planted = i == 0u && (SPEC_FLAGS & FLAG_PLANT_CANONICAL_VISIBLE) != 0u;
-                if shades_inputs() && !params.target_uses_visibility && !planted {
-                    if !visible(input_surface(inputs, 0u), c.wi, c.distance) {
-                        shaded = vec3<f32>(0.0);
-                    }
-                }
-                estimate += shaded * (weight / p_q);
+                estimate += shaded_input(inputs, params, i, c) * (weight / p_q);
             }
         }
         if reservoir_merge(&out, x, weight, x.m, rng_next_f32(rng)) {
