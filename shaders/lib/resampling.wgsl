@@ -132,13 +132,14 @@ fn weight_target_at(params: ReuseParams, s: Surface, x: Reservoir, lp: LightPoin
 }
 
 // p_hat_j(X_i) for the weights, reusing the values already known: the canonical target
-// (p_q) and an input's own sample, visible from its own surface whenever W_i > 0.
+// (p_q) and an input's own sample (its reservoir's p_hat), visible from its own surface
+// whenever W_i > 0.
 fn known_weight_target(inputs: ptr<function, ReuseInputs>, params: ReuseParams, j: u32, i: u32, x: Reservoir, lp: LightPoint, p_q: f32) -> f32 {
     if j == 0u && params.weights_use_visibility {
         return p_q;
     }
     if j == i {
-        return target_pdf_at(input_surface(inputs, j), x.light, lp);
+        return x.p_hat;
     }
     return weight_target(inputs, params, j, x, lp);
 }
@@ -205,6 +206,7 @@ fn resample_post_selection(inputs: ptr<function, ReuseInputs>, params: ReusePara
     }
     var result: ReuseResult;
     out.big_w = 0.0;
+    out.p_hat = p_selected;
     result.estimate = vec3<f32>(0.0);
     if out.light != NO_LIGHT && p_selected > 0.0 {
         let lp = light_point(out.light, out.u, out.v);
@@ -245,7 +247,7 @@ fn shaded_input(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32,
 
 // resample for pairwise MIS, with every input's surface and sample read once and every
 // target evaluated once: for neighbour i, p_hat_q(X_i) (which is also p_hat_0(X_i) in the
-// weights), p_hat_i(X_i) and p_hat_i(X_0) for the canonical weight. The same numbers in the
+// weights) and p_hat_i(X_0) for the canonical weight; p_hat_i(X_i) is its reservoir's. The same numbers in the
 // same order as the general path (mis_weight with weight_pairwise_*), so the same images bit
 // for bit; the general path evaluates p_hat_0(X_i) twice and reads each neighbour's surface
 // for every weight it enters.
@@ -290,7 +292,7 @@ fn resample_pairwise(inputs: ptr<function, ReuseInputs>, params: ReuseParams, rn
                 if params.target_uses_visibility && !params.weights_use_visibility {
                     p_0 = target_pdf_at(s0, x.light, lp);
                 }
-                let p_i = target_pdf_at(s, x.light, lp);
+                let p_i = x.p_hat;
                 let m_i = weight_pairwise_neighbor(kf, (*inputs).m[0], (*inputs).m[i], p_0, p_i);
                 weight[i] = m_i * p_q[i] * x.big_w;
                 share[i] = shaded_input(inputs, params, i, c) * (weight[i] / p_q[i]);

@@ -3,7 +3,7 @@
 #import types
 
 fn reservoir_empty() -> Reservoir {
-    return Reservoir(NO_LIGHT, 0.0, 0.0, 0.0, 0.0, 0.0, 0u, 0u);
+    return Reservoir(NO_LIGHT, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0u);
 }
 
 // Streaming RIS step: candidate (light, u, v) with weight w = p_hat / p, selection uniform `xi`.
@@ -34,8 +34,9 @@ fn reservoir_merge(r: ptr<function, Reservoir>, s: Reservoir, weight: f32, m: f3
     return false;
 }
 
-// RIS: W = w_sum / (M p_hat(y)).
+// RIS: W = w_sum / (M p_hat(y)); p_hat(y) is kept.
 fn reservoir_finalize_ris(r: ptr<function, Reservoir>, p_hat_y: f32) {
+    (*r).p_hat = p_hat_y;
     if (*r).light != NO_LIGHT && p_hat_y > 0.0 && (*r).m > 0.0 {
         (*r).big_w = (*r).w_sum / ((*r).m * p_hat_y);
     } else {
@@ -43,8 +44,10 @@ fn reservoir_finalize_ris(r: ptr<function, Reservoir>, p_hat_y: f32) {
     }
 }
 
-// Generalised RIS (the MIS weights are inside the resampling weights): W = w_sum / p_hat(y).
+// Generalised RIS (the MIS weights are inside the resampling weights): W = w_sum / p_hat(y);
+// p_hat(y) is kept.
 fn reservoir_finalize_gris(r: ptr<function, Reservoir>, p_hat_y: f32) {
+    (*r).p_hat = p_hat_y;
     if (*r).light != NO_LIGHT && p_hat_y > 0.0 {
         (*r).big_w = (*r).w_sum / p_hat_y;
     } else {

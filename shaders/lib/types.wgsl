@@ -206,7 +206,10 @@ struct Reservoir {
     w_sum: f32,
     m: f32,
     big_w: f32,
-    _pad0: u32,
+    // p_hat(light, u, v) unshadowed at the surface whose reservoir this is (the pixel that
+    // selected the sample; for the history, that pixel's surface of the previous iteration),
+    // kept so that the reuse passes need not evaluate it again; 0 when empty.
+    p_hat: f32,
     _pad1: u32,
 }
 

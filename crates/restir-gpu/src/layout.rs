@@ -185,7 +185,7 @@ pub struct Reservoir {
     pub w_sum: f32,
     pub m: f32,
     pub big_w: f32,
-    pub _pad0: u32,
+    pub p_hat: f32,
     pub _pad1: u32,
 }
 assert_size!(Reservoir, 32);
@@ -327,7 +327,7 @@ mod tests {
             "shadow_rays" => shadow_rays, "_pad" => _pad]);
         check_layout!(m, "Reservoir", Reservoir, [
             "light" => light, "u" => u, "v" => v, "w_sum" => w_sum, "m" => m, "big_w" => big_w,
-            "_pad0" => _pad0, "_pad1" => _pad1]);
+            "p_hat" => p_hat, "_pad1" => _pad1]);
         check_layout!(m, "LightTileSample", LightTileSample, [
             "light" => light, "u" => u, "v" => v, "pdf" => pdf, "position" => position,
             "normal" => normal, "emission" => emission]);
