@@ -7,21 +7,26 @@
 //! iterations and returns the GPU time that pass took over them (`RenderOutput::gpu_ms`), so
 //! the time criterion reports is **GPU time of that pass per frame iteration**, not wall time.
 //!
-//! The passes are `restir_gpu::passes::ALL`, and each is timed in the frame of the first method
-//! (nee, ris, restir) whose schedule records it: the cheapest method that records the pass
-//! with the same inputs, since a pass's cost depends only on what it reads.
+//! The passes are `restir_gpu::passes::ALL`, and each is timed in the frame of the first of
+//! nee and ris whose schedule records it (the cheapest method that records the pass with the
+//! same inputs, since a pass's cost depends only on what it reads); a pass only restir records
+//! is timed in each of its two restir frames, since they run it differently.
 //! - primary_rays and accumulate do the same work under every method: timed under nee.
 //! - nee: under nee. initial_ris and visibility run before any reuse, identically under ris and
-//!   restir: timed under ris.
-//! - iteration_reuse, spatial_reuse and shade (which reads the reused reservoirs): under restir
-//!   with visibility in the reuse: MIS bias correction, 32 candidates, 2 spatial passes x 5
-//!   neighbours in a 30-pixel radius, reuse across iterations with M cap 20, shading the
-//!   inputs (so that spatial_reuse includes the selection-averaged estimate and shade traces
-//!   no shadow ray). ris renders with the default 8 candidates, so initial_ris is timed at 8.
+//!   restir: timed under ris, with the default 8 candidates.
+//! - light_tiles, spatial_reuse and shade: under `restir`, the defaults (pairwise, one spatial
+//!   pass of 4 neighbours, visibility only in the shading, so spatial_reuse traces no ray and
+//!   shade traces one shadow ray), and again under `restir mis 2x5`.
+//! - iteration_reuse: under `restir mis 2x5` only, the restir with visibility in the reuse of
+//!   the first sessions: MIS bias correction, 32 candidates, 2 spatial passes x 5 neighbours
+//!   in a 30-pixel radius, reuse across iterations with M cap 20, shading the inputs (so that
+//!   spatial_reuse includes the selection-averaged estimate and shade traces no shadow ray).
+//! - The summary names each timing by pass and frame, e.g. "spatial_reuse (restir)".
 //!
 //! What one unit (one criterion iteration) is: the GPU time of that pass in one frame
 //! iteration. Every pass but spatial_reuse is one dispatch per iteration; `spatial_reuse` runs
-//! `spatial_passes` times per iteration, so its unit is all **2 dispatches** of one iteration.
+//! `spatial_passes` times per iteration, so under `restir mis 2x5` its unit is all
+//! **2 dispatches** of one iteration.
 //! `iteration_reuse` runs only from iteration 1 on (iteration 0 has no history): the routine
 //! renders N + 1 iterations and returns the time of the N reuse dispatches.
 //!
@@ -30,9 +35,9 @@
 //!   iteration: path_extend and path_shade run 3 times (bounces 0-2), path_shadow twice.
 //!
 //! The group `frame` measures the wall time of one whole iteration (recording, submission, GPU
-//! work, wait, timestamp readback) per method (nee, ris, restir) with the restir settings
-//! above, so their ratios come from one run; see `frame_wall_time` for how iteration 0 (restir
-//! without a history) is kept out of it.
+//! work, wait, timestamp readback) per frame (nee, ris, restir, restir mis 2x5), so their
+//! ratios come from one run; see `frame_wall_time` for how iteration 0 (restir without a
+//! history) is kept out of it.
 //!
 //! Scenes: the bundled Cornell box (1 emitter) and the 400-light stage (`many-lights.gltf`), at
 //! 128x128 by default so that a whole `cargo bench --bench passes` on lavapipe (2 CPU cores)
@@ -57,60 +62,93 @@ use restir_gpu::{
 };
 use restir_scene::lights::LightTable;
 
-/// nee, ris and restir with the defaults and the settings of the header.
-fn methods() -> [Method; 3] {
+/// The frames timed, by label: nee, ris and restir with their defaults, and restir with the
+/// visibility in the reuse of the header (`restir mis 2x5`).
+fn methods() -> [(&'static str, Method); 4] {
     [
-        Method::Nee,
-        Method::ris(),
-        Method::Restir(RestirSettings {
-            candidates: 32,
-            spatial_passes: SPATIAL_PASSES,
-            neighbors: NEIGHBORS,
-            bias: BiasMode::Mis,
-            reuse_iterations: true,
-            shading: Shading::Inputs,
-            visibility: Visibility::Reuse,
-            light_tiles: false,
-            ..Default::default()
-        }),
+        ("nee", Method::Nee),
+        ("ris", Method::ris()),
+        ("restir", Method::restir()),
+        (
+            "restir mis 2x5",
+            Method::Restir(RestirSettings {
+                candidates: 32,
+                spatial_passes: SPATIAL_PASSES,
+                neighbors: NEIGHBORS,
+                bias: BiasMode::Mis,
+                reuse_iterations: true,
+                shading: Shading::Inputs,
+                visibility: Visibility::Reuse,
+                light_tiles: false,
+                ..Default::default()
+            }),
+        ),
     ]
+}
+
+/// One timed pass: the pass, the label of the frame it is timed in, that frame's method and
+/// max depth.
+#[derive(Clone, Copy)]
+struct Timed {
+    pass: &'static str,
+    frame: &'static str,
+    method: Method,
+    max_depth: u32,
+}
+
+impl Timed {
+    /// The name of this timing in the summary and criterion's id.
+    fn label(&self) -> String {
+        if self.max_depth > 1 {
+            format!("{} ({}, depth {})", self.pass, self.frame, self.max_depth)
+        } else {
+            format!("{} ({})", self.pass, self.frame)
+        }
+    }
 }
 
 /// The max depth the path tracer's passes are timed at.
 const BENCH_MAX_DEPTH: u32 = 3;
 
-/// Every pass with the method and max depth whose frame it is timed in (see the header): the
-/// methods of the frame group at max depth 1, restir with light tiles for the light_tiles
-/// pass, and nee at max depth `BENCH_MAX_DEPTH` for the path tracer's passes.
-fn timed_passes() -> Vec<(&'static str, Method, u32)> {
-    let tiled = Method::Restir(RestirSettings {
-        light_tiles: true,
-        ..RestirSettings::default()
-    });
-    let frames = methods()
-        .into_iter()
-        .chain([tiled])
-        .map(|m| (m, 1))
-        .chain([(Method::Nee, BENCH_MAX_DEPTH)]);
-    passes::ALL
-        .iter()
-        .map(|pass| {
-            let (method, max_depth) = frames
-                .clone()
-                .find(|&(method, max_depth)| {
-                    let s = RenderSettings {
-                        method,
-                        max_depth,
-                        ..Default::default()
-                    };
-                    schedule(&s, 1)
-                        .iter()
-                        .any(|step| step.pass().map(|p| p.name) == Some(pass.name))
-                })
-                .unwrap_or_else(|| panic!("no method records the pass {}", pass.name));
-            (pass.name, method, max_depth)
-        })
-        .collect()
+/// Every pass with the frame it is timed in (see the header): the first of nee and ris (at
+/// max depth 1) that records it; else each restir frame that records it (the defaults and
+/// `restir mis 2x5` run different reuse passes); else nee at max depth `BENCH_MAX_DEPTH`
+/// for the path tracer's passes.
+fn timed_passes() -> Vec<Timed> {
+    let records = |t: &Timed| {
+        let s = RenderSettings {
+            method: t.method,
+            max_depth: t.max_depth,
+            ..Default::default()
+        };
+        schedule(&s, 1)
+            .iter()
+            .any(|step| step.pass().map(|p| p.name) == Some(t.pass))
+    };
+    let mut out = Vec::new();
+    for pass in passes::ALL {
+        let frames = methods().map(|(frame, method)| Timed {
+            pass: pass.name,
+            frame,
+            method,
+            max_depth: 1,
+        });
+        let baseline = frames[..2].iter().copied().find(records);
+        let restir: Vec<Timed> = frames[2..].iter().copied().filter(records).collect();
+        let path = Timed {
+            pass: pass.name,
+            frame: "nee",
+            method: Method::Nee,
+            max_depth: BENCH_MAX_DEPTH,
+        };
+        match (baseline, restir.is_empty()) {
+            (Some(t), _) => out.push(t),
+            (None, false) => out.extend(restir),
+            (None, true) if records(&path) => out.push(path),
+            _ => panic!("no method records the pass {}", pass.name),
+        }
+    }
+    out
 }
 
 const SCENES: [(&str, &str); 2] = [
@@ -172,7 +210,7 @@ fn main() {
             let lights = LightTable::build(&scene);
             let mut renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, bvh_layout())
                 .unwrap_or_else(|e| panic!("building the renderer for {name}: {e}"));
-            for method in methods() {
+            for (_, method) in methods() {
                 render(
                     &mut renderer,
                     width,
@@ -194,15 +232,16 @@ fn main() {
     // summary printed at the end.
     let mut summary: BTreeMap<(String, &str), (Duration, u64)> = BTreeMap::new();
 
-    for (pass, method, max_depth) in timed_passes() {
-        let mut group = criterion.benchmark_group(pass);
+    for timed in timed_passes() {
+        let mut group = criterion.benchmark_group(timed.pass);
         group.sampling_mode(SamplingMode::Flat);
         for &mut (scene, ref mut renderer) in scenes.iter_mut() {
-            let total = summary.entry((pass.to_string(), scene)).or_default();
-            group.bench_function(BenchmarkId::new(scene, &size), |b| {
+            let total = summary.entry((timed.label(), scene)).or_default();
+            let id = format!("{scene}/{}", timed.frame.replace(' ', "-"));
+            group.bench_function(BenchmarkId::new(id, &size), |b| {
                 b.iter_custom(|units| {
-                    let frame = (method, max_depth);
-                    let t = pass_gpu_time(renderer, width, height, pass, frame, units);
+                    let frame = (timed.method, timed.max_depth);
+                    let t = pass_gpu_time(renderer, width, height, timed.pass, frame, units);
                     total.0 += t;
                     total.1 += units;
                     t
@@ -215,12 +254,12 @@ fn main() {
     let mut group = criterion.benchmark_group("frame");
     group.sampling_mode(SamplingMode::Flat);
     for &mut (scene, ref mut renderer) in scenes.iter_mut() {
-        for method in methods() {
+        for (frame, method) in methods() {
             let total = summary
-                .entry((format!("frame/{}", method.name()), scene))
+                .entry((format!("frame/{frame}"), scene))
                 .or_default();
             group.bench_function(
-                BenchmarkId::new(method.name(), format!("{scene}/{size}")),
+                BenchmarkId::new(frame.replace(' ', "-"), format!("{scene}/{size}")),
                 |b| {
                     b.iter_custom(|units| {
                         let t = frame_wall_time(renderer, width, height, (method, 1), units);
@@ -347,18 +386,11 @@ fn print_summary(summary: &BTreeMap<(String, &str), (Duration, u64)>, size: &str
         print!("{s:>18}");
     }
     println!();
-    for (pass, method, max_depth) in timed_passes() {
-        let label = match pass {
-            "spatial_reuse" => format!(
-                "spatial_reuse ({SPATIAL_PASSES}x{NEIGHBORS}, {})",
-                method.name()
-            ),
-            _ if max_depth > 1 => format!("{pass} ({}, depth {max_depth})", method.name()),
-            _ => format!("{pass} ({})", method.name()),
-        };
+    for timed in timed_passes() {
+        let label = timed.label();
         print!("{label:<34}");
         for s in &scenes {
-            print!("{:>18}", cell(mean_ms(pass, s)));
+            print!("{:>18}", cell(mean_ms(&label, s)));
         }
         println!();
     }
@@ -367,10 +399,10 @@ fn print_summary(summary: &BTreeMap<(String, &str), (Duration, u64)>, size: &str
         print!("{s:>18}");
     }
     println!();
-    for method in methods() {
-        print!("{:<34}", method.name());
+    for (frame, _) in methods() {
+        print!("{frame:<34}");
         for s in &scenes {
-            let ms = mean_ms(&format!("frame/{}", method.name()), s);
+            let ms = mean_ms(&format!("frame/{frame}"), s);
             let nee = mean_ms("frame/nee", s);
             let text = match (ms, nee) {
                 (Some(ms), Some(nee)) if nee > 0.0 => format!("{ms:.2} ({:.1}x)", ms / nee),
