@@ -14,9 +14,10 @@
 //! - primary_rays and accumulate do the same work under every method: timed under nee.
 //! - nee: under nee. initial_ris and visibility run before any reuse, identically under ris and
 //!   restir: timed under ris, with the default 8 candidates.
-//! - light_tiles, spatial_reuse and shade: under `restir`, the defaults (pairwise, one spatial
-//!   pass of 4 neighbours, visibility only in the shading, so spatial_reuse traces no ray and
-//!   shade traces one shadow ray), and again under `restir mis 2x5`.
+//! - shade: under ris (the selected sample after the visibility pass, no ray).
+//! - light_tiles and spatial_reuse: under `restir`, the defaults (pairwise, one spatial pass
+//!   of 4 neighbours, visibility only in the shading, so spatial_reuse traces no ray), and
+//!   spatial_reuse again under `restir mis 2x5`.
 //! - iteration_reuse: under `restir mis 2x5` only, the restir with visibility in the reuse of
 //!   the first sessions: MIS bias correction, 32 candidates, 2 spatial passes x 5 neighbours
 //!   in a 30-pixel radius, reuse across iterations with M cap 20, shading the inputs (so that
