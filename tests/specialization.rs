@@ -52,7 +52,7 @@ fn images(scene: &Scene, features: Option<u32>) -> Vec<Vec<[f32; 4]>> {
                 width: 24,
                 height: 24,
                 spp: 2,
-                method: method.clone(),
+                method,
                 max_depth,
                 ..Default::default()
             };
