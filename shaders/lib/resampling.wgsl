@@ -247,10 +247,10 @@ fn shaded_input(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32,
 
 // resample for pairwise MIS, with every input's surface and sample read once and every
 // target evaluated once: for neighbour i, p_hat_q(X_i) (which is also p_hat_0(X_i) in the
-// weights) and p_hat_i(X_0) for the canonical weight; p_hat_i(X_i) is its reservoir's. The same numbers in the
-// same order as the general path (mis_weight with weight_pairwise_*), so the same images bit
-// for bit; the general path evaluates p_hat_0(X_i) twice and reads each neighbour's surface
-// for every weight it enters.
+// weights) and p_hat_i(X_0) for the canonical weight; p_hat_i(X_i) is its reservoir's.
+// The same numbers in the same order as the general path (mis_weight with
+// weight_pairwise_*), so the same images bit for bit; the general path evaluates
+// p_hat_0(X_i) twice and reads each neighbour's surface for every weight it enters.
 fn resample_pairwise(inputs: ptr<function, ReuseInputs>, params: ReuseParams, rng: ptr<function, Rng>) -> ReuseResult {
     let count = (*inputs).count;
     let kf = f32(count - 1u);
