@@ -214,7 +214,13 @@ fn resample_post_selection(inputs: ptr<function, ReuseInputs>, params: ReusePara
         w.count = (*inputs).count;
         for (var j = 0u; j < w.count; j++) {
             w.m[j] = (*inputs).m[j];
-            if j == selected || !params.weights_use_visibility {
+            // Known without evaluating: p_hat_s(Y), the selected reservoir's own p_hat, and
+            // the unshadowed p_hat_q(Y), the selection's.
+            if j == selected {
+                w.p[j] = input_reservoir(inputs, j).p_hat;
+            } else if j == 0u && !params.weights_use_visibility {
+                w.p[j] = p_selected;
+            } else if !params.weights_use_visibility {
                 w.p[j] = target_pdf_at(input_surface(inputs, j), out.light, lp);
             } else {
                 w.p[j] = target_pdf_visible_at(input_surface(inputs, j), out.light, lp);
