@@ -10,7 +10,7 @@ use clap::Args;
 use restir_gpu::{
     constants::{BvhLayout, MAX_NEIGHBORS},
     settings::DEFAULT_CANDIDATES,
-    BiasMode, Method, Region, RenderSettings, RestirSettings, Shading, Visibility,
+    BiasMode, Method, NeeStrategy, Region, RenderSettings, RestirSettings, Shading, Visibility,
 };
 
 /// Every restir default.
@@ -172,7 +172,7 @@ pub struct EstimatorArgs {
     /// weight, no ray in the reuse, one shadow ray when shading the selected sample).
     #[arg(long, default_value = restir_defaults().visibility.name())]
     pub visibility: Visibility,
-    /// Reuse the previous iteration's reservoirs (restir; the default).
+    /// Reuse the previous iteration's reservoirs (restir; off by default).
     #[arg(long, overrides_with = "no_reuse_iterations")]
     pub reuse_iterations: bool,
     /// Do not reuse reservoirs across iterations.
@@ -184,6 +184,14 @@ pub struct EstimatorArgs {
     /// the selected sample.
     #[arg(long, default_value = restir_defaults().shading.name())]
     pub shading: Shading,
+    /// The halves of next-event estimation that nee takes (and the path tracer's vertices,
+    /// with --max-depth above 1): light (the light sample alone, weight 1), bsdf (the BSDF
+    /// sample alone, weight 1; punctual and directional lights, which no ray hits, go
+    /// unseen) or mis (both, combined by the balance heuristic). Each alone is unbiased for
+    /// emitters and the environment: a debugging estimator that localises MIS and
+    /// light-sampling bugs.
+    #[arg(long, default_value = render_defaults().nee_strategy.name())]
+    pub nee_strategy: NeeStrategy,
     #[command(flatten)]
     pub resampling: ResamplingArgs,
 }
@@ -227,6 +235,7 @@ impl EstimatorArgs {
         .validate()?;
         let settings = RenderSettings {
             method: self.method(),
+            nee_strategy: self.nee_strategy,
             ..base
         };
         settings.validate()?;

@@ -8,6 +8,32 @@
 #import lights
 #import brdf
 
+// The weight of next-event estimation's light sample, of light-sampling pdf p_l and BSDF pdf
+// p_b (0 for a punctual light), under the strategy compiled in (`NeeStrategy`): the balance
+// heuristic against the BSDF sample, 1 when the light sample is taken alone, 0 when only the
+// BSDF sample is (then no shadow ray is traced: callers skip a zero weight).
+fn nee_light_weight(p_l: f32, p_b: f32) -> f32 {
+    if (SPEC_FLAGS & FLAG_NEE_BSDF_ONLY) != 0u {
+        return 0.0;
+    }
+    if (SPEC_FLAGS & FLAG_NEE_LIGHT_ONLY) != 0u {
+        return 1.0;
+    }
+    return p_l / (p_l + p_b);
+}
+
+// The weight of the emission a BSDF sample of pdf p_b finds, of light-sampling pdf p_l in
+// solid angle: the balance heuristic, 1 alone, 0 when only the light sample is taken.
+fn nee_bsdf_weight(p_b: f32, p_l: f32) -> f32 {
+    if (SPEC_FLAGS & FLAG_NEE_LIGHT_ONLY) != 0u {
+        return 0.0;
+    }
+    if (SPEC_FLAGS & FLAG_NEE_BSDF_ONLY) != 0u {
+        return 1.0;
+    }
+    return p_b / (p_b + p_l);
+}
+
 // The light sample (light, u, v) a ray found, the radiance it emits towards the ray, and the
 // pdf of sampling that point by light sampling, in solid angle at the ray's origin.
 struct EmitterHit {

@@ -63,8 +63,3 @@ fn queue_path(bounce: u32, state: PathState) {
     let slot = atomicAdd(&path_counts[2u * bounce], 1u);
     paths_out[slot] = state;
 }
-
-// The balance heuristic of a sample of pdf `a` against another strategy of pdf `b`.
-fn balance(a: f32, b: f32) -> f32 {
-    return a / (a + b);
-}

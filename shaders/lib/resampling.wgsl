@@ -154,7 +154,7 @@ fn canonical_contribution(inputs: ptr<function, ReuseInputs>, params: ReuseParam
     if !params.target_uses_visibility || i == 0u || luminance(c.value) <= 0.0 {
         return c;
     }
-    if !visible(s, c.wi, c.distance) {
+    if !visible(s, c) {
         c.value = vec3<f32>(0.0);
     }
     return c;
@@ -244,7 +244,7 @@ fn resample_post_selection(inputs: ptr<function, ReuseInputs>, params: ReusePara
 fn shaded_input(inputs: ptr<function, ReuseInputs>, params: ReuseParams, i: u32, c: Contribution) -> vec3<f32> {
     let planted = i == 0u && (SPEC_FLAGS & FLAG_PLANT_CANONICAL_VISIBLE) != 0u;
     if shades_inputs() && !params.target_uses_visibility && !planted {
-        if !visible(input_surface(inputs, 0u), c.wi, c.distance) {
+        if !visible(input_surface(inputs, 0u), c) {
             return vec3<f32>(0.0);
         }
     }

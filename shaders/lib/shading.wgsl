@@ -10,6 +10,11 @@ struct Contribution {
     value: vec3<f32>,   // f * Le * G (unshadowed), 0 where the light is below either normal
     wi: vec3<f32>,
     distance: f32,
+    // Where a shadow ray towards the light point ends: an emissive triangle's point moved off
+    // its surface along its front normal (towards the shaded surface, which the front faces
+    // wherever value > 0), a punctual light's position; unused for directional lights and the
+    // environment (distance F32_MAX).
+    shadow_end: vec3<f32>,
 }
 
 // f * Le * G at surface `s` for light `light_index` sampled with (u, v).
@@ -39,6 +44,7 @@ fn contribution_towards(s: Surface, wo: vec3<f32>, light_index: u32, lp: LightPo
     let inc = incident_from(light_index, lp, s.position);
     c.wi = inc.wi;
     c.distance = inc.distance;
+    c.shadow_end = select(offset_ray_origin(lp.position, lp.normal), lp.position, lp.is_delta);
     let cos_s = dot(s.normal, inc.wi);
     let cos_g = dot(s.geometric_normal, inc.wi);
     if cos_s > 0.0 && cos_g > 0.0 {
@@ -59,12 +65,26 @@ fn target_pdf(s: Surface, light_index: u32, u: f32, v: f32) -> f32 {
     return luminance(unshadowed_contribution(s, light_index, u, v).value);
 }
 
-// V: true when nothing lies between the surface and the light point.
-fn visible(s: Surface, wi: vec3<f32>, distance: f32) -> bool {
+// The shadow ray from surface `s` to the light point of `c`: the segment between the two
+// points, each moved off its own surface along its own normal (pbrt-v4's SpawnRayTo), so that
+// neither the surface nor the light itself can occlude it, at any distance and any |p|. (A
+// ray from the offset origin that ends at a fraction of the distance short of the unmoved
+// light point ends behind the light wherever the origin's offset, 256 ulps of |p|, exceeds
+// that fraction: short rays far from the origin, which then saw the light as an occluder.)
+// Directional lights and the environment: an unbounded ray along wi.
+fn shadow_ray(s: Surface, c: Contribution) -> Ray {
     let origin = offset_ray_origin(s.position, s.geometric_normal);
-    // The shadow ray ends just short of the light's surface so that it cannot hit the light.
-    let tmax = select(distance * (1.0 - 1e-4), F32_MAX, distance >= F32_MAX);
-    return !trace_occluded(Ray(origin, wi, 0.0, tmax));
+    if c.distance >= F32_MAX {
+        return Ray(origin, c.wi, 0.0, F32_MAX);
+    }
+    let d = c.shadow_end - origin;
+    let length_d = length(d);
+    return Ray(origin, d / length_d, 0.0, length_d);
+}
+
+// V: true when nothing lies between the surface and the light point of `c`.
+fn visible(s: Surface, c: Contribution) -> bool {
+    return !trace_occluded(shadow_ray(s, c));
 }
 
 // p_hat_s at the point `lp` of light `light_index`.
@@ -78,7 +98,7 @@ fn target_pdf_at(s: Surface, light_index: u32, lp: LightPoint) -> f32 {
 fn target_pdf_visible_at(s: Surface, light_index: u32, lp: LightPoint) -> f32 {
     let c = contribution_at(s, light_index, lp);
     let p = luminance(c.value);
-    if p > 0.0 && visible(s, c.wi, c.distance) {
+    if p > 0.0 && visible(s, c) {
         return p;
     }
     return 0.0;

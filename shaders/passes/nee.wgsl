@@ -3,7 +3,8 @@
 // a shadow ray, and one BSDF-sampled ray (pdf p_b, brdf.wgsl's mixture), combined by the balance heuristic
 // in the area measure: radiance = Le_seen + f Le G V / p_l * p_l / (p_l + p_b_area)
 // + f Le cos / p_b * p_b / (p_b + p_l_solid_angle) for a BSDF ray that hits an emitter's front.
-// Punctual lights have no p_b: their weight is 1.
+// Punctual lights have no p_b: their weight is 1. `--nee-strategy light|bsdf` takes one half
+// alone with weight 1 (FLAG_NEE_LIGHT_ONLY, FLAG_NEE_BSDF_ONLY).
 //
 // Reads: the scene, surfaces, radiance[pixel] (the emission seen). Writes: radiance[pixel]
 // (this iteration's estimate).
@@ -37,24 +38,27 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let lp = light_point(light, u, v);
         let c = contribution_at(s, light, lp);
         let pdf = light_source_pdf(light, lp);
-        if pdf > 0.0 && any(c.value > vec3<f32>(0.0)) && visible(s, c.wi, c.distance) {
-            let p_b = bsdf_pdf_of_light_point(s, lp, c.wi, c.distance);
-            result += c.value / pdf * (pdf / (pdf + p_b));
+        let p_b = bsdf_pdf_of_light_point(s, lp, c.wi, c.distance);
+        let light_weight = nee_light_weight(pdf, p_b);
+        if pdf > 0.0 && light_weight > 0.0 && any(c.value > vec3<f32>(0.0)) && visible(s, c) {
+            result += c.value * (light_weight / pdf);
         }
         let m = surface_material(s);
         let wo = view_direction(s);
         let wi = bsdf_sample(m, s.normal, wo, rng_next_f32(&rng), rng_next_f32(&rng));
-        if dot(wi, s.geometric_normal) > 0.0 && dot(wi, s.normal) > 0.0 {
+        let bsdf_taken = (SPEC_FLAGS & FLAG_NEE_LIGHT_ONLY) == 0u;
+        if bsdf_taken && dot(wi, s.geometric_normal) > 0.0 && dot(wi, s.normal) > 0.0 {
             let origin = offset_ray_origin(s.position, s.geometric_normal);
             let e = find_emitter(Ray(origin, wi, 0.0, F32_MAX));
             if e.found {
                 let p_b = bsdf_pdf(m, s.normal, wo, wi);
+                let bsdf_weight = nee_bsdf_weight(p_b, e.light_pdf_solid_angle);
                 if is_lambert(m) {
                     // f cos / p_b = albedo for the Lambert lobe.
-                    result += s.albedo * e.radiance * (p_b / (p_b + e.light_pdf_solid_angle));
+                    result += s.albedo * e.radiance * bsdf_weight;
                 } else {
                     let f_cos = brdf_eval(m, s.normal, wo, wi) * dot(s.normal, wi);
-                    result += f_cos * e.radiance / (p_b + e.light_pdf_solid_angle);
+                    result += f_cos * e.radiance * (bsdf_weight / p_b);
                 }
             }
         }

@@ -42,7 +42,7 @@ fn main(
     if state.hit_triangle == NO_HIT {
         let env = environment_seen(ray.direction);
         if state.pdf > 0.0 && env.found {
-            result = state.throughput * env.radiance * balance(state.pdf, env.light_pdf_solid_angle);
+            result = state.throughput * env.radiance * nee_bsdf_weight(state.pdf, env.light_pdf_solid_angle);
         }
         radiance[state.pixel] += vec4<f32>(result, 0.0);
         return;
@@ -54,7 +54,7 @@ fn main(
         // Only the light pdf: the emission itself is the hit surface's (its texture filtered).
         let l = triangle_light_at_hit(ray, hit);
         let p_l = select(0.0, l.pdf_solid_angle, l.light != NO_LIGHT && frame.light_count > 0u);
-        result += state.throughput * h.emission * balance(state.pdf, p_l);
+        result += state.throughput * h.emission * nee_bsdf_weight(state.pdf, p_l);
     }
     if vertex > frame.max_depth {
         radiance[state.pixel] += vec4<f32>(result, 0.0);
@@ -72,13 +72,16 @@ fn main(
         let lp = light_point(light, u, v);
         let c = contribution_towards(s, wo, light, lp);
         let pdf = light_source_pdf(light, lp);
-        if pdf > 0.0 && any(c.value > vec3<f32>(0.0)) {
-            let p_b = bsdf_pdf_of_light_point_towards(s, wo, lp, c.wi, c.distance);
+        let p_b = bsdf_pdf_of_light_point_towards(s, wo, lp, c.wi, c.distance);
+        let weight = nee_light_weight(pdf, p_b);
+        if pdf > 0.0 && weight > 0.0 && any(c.value > vec3<f32>(0.0)) {
+            // As `visible`: the segment between the vertex and the light, both ends offset.
+            let ray = shadow_ray(s, c);
             sr.pixel = state.pixel;
-            sr.direction = c.wi;
-            // As `visible`: the ray ends just short of the light's surface.
-            sr.distance = select(c.distance * (1.0 - 1e-4), F32_MAX, c.distance >= F32_MAX);
-            sr.contribution = state.throughput * c.value * (balance(pdf, p_b) / pdf);
+            sr.origin = ray.origin;
+            sr.direction = ray.direction;
+            sr.distance = ray.tmax;
+            sr.contribution = state.throughput * c.value * (weight / pdf);
             let k = atomicAdd(&path_counts[2u * b + 1u], 1u);
             shadow_rays[k] = sr;
         }

@@ -32,7 +32,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if s.hit != 0u && !shades_inputs() && r.light != NO_LIGHT && r.big_w > 0.0 {
         let c = unshadowed_contribution(s, r.light, r.u, r.v);
         let known_visible = SPEC_BIAS_MODE != BIAS_NONE && (SPEC_FLAGS & FLAG_UNSHADOWED) == 0u;
-        if any(c.value > vec3<f32>(0.0)) && (known_visible || visible(s, c.wi, c.distance)) {
+        if any(c.value > vec3<f32>(0.0)) && (known_visible || visible(s, c)) {
             result += c.value * r.big_w;
         }
     }

@@ -22,7 +22,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let s = load_surface(index);
     let c = unshadowed_contribution(s, r.light, r.u, r.v);
-    if !visible(s, c.wi, c.distance) {
+    if !visible(s, c) {
         r.big_w = 0.0;
         reservoirs_out[index] = r;
     }

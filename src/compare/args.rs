@@ -36,7 +36,8 @@ pub struct CompareArgs {
     /// Skip the equal-time renders.
     #[arg(long, conflicts_with = "time_budget")]
     pub no_equal_time: bool,
-    /// Only these configurations (comma-separated labels: nee, ris, restir-none,
+    /// Only these configurations (comma-separated labels: nee, nee-light, nee-bsdf, ris,
+    /// restir-none,
     /// restir-naive, restir-mis, restir-hmis, restir-pairwise, restir-post-mis,
     /// restir-mis-no-reuse, restir-mis-selected, restir-mis-no-reuse-selected,
     /// restir-post-mis-no-reuse, restir-pairwise[-no-reuse]-unshadowed,

@@ -3,7 +3,9 @@
 use std::time::Duration;
 
 use anyhow::{Context, Result};
-use restir_gpu::{BiasMode, Method, RenderSettings, RestirSettings, Shading, Visibility};
+use restir_gpu::{
+    BiasMode, Method, NeeStrategy, RenderSettings, RestirSettings, Shading, Visibility,
+};
 
 /// Iterations a time-budgeted render may run at most (the budget ends it long before).
 const EQUAL_TIME_MAX_SPP: u32 = 1 << 24;
@@ -13,7 +15,8 @@ const EQUAL_TIME_MAX_SPP: u32 = 1 << 24;
 /// M cap) are the base settings' ([`Configuration::settings`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Configuration {
-    Nee,
+    /// nee with its strategy: `nee` (MIS, the baseline), `nee-light`, `nee-bsdf`.
+    Nee(NeeStrategy),
     Ris,
     Restir {
         bias: BiasMode,
@@ -24,8 +27,14 @@ pub enum Configuration {
 }
 
 impl Configuration {
+    /// nee with the light and the BSDF sample combined by MIS: the baseline of the ratios.
     pub const fn nee() -> Self {
-        Self::Nee
+        Self::Nee(NeeStrategy::Mis)
+    }
+
+    /// nee with one strategy alone (`NeeStrategy::Light` or `Bsdf`), or both.
+    pub const fn nee_strategy(strategy: NeeStrategy) -> Self {
+        Self::Nee(strategy)
     }
 
     pub const fn ris() -> Self {
@@ -73,14 +82,20 @@ impl Configuration {
     /// The method's name: `nee`, `ris` or `restir`.
     pub fn method_name(&self) -> &'static str {
         match self {
-            Self::Nee => "nee",
+            Self::Nee(_) => "nee",
             Self::Ris => "ris",
             Self::Restir { .. } => "restir",
         }
     }
 
-    /// `nee`, `ris`, `restir-<bias>[-no-reuse][-selected][-unshadowed[-inputs]]`.
+    /// `nee[-light|-bsdf]`, `ris`, `restir-<bias>[-no-reuse][-selected][-unshadowed[-inputs]]`.
     pub fn label(&self) -> String {
+        if let Self::Nee(strategy) = *self {
+            return match strategy {
+                NeeStrategy::Mis => "nee".to_string(),
+                other => format!("nee-{}", other.name()),
+            };
+        }
         let Self::Restir {
             bias,
             reuse_iterations,
@@ -150,8 +165,12 @@ impl Configuration {
     pub fn settings(&self, base: &RenderSettings) -> RenderSettings {
         let mut resampling = base.method.restir_settings().copied().unwrap_or_default();
         resampling.candidates = base.method.candidates().unwrap_or(resampling.candidates);
+        let nee_strategy = match *self {
+            Self::Nee(strategy) => strategy,
+            _ => base.nee_strategy,
+        };
         let method = match *self {
-            Self::Nee => Method::Nee,
+            Self::Nee(_) => Method::Nee,
             Self::Ris => Method::Ris {
                 candidates: resampling.candidates,
             },
@@ -170,16 +189,22 @@ impl Configuration {
         };
         RenderSettings {
             method,
+            nee_strategy,
             ..base.clone()
         }
     }
 }
 
-/// nee; ris; restir with every bias mode (reuse across iterations on, shading the inputs);
+/// nee (and each of its strategies alone); ris; restir with every bias mode (reuse across iterations on, shading the inputs);
 /// restir mis with the other three combinations of reuse across iterations and shading.
 /// `nee` comes first: the other rows' ratios refer to it.
 pub fn standard_configurations() -> Vec<Configuration> {
-    let mut configs = vec![Configuration::nee(), Configuration::ris()];
+    let mut configs = vec![
+        Configuration::nee(),
+        Configuration::nee_strategy(NeeStrategy::Light),
+        Configuration::nee_strategy(NeeStrategy::Bsdf),
+        Configuration::ris(),
+    ];
     configs.extend(
         BiasMode::ALL
             .iter()
@@ -295,6 +320,8 @@ mod tests {
             labels,
             [
                 "nee",
+                "nee-light",
+                "nee-bsdf",
                 "ris",
                 "restir-none",
                 "restir-naive",

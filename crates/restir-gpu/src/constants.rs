@@ -97,6 +97,12 @@ pub const FLAG_LIGHT_TILES: u32 = 128;
 /// Test only: Russian roulette that ends paths without dividing the survivors' throughput by
 /// their survival probability (a planted bias).
 pub const FLAG_PLANT_RR_BIAS: u32 = 256;
+/// `NeeStrategy::Light`: next-event estimation takes its light sample alone, weight 1 (a BSDF
+/// ray that hits an emitter adds nothing).
+pub const FLAG_NEE_LIGHT_ONLY: u32 = 512;
+/// `NeeStrategy::Bsdf`: next-event estimation takes its BSDF sample alone, weight 1 (no light
+/// sample, no shadow ray; punctual and directional lights, which no ray can hit, go unseen).
+pub const FLAG_NEE_BSDF_ONLY: u32 = 1024;
 
 /// `FrameUniforms.bias_mode` of a bias-correction mode.
 pub fn bias_code(mode: BiasMode) -> u32 {
@@ -183,6 +189,8 @@ pub fn shared() -> Vec<(String, Value)> {
         ("FLAG_BSDF_CANDIDATES", FLAG_BSDF_CANDIDATES),
         ("FLAG_LIGHT_TILES", FLAG_LIGHT_TILES),
         ("FLAG_PLANT_RR_BIAS", FLAG_PLANT_RR_BIAS),
+        ("FLAG_NEE_LIGHT_ONLY", FLAG_NEE_LIGHT_ONLY),
+        ("FLAG_NEE_BSDF_ONLY", FLAG_NEE_BSDF_ONLY),
         ("LIGHT_TILE_COUNT", LIGHT_TILE_COUNT),
         ("LIGHT_TILE_SIZE", LIGHT_TILE_SIZE),
     ]

@@ -27,5 +27,7 @@ pub use renderer::{RayCounts, RenderOutput, Renderer};
 pub use restir_math::gris::BiasMode;
 #[cfg(feature = "testing")]
 pub use settings::PlantedBias;
-pub use settings::{Method, RenderSettings, RestirSettings, SettingsError, Shading, Visibility};
+pub use settings::{
+    Method, NeeStrategy, RenderSettings, RestirSettings, SettingsError, Shading, Visibility,
+};
 pub use tiles::{Region, TilePlan};

@@ -15,7 +15,7 @@ use crate::{
     pipeline::{BindGroups, Pipeline},
     scene_buffers::SceneBuffers,
     schedule::{self, Res, Step},
-    settings::{Method, RenderSettings, Shading, Visibility},
+    settings::{Method, NeeStrategy, RenderSettings, Shading, Visibility},
     tiles::{Region, Tile, TilePlan},
     timing::GpuTimer,
 };
@@ -233,6 +233,11 @@ impl Renderer {
         if s.planted_rr_bias {
             flags |= constants::FLAG_PLANT_RR_BIAS;
         }
+        flags |= match s.nee_strategy {
+            NeeStrategy::Mis => 0,
+            NeeStrategy::Light => constants::FLAG_NEE_LIGHT_ONLY,
+            NeeStrategy::Bsdf => constants::FLAG_NEE_BSDF_ONLY,
+        };
         if Self::shades_inputs(s, iteration) {
             flags |= constants::FLAG_SHADE_INPUTS;
         }

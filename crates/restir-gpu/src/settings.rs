@@ -267,10 +267,52 @@ pub struct RenderSettings {
     /// The first path vertex (the camera's hit is vertex 1) at which Russian roulette may end
     /// a path.
     pub rr_start: u32,
+    /// Which halves of next-event estimation `nee`'s pixels and the path tracer's vertices
+    /// take: the light sample, the BSDF sample, or both combined by MIS.
+    pub nee_strategy: NeeStrategy,
     /// Test only: Russian roulette without dividing by the survival probability.
     #[cfg(feature = "testing")]
     #[serde(skip)]
     pub planted_rr_bias: bool,
+}
+
+/// The halves of next-event estimation (docs/DESIGN.md, "NEE"). Each alone is unbiased for
+/// area lights and the environment (the BSDF sample never finds a punctual or directional
+/// light): their disagreement localises bugs of light sampling, BSDF sampling or their MIS.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NeeStrategy {
+    /// One light sample with a shadow ray, weight 1; a BSDF ray's emitter adds nothing.
+    Light,
+    /// One BSDF-sampled ray, the emission it finds with weight 1; no light sample.
+    Bsdf,
+    /// Both, combined by the balance heuristic (Mitsuba 3's `direct`).
+    #[default]
+    Mis,
+}
+
+impl NeeStrategy {
+    pub fn name(self) -> &'static str {
+        match self {
+            NeeStrategy::Light => "light",
+            NeeStrategy::Bsdf => "bsdf",
+            NeeStrategy::Mis => "mis",
+        }
+    }
+}
+
+impl std::str::FromStr for NeeStrategy {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "light" => Ok(NeeStrategy::Light),
+            "bsdf" => Ok(NeeStrategy::Bsdf),
+            "mis" => Ok(NeeStrategy::Mis),
+            _ => Err(format!(
+                "unknown NEE strategy `{s}`: expected light, bsdf or mis"
+            )),
+        }
+    }
 }
 
 fn seconds<S: serde::Serializer>(d: &Option<Duration>, s: S) -> Result<S::Ok, S::Error> {
@@ -294,6 +336,7 @@ impl Default for RenderSettings {
             max_tile_pixels: None,
             max_depth: 1,
             rr_start: DEFAULT_RR_START,
+            nee_strategy: NeeStrategy::Mis,
             #[cfg(feature = "testing")]
             planted_rr_bias: false,
         }
