@@ -96,7 +96,7 @@ fn measure(config: Configuration, budget: Budget, seed: u32) -> Row {
     // The reference first: its first use renders it, which takes the renderer.
     let reference = reference();
     let base = RenderSettings { seed, ..base() };
-    compare::measure(&mut lock(), &base, config, budget, reference)
+    compare::measure(&mut lock(), &base, config, budget, reference, 32)
         .expect("render")
         .0
 }

@@ -77,6 +77,9 @@ fn shadow_ray(s: Surface, c: Contribution) -> Ray {
     if c.distance >= F32_MAX {
         return Ray(origin, c.wi, 0.0, F32_MAX);
     }
+    if (SPEC_FLAGS & FLAG_PLANT_SHORT_SHADOW_RAYS) != 0u {
+        return Ray(origin, c.wi, 0.0, c.distance * (1.0 - 1e-4));
+    }
     let d = c.shadow_end - origin;
     let length_d = length(d);
     return Ray(origin, d / length_d, 0.0, length_d);

@@ -27,6 +27,13 @@ pub struct CompareArgs {
     /// --method nee --spp 65536 --seed 12345`; use a --seed other than this command's).
     #[arg(long, conflicts_with = "reference_spp")]
     pub reference: Option<PathBuf>,
+    /// The per-pixel standard error of --reference (an RGB EXR of its size, e.g. the
+    /// `.stderr.exr` of scripts/mitsuba_reference.py), for the blocks' z-scores.
+    #[arg(long, requires = "reference")]
+    pub reference_stderr: Option<PathBuf>,
+    /// Block side in pixels of the block-by-block comparison (worst block ratio and z).
+    #[arg(long, default_value_t = 32)]
+    pub block: u32,
     /// Write the rendered reference to this EXR, for reuse with --reference.
     #[arg(long, conflicts_with = "reference")]
     pub save_reference: Option<PathBuf>,
@@ -69,6 +76,7 @@ impl CompareArgs {
             self.reference_spp >= 1,
             "--reference-spp must be at least 1"
         );
+        anyhow::ensure!(self.block >= 1, "--block must be at least 1 pixel");
         let budget = time_budget(self.time_budget)?;
         Ok(Plan {
             configs: select_configurations(&self.only)?,
@@ -78,6 +86,7 @@ impl CompareArgs {
                 (false, None) => EqualTime::NeeTime,
                 (false, Some(t)) => EqualTime::Budget(t),
             },
+            block: self.block,
         })
     }
 

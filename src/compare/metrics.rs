@@ -8,6 +8,8 @@ use restir_gpu::{RenderOutput, RenderSettings};
 use restir_scene::lights::luminance;
 use serde::Serialize;
 
+use super::blocks::BlockImage;
+
 /// The constant in relMSE's denominator, (a - b)^2 / (b^2 + EPSILON).
 pub const REL_MSE_EPSILON: f64 = 0.01;
 
@@ -79,6 +81,12 @@ pub struct Reference {
     /// [`reference_noise_floor`], where the iterations' variance is known.
     #[serde(rename = "noise_floor_rel_mse")]
     pub noise_floor: Option<f64>,
+    /// Per-pixel standard error of the RGB channels, where known (a rendered reference's
+    /// iterations, or an error image given beside the EXR): the block comparison's z-scores.
+    #[serde(skip)]
+    pub standard_error: Option<Vec<[f32; 3]>>,
+    /// Where the standard errors came from.
+    pub standard_error_source: Option<String>,
 }
 
 impl Reference {
@@ -97,37 +105,56 @@ impl Reference {
                 &out.variance,
                 out.iterations,
             )),
+            standard_error: Some(standard_errors(out)),
+            standard_error_source: Some("its iterations' variance".into()),
         }
     }
 
-    /// Reads the RGBA layer of an EXR written by `restir render`.
+    /// The reference's blocks of `block` pixels (zero variance where no error is known).
+    pub fn blocks(&self, block: u32) -> BlockImage {
+        BlockImage::from_rgb(self.width, self.height, block, &self.mean, |i| {
+            self.standard_error
+                .as_ref()
+                .map_or([0.0; 3], |se| se[i].map(|e| e as f64))
+        })
+    }
+
+    /// Reads the per-pixel standard errors from an EXR of the reference's size (RGB: e.g.
+    /// the `*.stderr.exr` that `scripts/mitsuba_reference.py` writes).
+    pub fn with_standard_error_exr(mut self, path: &Path) -> Result<Self> {
+        let image = read_rgba_exr(path).with_context(|| {
+            format!("reading the reference's standard errors {}", path.display())
+        })?;
+        anyhow::ensure!(
+            (image.0, image.1) == (self.width, self.height),
+            "the standard-error image {} is {} x {}, the reference {} x {}",
+            path.display(),
+            image.0,
+            image.1,
+            self.width,
+            self.height
+        );
+        self.standard_error = Some(image.2.iter().map(|p| [p[0], p[1], p[2]]).collect());
+        self.standard_error_source = Some(path.display().to_string());
+        Ok(self)
+    }
+
+    /// Reads the RGBA layer of an EXR written by `restir render` (or RGB, by another
+    /// renderer).
     pub fn read_exr(path: &Path) -> Result<Self> {
-        let image = exr::prelude::read_first_rgba_layer_from_file(
-            path,
-            |size, _| {
-                (
-                    size.width(),
-                    vec![[0.0f32; 4]; size.width() * size.height()],
-                )
-            },
-            |(width, pixels): &mut (usize, Vec<[f32; 4]>),
-             pos,
-             (r, g, b, a): (f32, f32, f32, f32)| {
-                pixels[pos.y() * *width + pos.x()] = [r, g, b, a];
-            },
-        )
-        .with_context(|| format!("reading the reference {}", path.display()))?;
-        let size = image.layer_data.size;
-        let (_, mean) = image.layer_data.channel_data.pixels;
+        let (width, height, mean) = read_rgba_exr(path)
+            .with_context(|| format!("reading the reference {}", path.display()))?;
         Ok(Self {
-            width: size.width() as u32,
-            height: size.height() as u32,
+            width,
+            height,
             mean,
             source: path.display().to_string(),
             spp: None,
             seed: None,
             wall_s: None,
             noise_floor: None,
+            standard_error: None,
+            standard_error_source: None,
         })
     }
 
@@ -146,6 +173,35 @@ impl Reference {
         );
         Ok(())
     }
+}
+
+/// Per-pixel standard errors of a render's mean: sqrt(variance / iterations).
+pub fn standard_errors(out: &RenderOutput) -> Vec<[f32; 3]> {
+    let n = out.iterations.max(1) as f32;
+    out.variance
+        .iter()
+        .map(|v| v.map(|c| (c.max(0.0) / n).sqrt()))
+        .collect()
+}
+
+/// The first RGB(A) layer of an EXR: width, height and the pixels row by row (alpha 1 where
+/// the file has none).
+pub fn read_rgba_exr(path: &Path) -> Result<(u32, u32, Vec<[f32; 4]>)> {
+    let image = exr::prelude::read_first_rgba_layer_from_file(
+        path,
+        |size, _| {
+            (
+                size.width(),
+                vec![[0.0f32; 4]; size.width() * size.height()],
+            )
+        },
+        |(width, pixels): &mut (usize, Vec<[f32; 4]>), pos, (r, g, b, a): (f32, f32, f32, f32)| {
+            pixels[pos.y() * *width + pos.x()] = [r, g, b, a];
+        },
+    )?;
+    let size = image.layer_data.size;
+    let (_, pixels) = image.layer_data.channel_data.pixels;
+    Ok((size.width() as u32, size.height() as u32, pixels))
 }
 
 #[cfg(test)]

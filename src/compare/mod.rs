@@ -9,7 +9,11 @@
 //!   b the reference; the 0.01 keeps black pixels from dominating), [`rel_mse`];
 //! - its ratio to the relMSE of `nee` under the same budget;
 //! - the mean-luminance ratio (render / reference), [`luminance_ratio`]: 1 for an unbiased
-//!   estimator up to noise, below 1 where a biased one darkens.
+//!   estimator up to noise, below 1 where a biased one darkens;
+//! - block by block ([`blocks`], `--block 32`): the block whose mean-luminance ratio is
+//!   furthest from 1, and the block with the largest |z| against both images' standard errors
+//!   (the render's iterations; the reference's iterations or `--reference-stderr`), since a
+//!   region can be wrong while the image mean is right.
 //!
 //! The reference's own noise adds to every relMSE: for a reference of R iterations with
 //! per-pixel sample variance s^2, the expected addition is mean(s^2 / R / (b^2 + 0.01))
@@ -28,6 +32,7 @@
 //! - [`report`]: the table and the JSON.
 
 pub mod args;
+pub mod blocks;
 pub mod metrics;
 pub mod plan;
 pub mod report;
@@ -41,4 +46,7 @@ pub use plan::{
     select_configurations, standard_configurations, Budget, Configuration, EqualTime, Plan,
 };
 pub use report::{Report, RowReport};
-pub use run::{compare, measure, run, warm_up, Comparison, Row, REFERENCE_SEED_OFFSET};
+pub use blocks::{BlockComparison, BlockImage};
+pub use run::{
+    compare, measure, render_blocks, run, warm_up, Comparison, Row, REFERENCE_SEED_OFFSET,
+};

@@ -304,6 +304,8 @@ pub struct Plan {
     /// Iterations of every configuration at equal spp.
     pub spp: u32,
     pub equal_time: EqualTime,
+    /// Block side in pixels of the block-by-block comparison.
+    pub block: u32,
 }
 
 #[cfg(test)]

@@ -6,12 +6,14 @@ use restir_gpu::{BiasMode, RenderSettings, Shading, Visibility};
 use serde::Serialize;
 
 use super::{
+    blocks::Block,
     metrics::Reference,
+    plan::Configuration,
     run::{Comparison, Row},
 };
 
 /// The table's columns.
-const HEADER: [&str; 12] = [
+const HEADER: [&str; 14] = [
     "method",
     "bias",
     "reuse it.",
@@ -24,6 +26,8 @@ const HEADER: [&str; 12] = [
     "relMSE",
     "vs nee",
     "lum ratio",
+    "worst block",
+    "worst |z|",
 ];
 
 /// Whether column `i` holds text (left-aligned) rather than numbers (right-aligned).
@@ -46,7 +50,7 @@ fn or_dash(name: Option<&'static str>) -> &'static str {
 }
 
 /// A row's cells, in [`HEADER`]'s order.
-fn cells(r: &Row) -> [String; 12] {
+fn cells(r: &Row) -> [String; 14] {
     let c = &r.config;
     let passes = r
         .passes_by_time()
@@ -56,7 +60,10 @@ fn cells(r: &Row) -> [String; 12] {
         .collect::<Vec<_>>()
         .join(", ");
     [
-        c.method_name().to_string(),
+        match c {
+            Configuration::Nee(_) => c.label(),
+            _ => c.method_name().to_string(),
+        },
         or_dash(c.bias().map(BiasMode::name)).to_string(),
         or_dash(c.reuse_iterations().map(|on| if on { "on" } else { "off" })).to_string(),
         or_dash(c.shading().map(Shading::name)).to_string(),
@@ -68,13 +75,19 @@ fn cells(r: &Row) -> [String; 12] {
         sci(r.rel_mse),
         format!("{:.4}", r.rel_mse_vs_nee),
         format!("{:.4}", r.luminance_ratio),
+        r.blocks
+            .worst_ratio()
+            .map_or("-".into(), |b| format!("{:.4}", b.ratio())),
+        r.blocks
+            .worst_z()
+            .map_or("-".into(), |b| format!("{:.1}", b.z().abs())),
     ]
 }
 
 /// One titled section of the table: the header and the rows, each column as wide as its
 /// widest cell.
 fn section(s: &mut String, title: &str, rows: &[Row]) {
-    let cells: Vec<[String; 12]> = rows.iter().map(cells).collect();
+    let cells: Vec<[String; 14]> = rows.iter().map(cells).collect();
     let widths: Vec<usize> = (0..HEADER.len())
         .map(|i| {
             cells
@@ -118,6 +131,18 @@ impl Comparison {
             match self.reference.noise_floor {
                 Some(f) => format!(" (its own noise adds ~{} to every relMSE)", sci(f)),
                 None => String::new(),
+            }
+        );
+        let block = self.equal_spp.first().map_or(32, |r| r.blocks.block);
+        let _ = writeln!(
+            s,
+            "worst block: the {block} x {block} block whose mean luminance over the reference's \
+             is furthest from 1; worst |z|: the largest |difference| / standard error of a \
+             block (restir's pixels are correlated by its reuse: its |z| reads high){}",
+            if self.reference.standard_error.is_none() {
+                " (the reference's own error is unknown: give --reference-stderr)"
+            } else {
+                ""
             }
         );
         section(&mut s, "equal spp", &self.equal_spp);
@@ -193,6 +218,12 @@ pub struct RowReport<'a> {
     /// Null where `nee`'s relMSE is unknown.
     pub rel_mse_vs_nee: f64,
     pub mean_luminance_ratio: f64,
+    /// Block side in pixels of the two blocks below.
+    pub block: u32,
+    /// The block whose mean-luminance ratio is furthest from 1.
+    pub worst_block_ratio: Option<&'a Block>,
+    /// The block with the largest |z|.
+    pub worst_block_z: Option<&'a Block>,
     pub settings: &'a RenderSettings,
 }
 
@@ -214,6 +245,9 @@ impl<'a> RowReport<'a> {
             rel_mse: r.rel_mse,
             rel_mse_vs_nee: r.rel_mse_vs_nee,
             mean_luminance_ratio: r.luminance_ratio,
+            block: r.blocks.block,
+            worst_block_ratio: r.blocks.worst_ratio(),
+            worst_block_z: r.blocks.worst_z(),
             settings: &r.settings,
         }
     }
@@ -224,7 +258,7 @@ mod tests {
     use std::time::Duration;
 
     use super::*;
-    use crate::compare::{Budget, Configuration};
+    use crate::compare::{BlockComparison, BlockImage, Budget};
 
     fn row(config: Configuration, budget: Budget, rel_mse: f64) -> Row {
         Row {
@@ -241,6 +275,10 @@ mod tests {
             rel_mse,
             rel_mse_vs_nee: rel_mse / 0.5,
             luminance_ratio: 1.0,
+            blocks: {
+                let b = BlockImage::from_pixels(8, 8, 4, &[1.0; 64], &[0.01; 64]);
+                BlockComparison::new(&b, &b)
+            },
         }
     }
 
@@ -259,6 +297,8 @@ mod tests {
                 seed: None,
                 wall_s: None,
                 noise_floor: None,
+                standard_error: None,
+                standard_error_source: None,
             },
             equal_spp: vec![
                 row(Configuration::nee(), spp, 0.5),

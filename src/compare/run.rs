@@ -13,7 +13,8 @@ use restir_scene::lights::LightTable;
 
 use super::{
     args::CompareArgs,
-    metrics::{luminance_ratio, rel_mse, Reference},
+    blocks::{BlockComparison, BlockImage},
+    metrics::{luminance_ratio, rel_mse, standard_errors, Reference},
     plan::{Budget, Configuration, EqualTime, Plan},
 };
 use crate::{output, scene};
@@ -54,6 +55,10 @@ pub struct Row {
     /// relMSE over that of `nee` under the same budget (NaN until known).
     pub rel_mse_vs_nee: f64,
     pub luminance_ratio: f64,
+    /// The render against the reference block by block. The render's standard errors are
+    /// its pixels' (from its iterations' variance): for restir, whose spatial reuse
+    /// correlates neighbouring pixels, they understate a block's, so its |z| reads high.
+    pub blocks: BlockComparison,
 }
 
 impl Row {
@@ -74,13 +79,15 @@ impl Row {
     }
 }
 
-/// Renders `config` under `budget` and scores it against `reference`.
+/// Renders `config` under `budget` and scores it against `reference`, block by block in
+/// blocks of `block` pixels.
 pub fn measure(
     renderer: &mut Renderer,
     base: &RenderSettings,
     config: Configuration,
     budget: Budget,
     reference: &Reference,
+    block: u32,
 ) -> Result<(Row, RenderOutput)> {
     reference.check_size(base)?;
     let settings = budget.apply(config.settings(base));
@@ -97,9 +104,19 @@ pub fn measure(
         rel_mse: rel_mse(&out.mean, &reference.mean),
         rel_mse_vs_nee: f64::NAN,
         luminance_ratio: luminance_ratio(&out.mean, &reference.mean),
+        blocks: render_blocks(&out, block, reference),
         settings,
     };
     Ok((row, out))
+}
+
+/// `out` against `reference` in blocks of `block` pixels.
+pub fn render_blocks(out: &RenderOutput, block: u32, reference: &Reference) -> BlockComparison {
+    let se = standard_errors(out);
+    let test = BlockImage::from_rgb(out.width, out.height, block, &out.mean, |i| {
+        se[i].map(|e| e as f64)
+    });
+    BlockComparison::new(&test, &reference.blocks(block))
 }
 
 /// Compiles every pipeline the configurations (and `nee`) use by rendering, on an 8 x 8
@@ -179,7 +196,7 @@ pub fn compare(
     let mut equal_spp = Vec::new();
     for &c in &configs {
         progress(&format!("{} at {spp} spp", c.label()));
-        equal_spp.push(measure(renderer, base, c, Budget::EqualSpp(spp), &reference)?.0);
+        equal_spp.push(measure(renderer, base, c, Budget::EqualSpp(spp), &reference, plan.block)?.0);
     }
     fill_ratios(&mut equal_spp);
 
@@ -192,7 +209,7 @@ pub fn compare(
     if let Some(t) = budget {
         for &c in &configs {
             progress(&format!("{} for {:.2} s", c.label(), t.as_secs_f64()));
-            rows.push(measure(renderer, base, c, Budget::EqualTime(t), &reference)?.0);
+            rows.push(measure(renderer, base, c, Budget::EqualTime(t), &reference, plan.block)?.0);
         }
         fill_ratios(&mut rows);
     }
@@ -219,7 +236,10 @@ pub fn run(args: CompareArgs) -> Result<()> {
 
     let reference = match &args.reference {
         Some(path) => {
-            let reference = Reference::read_exr(path)?;
+            let mut reference = Reference::read_exr(path)?;
+            if let Some(se) = &args.reference_stderr {
+                reference = reference.with_standard_error_exr(se)?;
+            }
             reference.check_size(&base)?;
             reference
         }

@@ -1,6 +1,10 @@
 //! Per-pixel estimates with standard errors, and the test that two agree: the machinery of
-//! the unbiasedness tests (tests/unbiased.rs, tests/unbiased_paths.rs).
+//! the unbiasedness tests (tests/unbiased.rs, tests/unbiased_paths.rs); and the same block by
+//! block (tests/blockwise.rs), where a region can be wrong while the image mean is right.
 
+use restir::compare::{
+    blocks::pixel_luminance, metrics::standard_errors, BlockComparison, BlockImage,
+};
 use restir_gpu::{RenderSettings, Renderer};
 use restir_scene::lights::luminance;
 
@@ -123,5 +127,74 @@ pub fn agrees_within(name: &str, test: &Estimate, reference: &Estimate, min_frac
         100.0 * fraction,
         if ok { "unbiased" } else { "BIASED" }
     );
+    ok
+}
+
+/// The blocks of `block` pixels of one render whose pixels are independent estimates (nee,
+/// ris): their standard errors from each pixel's iterations.
+pub fn blocks_single(renderer: &mut Renderer, s: &RenderSettings, block: u32) -> BlockImage {
+    let out = renderer.render(s, &mut |_| {}).unwrap();
+    let se = standard_errors(&out);
+    BlockImage::from_rgb(out.width, out.height, block, &out.mean, |i| {
+        se[i].map(|e| e as f64)
+    })
+}
+
+/// The blocks of the mean of `runs` independent runs (seeds 17, 18, ...) of `spp_per_run`
+/// iterations, their standard errors from the spread of the runs: right also where a run's
+/// pixels are correlated (restir's spatial reuse).
+pub fn blocks_runs(
+    renderer: &mut Renderer,
+    base: &RenderSettings,
+    runs: u32,
+    spp_per_run: u32,
+    block: u32,
+) -> BlockImage {
+    let images: Vec<Vec<f64>> = (0..runs)
+        .map(|run| {
+            let s = RenderSettings {
+                spp: spp_per_run,
+                seed: 17 + run,
+                ..base.clone()
+            };
+            let out = renderer.render(&s, &mut |_| {}).unwrap();
+            out.mean.iter().map(|p| pixel_luminance(p)).collect()
+        })
+        .collect();
+    BlockImage::from_runs(base.width, base.height, block, &images)
+}
+
+/// Whether `test` agrees with `reference` in every block: |difference| within `z_max`
+/// combined standard errors + `relative` of the reference, and the image means within
+/// `mean_tolerance`. Prints the summary and every disagreeing block.
+pub fn blocks_agree(
+    name: &str,
+    test: &BlockImage,
+    reference: &BlockImage,
+    z_max: f64,
+    relative: f64,
+    mean_tolerance: f64,
+) -> bool {
+    let c = BlockComparison::new(test, reference);
+    let bad = c.disagreeing(z_max, relative);
+    let ok = bad.is_empty() && (c.mean_ratio - 1.0).abs() <= mean_tolerance;
+    eprintln!(
+        "{name}: {} -> {} ({} of {} blocks outside {z_max:.2} SE + {:.1}%)",
+        c.summary(),
+        if ok { "agrees" } else { "DISAGREES" },
+        bad.len(),
+        c.blocks.len() + c.dark_blocks.len(),
+        100.0 * relative
+    );
+    for b in bad.iter().take(8) {
+        eprintln!(
+            "    {:?}: {:.5} vs {:.5} (ratio {:.4}, z {:.1})",
+            b.rect,
+            b.test,
+            b.reference,
+            b.ratio(),
+            b.z()
+        );
+    }
     ok
 }

@@ -103,6 +103,10 @@ pub const FLAG_NEE_LIGHT_ONLY: u32 = 512;
 /// `NeeStrategy::Bsdf`: next-event estimation takes its BSDF sample alone, weight 1 (no light
 /// sample, no shadow ray; punctual and directional lights, which no ray can hit, go unseen).
 pub const FLAG_NEE_BSDF_ONLY: u32 = 1024;
+/// Test only: shadow rays from the offset origin along wi that end at (1 - 1e-4) of the
+/// distance to the unmoved light point (the bug before both ends were offset): short rays
+/// far from the origin end behind the light and report it as an occluder.
+pub const FLAG_PLANT_SHORT_SHADOW_RAYS: u32 = 2048;
 
 /// `FrameUniforms.bias_mode` of a bias-correction mode.
 pub fn bias_code(mode: BiasMode) -> u32 {
@@ -191,6 +195,7 @@ pub fn shared() -> Vec<(String, Value)> {
         ("FLAG_PLANT_RR_BIAS", FLAG_PLANT_RR_BIAS),
         ("FLAG_NEE_LIGHT_ONLY", FLAG_NEE_LIGHT_ONLY),
         ("FLAG_NEE_BSDF_ONLY", FLAG_NEE_BSDF_ONLY),
+        ("FLAG_PLANT_SHORT_SHADOW_RAYS", FLAG_PLANT_SHORT_SHADOW_RAYS),
         ("LIGHT_TILE_COUNT", LIGHT_TILE_COUNT),
         ("LIGHT_TILE_SIZE", LIGHT_TILE_SIZE),
     ]

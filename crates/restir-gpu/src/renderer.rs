@@ -233,6 +233,10 @@ impl Renderer {
         if s.planted_rr_bias {
             flags |= constants::FLAG_PLANT_RR_BIAS;
         }
+        #[cfg(feature = "testing")]
+        if s.planted_short_shadow_rays {
+            flags |= constants::FLAG_PLANT_SHORT_SHADOW_RAYS;
+        }
         flags |= match s.nee_strategy {
             NeeStrategy::Mis => 0,
             NeeStrategy::Light => constants::FLAG_NEE_LIGHT_ONLY,

@@ -274,6 +274,11 @@ pub struct RenderSettings {
     #[cfg(feature = "testing")]
     #[serde(skip)]
     pub planted_rr_bias: bool,
+    /// Test only: shadow rays that end a fraction of the distance short of the unmoved light
+    /// point (the self-occlusion bug near emitters far from the origin).
+    #[cfg(feature = "testing")]
+    #[serde(skip)]
+    pub planted_short_shadow_rays: bool,
 }
 
 /// The halves of next-event estimation (docs/DESIGN.md, "NEE"). Each alone is unbiased for
@@ -339,6 +344,8 @@ impl Default for RenderSettings {
             nee_strategy: NeeStrategy::Mis,
             #[cfg(feature = "testing")]
             planted_rr_bias: false,
+            #[cfg(feature = "testing")]
+            planted_short_shadow_rays: false,
         }
     }
 }

@@ -1,0 +1,158 @@
+//! Every estimator against an independent renderer, block by block, on two scenes nobody here
+//! wrote the renderer for (`tests/data/scenes/`: a city block with 40,000 emissive
+//! triangles 8 cm in front of its facades, far from the origin, and a room lit by a thin
+//! emissive box 0.27 under the ceiling), each with a Mitsuba 3 `direct` reference of 4096 spp
+//! and its per-pixel standard error.
+//!
+//! The renders are made at half the references' 256 x 256 (a box-filtered pixel then covers
+//! 2 x 2 of theirs exactly) and compared in blocks of 16 x 16 pixels (the references' 32 x 32):
+//! each block's mean luminance must lie within z SE + 1% of the reference's, z the
+//! Bonferroni threshold over every block the test compares (a correct renderer fails the test
+//! with probability 1%), and the image means within 1%. nee's standard errors come from its
+//! pixels' iterations (its pixels are independent), restir's from 32 independent runs (its
+//! spatial reuse correlates neighbouring pixels).
+//!
+//! The shadow ray that ended a fraction of the distance short of the unmoved light point
+//! (planted back with `planted_short_shadow_rays`) self-occluded near the emitters: it must fail
+//! here, though the image mean of the room stays within a few per cent.
+
+mod common;
+
+use std::path::PathBuf;
+
+use common::estimate::{blocks_agree, blocks_runs, blocks_single};
+use restir::compare::{blocks::bonferroni_z, BlockImage, Reference};
+use restir_gpu::{Method, NeeStrategy, RenderSettings, Renderer};
+use restir_scene::lights::LightTable;
+
+/// The references' size, and the renders' (half of it).
+const REFERENCE_SIZE: u32 = 256;
+const SIZE: u32 = 128;
+/// Blocks of the renders (the references' 32 x 32).
+const BLOCK: u32 = 16;
+const SPP: u32 = 256;
+/// restir's runs (for its standard errors) and iterations per run: SPP in all.
+const RESTIR_RUNS: u32 = 32;
+/// Tolerances: relative, of each block and of the image mean.
+const RELATIVE: f64 = 0.01;
+const MEAN_TOLERANCE: f64 = 0.01;
+/// The chance that a correct renderer fails a test.
+const FAMILY_ALPHA: f64 = 0.01;
+
+fn data(file: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/scenes")
+        .join(file)
+}
+
+/// The Mitsuba reference of `name` as blocks of the renders' size.
+fn mitsuba(name: &str) -> BlockImage {
+    let reference = Reference::read_exr(&data(&format!("{name}.mitsuba.exr")))
+        .unwrap()
+        .with_standard_error_exr(&data(&format!("{name}.mitsuba.stderr.exr")))
+        .unwrap();
+    let k = REFERENCE_SIZE / SIZE;
+    reference
+        .blocks(BLOCK * k)
+        .at_resolution(SIZE, SIZE, BLOCK)
+}
+
+fn renderer(name: &str) -> Renderer {
+    let scene = restir_scene::load_path(&data(&format!("{name}.gltf"))).unwrap();
+    let lights = LightTable::build(&scene);
+    Renderer::new(common::gpu(), &scene, &lights).unwrap()
+}
+
+fn settings(method: Method, nee_strategy: NeeStrategy) -> RenderSettings {
+    RenderSettings {
+        width: SIZE,
+        height: SIZE,
+        spp: SPP,
+        seed: 3,
+        method,
+        nee_strategy,
+        ..Default::default()
+    }
+}
+
+/// The estimators every scene must agree on: nee with each strategy, ris, the default restir.
+fn estimators() -> Vec<(&'static str, RenderSettings)> {
+    vec![
+        ("nee", settings(Method::Nee, NeeStrategy::Mis)),
+        ("nee light", settings(Method::Nee, NeeStrategy::Light)),
+        ("nee bsdf", settings(Method::Nee, NeeStrategy::Bsdf)),
+        ("ris", settings(Method::ris(), NeeStrategy::Mis)),
+        ("restir", settings(Method::restir(), NeeStrategy::Mis)),
+    ]
+}
+
+/// The blocks of `s`: nee and ris from one render, restir from independent runs.
+fn render_blocks(renderer: &mut Renderer, s: &RenderSettings) -> BlockImage {
+    match s.method {
+        Method::Restir(_) => blocks_runs(renderer, s, RESTIR_RUNS, SPP / RESTIR_RUNS, BLOCK),
+        _ => blocks_single(renderer, s, BLOCK),
+    }
+}
+
+/// Every estimator against the Mitsuba reference of `name`.
+fn agrees_with_mitsuba(name: &str) {
+    let reference = mitsuba(name);
+    let mut renderer = renderer(name);
+    let configs = estimators();
+    let blocks = configs.len() * reference.mean.len();
+    let z = bonferroni_z(blocks, FAMILY_ALPHA);
+    let failed: Vec<&str> = configs
+        .iter()
+        .filter(|(label, s)| {
+            let test = render_blocks(&mut renderer, s);
+            !blocks_agree(
+                &format!("{name}, {label}"),
+                &test,
+                &reference,
+                z,
+                RELATIVE,
+                MEAN_TOLERANCE,
+            )
+        })
+        .map(|(label, _)| *label)
+        .collect();
+    assert!(
+        failed.is_empty(),
+        "{name}: {failed:?} disagree with Mitsuba block by block"
+    );
+}
+
+#[test]
+fn thin_light_room_agrees_with_mitsuba_block_by_block() {
+    agrees_with_mitsuba("thin-light-room");
+}
+
+#[test]
+fn city_agrees_with_mitsuba_block_by_block() {
+    agrees_with_mitsuba("city-debug");
+}
+
+#[test]
+fn the_old_shadow_ray_fails_block_by_block() {
+    for name in ["thin-light-room", "city-debug"] {
+        let reference = mitsuba(name);
+        let mut renderer = renderer(name);
+        let s = RenderSettings {
+            planted_short_shadow_rays: true,
+            ..settings(Method::ris(), NeeStrategy::Mis)
+        };
+        let test = render_blocks(&mut renderer, &s);
+        let z = bonferroni_z(reference.mean.len(), FAMILY_ALPHA);
+        assert!(
+            !blocks_agree(
+                &format!("{name}, ris with the planted shadow ray"),
+                &test,
+                &reference,
+                z,
+                RELATIVE,
+                MEAN_TOLERANCE
+            ),
+            "{name}: the planted shadow ray went unnoticed"
+        );
+    }
+}
