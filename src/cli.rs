@@ -43,6 +43,19 @@ pub enum Command {
         #[arg(default_value = "assets")]
         dir: PathBuf,
     },
+    /// Write a randomized test scene (glTF with an embedded buffer; exactly Lambertian, so
+    /// that scripts/mitsuba_reference.py converts it exactly): city (lit windows and shop
+    /// fronts, street lamps), room (emitters close to slab walls, floor and ceiling) or mixed
+    /// (alcoves with emitter gadgets), drawn from the seed.
+    GenerateTestScene {
+        /// city, room or mixed.
+        kind: restir_scene::generate::TestSceneKind,
+        /// The same seed gives the same file.
+        seed: u64,
+        /// The .gltf to write.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
 }
 
 pub fn run(cli: Cli) -> Result<()> {
@@ -57,6 +70,14 @@ pub fn run(cli: Cli) -> Result<()> {
             for p in restir_scene::generate::write_bundled_assets(&dir)? {
                 eprintln!("wrote {}", p.display());
             }
+            Ok(())
+        }
+        Command::GenerateTestScene { kind, seed, output } => {
+            let gltf = restir_scene::generate::test_scene(kind, seed).to_gltf_embedded();
+            crate::output::write_atomically(&output, |w| {
+                std::io::Write::write_all(w, gltf.as_bytes()).map_err(Into::into)
+            })?;
+            eprintln!("wrote {} ({kind}, seed {seed})", output.display());
             Ok(())
         }
     }

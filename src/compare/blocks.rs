@@ -174,7 +174,23 @@ impl BlockImage {
     pub fn image_mean(&self) -> f64 {
         let counts = Self::pixel_counts(self.width, self.height, self.block);
         let total: f64 = counts.iter().sum();
-        self.mean.iter().zip(&counts).map(|(m, c)| m * c).sum::<f64>() / total
+        self.mean
+            .iter()
+            .zip(&counts)
+            .map(|(m, c)| m * c)
+            .sum::<f64>()
+            / total
+    }
+
+    /// The variance of the image's mean luminance (the blocks taken as independent).
+    pub fn image_mean_variance(&self) -> f64 {
+        let counts = Self::pixel_counts(self.width, self.height, self.block);
+        let total: f64 = counts.iter().sum();
+        self.variance
+            .iter()
+            .zip(&counts)
+            .map(|(v, c)| v * (c / total).powi(2))
+            .sum()
     }
 }
 
@@ -205,10 +221,11 @@ impl Block {
         }
     }
 
-    /// Whether the block agrees: |test - reference| <= z_max SE + relative x reference.
-    pub fn agrees(&self, z_max: f64, relative: f64) -> bool {
+    /// Whether the block agrees: |test - reference| <= z_max SE + relative x max(reference,
+    /// `floor`) (a floor for the dark blocks, whose noise a few runs may not show).
+    pub fn agrees(&self, z_max: f64, relative: f64, floor: f64) -> bool {
         (self.test - self.reference).abs()
-            <= z_max * self.standard_error + relative * self.reference.abs()
+            <= z_max * self.standard_error + relative * self.reference.abs().max(floor)
     }
 }
 
@@ -219,6 +236,10 @@ pub struct BlockComparison {
     pub block: u32,
     /// Image mean luminance, test over reference.
     pub mean_ratio: f64,
+    /// The standard error of `mean_ratio` (first order, from both images' variances).
+    pub mean_ratio_standard_error: f64,
+    /// The reference's image mean luminance.
+    pub reference_mean: f64,
     /// Blocks whose reference is bright enough for a ratio to mean something (at least
     /// [`DARK_BLOCK`] of the image mean); the darker ones are still held to their z-score.
     pub blocks: Vec<Block>,
@@ -252,12 +273,23 @@ impl BlockComparison {
                 dark_blocks.push(block);
             }
         }
+        let (t, r) = (test.image_mean(), image_mean);
+        let ratio = t / r;
+        let relative_variance =
+            test.image_mean_variance() / (t * t) + reference.image_mean_variance() / (r * r);
         Self {
             block: test.block,
-            mean_ratio: test.image_mean() / image_mean,
+            mean_ratio: ratio,
+            mean_ratio_standard_error: ratio * relative_variance.sqrt(),
+            reference_mean: r,
             blocks,
             dark_blocks,
         }
+    }
+
+    /// Whether the image means agree: |ratio - 1| <= z_max SE + relative.
+    pub fn mean_agrees(&self, z_max: f64, relative: f64) -> bool {
+        (self.mean_ratio - 1.0).abs() <= z_max * self.mean_ratio_standard_error + relative
     }
 
     /// The bright block whose ratio is furthest from 1.
@@ -275,12 +307,14 @@ impl BlockComparison {
             .max_by(|a, b| a.z().abs().total_cmp(&b.z().abs()))
     }
 
-    /// The blocks (bright or dark) that do not agree within z_max SE + relative.
+    /// The blocks (bright or dark) that do not agree within z_max SE + relative (of the
+    /// reference's block, and at least of [`DARK_BLOCK`] x the reference's image mean).
     pub fn disagreeing(&self, z_max: f64, relative: f64) -> Vec<&Block> {
+        let floor = DARK_BLOCK * self.reference_mean;
         self.blocks
             .iter()
             .chain(&self.dark_blocks)
-            .filter(|b| !b.agrees(z_max, relative))
+            .filter(|b| !b.agrees(z_max, relative, floor))
             .collect()
     }
 
@@ -293,8 +327,8 @@ impl BlockComparison {
             format!("{:.1} at {:?} (ratio {:.4})", b.z(), b.rect, b.ratio())
         });
         format!(
-            "mean ratio {:.4}; {}x{} blocks: worst ratio {ratio}, worst z {z}",
-            self.mean_ratio, self.block, self.block
+            "mean ratio {:.4} +- {:.4}; {}x{} blocks: worst ratio {ratio}, worst z {z}",
+            self.mean_ratio, self.mean_ratio_standard_error, self.block, self.block
         )
     }
 }
@@ -321,15 +355,16 @@ pub fn bonferroni_z(blocks: usize, family_alpha: f64) -> f64 {
 fn erfc(x: f64) -> f64 {
     let z = x.abs();
     let t = 1.0 / (1.0 + 0.5 * z);
-    let r = t * (-z * z - 1.26551223
-        + t * (1.00002368
-            + t * (0.37409196
-                + t * (0.09678418
-                    + t * (-0.18628806
-                        + t * (0.27886807
-                            + t * (-1.13520398
-                                + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
-        .exp();
+    let r = t
+        * (-z * z - 1.26551223
+            + t * (1.00002368
+                + t * (0.37409196
+                    + t * (0.09678418
+                        + t * (-0.18628806
+                            + t * (0.27886807
+                                + t * (-1.13520398
+                                    + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
+            .exp();
     if x >= 0.0 {
         r
     } else {

@@ -39,6 +39,7 @@ pub mod report;
 pub mod run;
 
 pub use args::CompareArgs;
+pub use blocks::{BlockComparison, BlockImage};
 pub use metrics::{
     luminance_ratio, mean_luminance, reference_noise_floor, rel_mse, Reference, REL_MSE_EPSILON,
 };
@@ -46,7 +47,6 @@ pub use plan::{
     select_configurations, standard_configurations, Budget, Configuration, EqualTime, Plan,
 };
 pub use report::{Report, RowReport};
-pub use blocks::{BlockComparison, BlockImage};
 pub use run::{
     compare, measure, render_blocks, run, warm_up, Comparison, Row, REFERENCE_SEED_OFFSET,
 };

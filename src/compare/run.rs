@@ -196,7 +196,17 @@ pub fn compare(
     let mut equal_spp = Vec::new();
     for &c in &configs {
         progress(&format!("{} at {spp} spp", c.label()));
-        equal_spp.push(measure(renderer, base, c, Budget::EqualSpp(spp), &reference, plan.block)?.0);
+        equal_spp.push(
+            measure(
+                renderer,
+                base,
+                c,
+                Budget::EqualSpp(spp),
+                &reference,
+                plan.block,
+            )?
+            .0,
+        );
     }
     fill_ratios(&mut equal_spp);
 
@@ -209,7 +219,17 @@ pub fn compare(
     if let Some(t) = budget {
         for &c in &configs {
             progress(&format!("{} for {:.2} s", c.label(), t.as_secs_f64()));
-            rows.push(measure(renderer, base, c, Budget::EqualTime(t), &reference, plan.block)?.0);
+            rows.push(
+                measure(
+                    renderer,
+                    base,
+                    c,
+                    Budget::EqualTime(t),
+                    &reference,
+                    plan.block,
+                )?
+                .0,
+            );
         }
         fill_ratios(&mut rows);
     }

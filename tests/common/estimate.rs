@@ -3,15 +3,46 @@
 //! block (tests/blockwise.rs), where a region can be wrong while the image mean is right.
 
 use restir::compare::{
-    blocks::pixel_luminance, metrics::standard_errors, BlockComparison, BlockImage,
+    blocks::{bonferroni_z, pixel_luminance},
+    metrics::standard_errors,
+    BlockComparison, BlockImage,
 };
 use restir_gpu::{RenderSettings, Renderer};
 use restir_scene::lights::luminance;
 
-/// Per-pixel mean and standard error (RGB).
+/// Per-pixel mean and standard error (RGB), and the image size.
 pub struct Estimate {
+    pub width: u32,
+    pub height: u32,
     pub mean: Vec<[f64; 3]>,
     pub se: Vec<[f64; 3]>,
+    /// The luminance image of each independent run, where the estimate is their mean (its
+    /// blocks' errors then come from the runs' spread: right also for correlated pixels).
+    pub runs: Vec<Vec<f64>>,
+}
+
+/// Block side of the block-by-block check of [`agrees`].
+pub const AGREEMENT_BLOCK: u32 = 8;
+
+impl Estimate {
+    /// The estimate's blocks of `block` pixels: from the runs where there are runs, else from
+    /// the pixels' standard errors (independent pixels).
+    pub fn blocks(&self, block: u32) -> BlockImage {
+        if self.runs.len() >= 2 {
+            return BlockImage::from_runs(self.width, self.height, block, &self.runs);
+        }
+        let lum: Vec<f64> = self.mean.iter().map(|m| lum3(*m)).collect();
+        let var: Vec<f64> = self
+            .se
+            .iter()
+            .map(|e| (0.2126 * e[0] + 0.7152 * e[1] + 0.0722 * e[2]).powi(2))
+            .collect();
+        BlockImage::from_pixels(self.width, self.height, block, &lum, &var)
+    }
+}
+
+fn lum3(v: [f64; 3]) -> f64 {
+    luminance(glam::Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32)) as f64
 }
 
 /// One render's mean, with standard errors from its own independent iterations (no reuse
@@ -20,6 +51,9 @@ pub fn single(renderer: &mut Renderer, s: &RenderSettings) -> Estimate {
     let out = renderer.render(s, &mut |_| {}).unwrap();
     let n = out.iterations as f64;
     Estimate {
+        width: out.width,
+        height: out.height,
+        runs: Vec::new(),
         mean: out
             .mean
             .iter()
@@ -51,6 +85,7 @@ pub fn runs(
     let pixels = (base.width * base.height) as usize;
     let mut sum = vec![[0.0f64; 3]; pixels];
     let mut sum2 = vec![[0.0f64; 3]; pixels];
+    let mut images = Vec::new();
     for run in 0..runs {
         let s = RenderSettings {
             spp: spp_per_run,
@@ -58,6 +93,7 @@ pub fn runs(
             ..base.clone()
         };
         let out = renderer.render(&s, &mut |_| {}).unwrap();
+        images.push(out.mean.iter().map(|p| pixel_luminance(p)).collect());
         for (i, p) in out.mean.iter().enumerate() {
             for c in 0..3 {
                 sum[i][c] += p[c] as f64;
@@ -77,7 +113,13 @@ pub fn runs(
             e
         })
         .collect();
-    Estimate { mean, se }
+    Estimate {
+        width: base.width,
+        height: base.height,
+        mean,
+        se,
+        runs: images,
+    }
 }
 
 /// An absolute error every pixel is allowed, as a fraction of the reference's mean: the faces
@@ -118,13 +160,24 @@ pub fn agrees(name: &str, test: &Estimate, reference: &Estimate) -> bool {
     agrees_within(name, test, reference, 0.99)
 }
 
-/// [`agrees`] with at least `min_fraction` of the pixels within 3 standard errors.
+/// [`agrees`] with at least `min_fraction` of the pixels within 3 standard errors. Also
+/// block by block: every 8 x 8 block's mean luminance within z SE + 1% of the reference's, z
+/// the Bonferroni threshold over the blocks at 1e-3 (a region can be wrong while the pixels'
+/// fraction and the image mean pass).
 pub fn agrees_within(name: &str, test: &Estimate, reference: &Estimate, min_fraction: f64) -> bool {
     let (fraction, ratio) = compare(test, reference);
-    let ok = fraction >= min_fraction && (ratio - 1.0).abs() <= 0.005;
+    let b = AGREEMENT_BLOCK.min(test.width).min(test.height);
+    let blocks = BlockComparison::new(&test.blocks(b), &reference.blocks(b));
+    let z = bonferroni_z(blocks.blocks.len() + blocks.dark_blocks.len(), 1e-3);
+    let bad = blocks.disagreeing(z, 0.01);
+    let ok = fraction >= min_fraction && (ratio - 1.0).abs() <= 0.005 && bad.is_empty();
     eprintln!(
-        "{name}: {:.2}% of pixels within 3 SE, mean ratio {ratio:.4} -> {}",
+        "{name}: {:.2}% of pixels within 3 SE, mean ratio {ratio:.4}, {} of {} blocks outside \
+         {z:.2} SE + 1% ({}) -> {}",
         100.0 * fraction,
+        bad.len(),
+        blocks.blocks.len() + blocks.dark_blocks.len(),
+        blocks.summary(),
         if ok { "unbiased" } else { "BIASED" }
     );
     ok
@@ -166,7 +219,8 @@ pub fn blocks_runs(
 
 /// Whether `test` agrees with `reference` in every block: |difference| within `z_max`
 /// combined standard errors + `relative` of the reference, and the image means within
-/// `mean_tolerance`. Prints the summary and every disagreeing block.
+/// `z_max` standard errors of their ratio + `mean_tolerance`. Prints the summary and every
+/// disagreeing block.
 pub fn blocks_agree(
     name: &str,
     test: &BlockImage,
@@ -177,7 +231,7 @@ pub fn blocks_agree(
 ) -> bool {
     let c = BlockComparison::new(test, reference);
     let bad = c.disagreeing(z_max, relative);
-    let ok = bad.is_empty() && (c.mean_ratio - 1.0).abs() <= mean_tolerance;
+    let ok = bad.is_empty() && c.mean_agrees(z_max, mean_tolerance);
     eprintln!(
         "{name}: {} -> {} ({} of {} blocks outside {z_max:.2} SE + {:.1}%)",
         c.summary(),

@@ -1,6 +1,7 @@
 //! The scenes bundled in `assets/`, built with [`GltfBuilder`], so the assets are
 //! reproducible from code (`restir generate-assets` calls [`write_bundled_assets`]; a test
-//! checks that the committed files equal what this module produces).
+//! checks that the committed files equal what this module produces), and the seeded,
+//! randomised test scenes of [`test_scene`] (never committed: tests generate them).
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -15,10 +16,15 @@ use crate::lights::luminance;
 
 mod city;
 mod dense;
+mod randomized;
 mod spheres;
 
 pub use city::{city, CITY_SEED};
 pub use dense::{dense_stage, SPHERE_TRIANGLES};
+pub use randomized::{
+    test_scene, ParseTestSceneKindError, TestSceneKind, CITY_EMISSIVE_BUDGET, GAP_FLOOR,
+    GAP_PRECISION,
+};
 pub use spheres::{
     sphere_grid, SPHERE_GRID_DIELECTRIC, SPHERE_GRID_GOLD, SPHERE_GRID_ROUGHNESS,
     SPHERE_GRID_SPHERE_TRIANGLES,
