@@ -4,7 +4,9 @@
 //! change a single bit. (Recorded before the frame-as-data refactoring; the nee rows were
 //! recorded again when nee gained its BSDF sample, rows were added with new modes, and all were
 //! recorded again when the G-buffer was packed: 16-bit octahedral normals and unorm albedo
-//! moved every image's mean luminance by at most 3.5e-6 relative, median 1.3e-6.)
+//! moved every image's mean luminance by at most 3.5e-6 relative, median 1.3e-6; and again, on
+//! Mesa 22.3.6 and Mesa 25.0.7, when shadow rays came to end at the light point moved off the
+//! emitter, which changes the images wherever a ray used to self-occlude.)
 //!
 //! Floating point on another device (or another Mesa) gives other bits, so the checksums are
 //! keyed by adapter: on the recorded one every checksum must match exactly; on another adapter

@@ -13,7 +13,7 @@ use super::{
 };
 
 /// The table's columns.
-const HEADER: [&str; 14] = [
+const HEADER: [&str; 15] = [
     "method",
     "bias",
     "reuse it.",
@@ -28,6 +28,7 @@ const HEADER: [&str; 14] = [
     "lum ratio",
     "worst block",
     "worst |z|",
+    "off blocks",
 ];
 
 /// Whether column `i` holds text (left-aligned) rather than numbers (right-aligned).
@@ -50,7 +51,7 @@ fn or_dash(name: Option<&'static str>) -> &'static str {
 }
 
 /// A row's cells, in [`HEADER`]'s order.
-fn cells(r: &Row) -> [String; 14] {
+fn cells(r: &Row) -> [String; 15] {
     let c = &r.config;
     let passes = r
         .passes_by_time()
@@ -81,13 +82,18 @@ fn cells(r: &Row) -> [String; 14] {
         r.blocks
             .worst_z()
             .map_or("-".into(), |b| format!("{:.1}", b.z().abs())),
+        format!(
+            "{}/{}",
+            r.blocks.disagreeing(3.0, 0.01).len(),
+            r.blocks.blocks.len() + r.blocks.dark_blocks.len()
+        ),
     ]
 }
 
 /// One titled section of the table: the header and the rows, each column as wide as its
 /// widest cell.
 fn section(s: &mut String, title: &str, rows: &[Row]) {
-    let cells: Vec<[String; 14]> = rows.iter().map(cells).collect();
+    let cells: Vec<[String; 15]> = rows.iter().map(cells).collect();
     let widths: Vec<usize> = (0..HEADER.len())
         .map(|i| {
             cells
@@ -138,7 +144,8 @@ impl Comparison {
             s,
             "worst block: the {block} x {block} block whose mean luminance over the reference's \
              is furthest from 1; worst |z|: the largest |difference| / standard error of a \
-             block (restir's pixels are correlated by its reuse: its |z| reads high){}",
+             block (restir's pixels are correlated by its reuse: its |z| reads high); off \
+             blocks: those outside 3 SE + 1% of the reference{}",
             if self.reference.standard_error.is_none() {
                 " (the reference's own error is unknown: give --reference-stderr)"
             } else {
@@ -224,6 +231,9 @@ pub struct RowReport<'a> {
     pub worst_block_ratio: Option<&'a Block>,
     /// The block with the largest |z|.
     pub worst_block_z: Option<&'a Block>,
+    /// Blocks outside 3 SE + 1% of the reference, and all blocks.
+    pub blocks_outside_3se_1pct: usize,
+    pub blocks: usize,
     pub settings: &'a RenderSettings,
 }
 
@@ -248,6 +258,8 @@ impl<'a> RowReport<'a> {
             block: r.blocks.block,
             worst_block_ratio: r.blocks.worst_ratio(),
             worst_block_z: r.blocks.worst_z(),
+            blocks_outside_3se_1pct: r.blocks.disagreeing(3.0, 0.01).len(),
+            blocks: r.blocks.blocks.len() + r.blocks.dark_blocks.len(),
             settings: &r.settings,
         }
     }

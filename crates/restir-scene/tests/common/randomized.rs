@@ -1,11 +1,13 @@
 //! Shared by the tests of the randomised test scenes (`randomized*.rs`): every kind x seeds
 //! 0..=8 generated and loaded once per test binary, and the geometry that says how close
-//! emitters sit to receivers (triangle distances, the float32 precision floor of the gaps).
+//! emitters sit to receivers (distances, gaps, the float32 precision floor of the gaps).
 
 use std::sync::OnceLock;
 
-use glam::{DVec3, Vec3};
-use restir_scene::generate::{test_scene, TestSceneKind, GAP_PRECISION};
+use glam::{DVec3, Mat4, Vec3};
+use restir_scene::generate::{
+    test_scene, GltfBuilder, MaterialDesc, PrimitiveDesc, TestSceneKind, GAP_PRECISION,
+};
 use restir_scene::lights::{LightSource, LightTable};
 use restir_scene::{load_slice, Scene, Triangle};
 use serde_json::Value;
@@ -111,92 +113,82 @@ pub fn closest_on_triangle(p: DVec3, [a, b, c]: [DVec3; 3]) -> DVec3 {
     a + ab * (vb * denom) + ac * (vc * denom)
 }
 
-/// The distance between segments `p0 p1` and `q0 q1` (Ericson 5.1.9).
-pub fn segment_distance(p0: DVec3, p1: DVec3, q0: DVec3, q1: DVec3) -> f64 {
-    let (d1, d2, r) = (p1 - p0, q1 - q0, p0 - q0);
-    let (a, e, f) = (d1.length_squared(), d2.length_squared(), d2.dot(r));
-    let (s, t) = if a <= 1e-300 && e <= 1e-300 {
-        (0.0, 0.0)
-    } else if a <= 1e-300 {
-        (0.0, (f / e).clamp(0.0, 1.0))
+/// Keeps the part of the convex polygon `poly` where `side(p) >= 0` (Sutherland-Hodgman).
+fn clip(poly: &[DVec3], side: impl Fn(DVec3) -> f64) -> Vec<DVec3> {
+    let mut out = Vec::new();
+    for (i, &p) in poly.iter().enumerate() {
+        let q = poly[(i + 1) % poly.len()];
+        let (sp, sq) = (side(p), side(q));
+        if sp >= 0.0 {
+            out.push(p);
+        }
+        if (sp > 0.0 && sq < 0.0) || (sp < 0.0 && sq > 0.0) {
+            out.push(p + (q - p) * (sp / (sp - sq)));
+        }
+    }
+    out
+}
+
+/// The least height above or below triangle `r`'s plane of the points of triangle `e` that
+/// lie over `r` (project orthogonally into it): 0 where `e` crosses `r`, `None` where no
+/// point of `e` lies over `r`. What a ray leaving `r` along its normal meets first.
+pub fn height_over(e: [DVec3; 3], r: [DVec3; 3]) -> Option<f64> {
+    let n = (r[1] - r[0]).cross(r[2] - r[0]).try_normalize()?;
+    let mut poly = e.to_vec();
+    for i in 0..3 {
+        // n x edge points into a counter-clockwise (about n) triangle.
+        let (a, b) = (r[i], r[(i + 1) % 3]);
+        let inward = n.cross(b - a);
+        poly = clip(&poly, |p| inward.dot(p - a));
+        if poly.is_empty() {
+            return None;
+        }
+    }
+    let heights = poly.iter().map(|&p| n.dot(p - r[0]));
+    let (lo, hi) = heights.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
+        (lo.min(h), hi.max(h))
+    });
+    Some(if lo < 0.0 && hi > 0.0 {
+        0.0
     } else {
-        let c = d1.dot(r);
-        if e <= 1e-300 {
-            ((-c / a).clamp(0.0, 1.0), 0.0)
-        } else {
-            let b = d1.dot(d2);
-            let denom = a * e - b * b;
-            let mut s = if denom > 0.0 {
-                ((b * f - c * e) / denom).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let mut t = (b * s + f) / e;
-            if t < 0.0 {
-                t = 0.0;
-                s = (-c / a).clamp(0.0, 1.0);
-            } else if t > 1.0 {
-                t = 1.0;
-                s = ((b - c) / a).clamp(0.0, 1.0);
-            }
-            (s, t)
-        }
-    };
-    ((p0 + d1 * s) - (q0 + d2 * t)).length()
+        lo.abs().min(hi.abs())
+    })
 }
 
-/// Whether segment `p0 p1` crosses triangle `t` (Moller-Trumbore, the segment's ends
-/// included).
-fn segment_crosses(p0: DVec3, p1: DVec3, [a, b, c]: [DVec3; 3]) -> bool {
-    let (d, e1, e2) = (p1 - p0, b - a, c - a);
-    let pv = d.cross(e2);
-    let det = e1.dot(pv);
-    if det.abs() <= 1e-300 {
-        return false; // parallel: the edge-edge and vertex distances see it
+/// The gap between two triangles as a renderer sees it: the least height of either over the
+/// other ([`height_over`]); `None` when neither lies over the other (side by side, as the
+/// triangles of one face are: they meet no ray leaving the other along its normal).
+pub fn surface_gap(a: [DVec3; 3], b: [DVec3; 3]) -> Option<f64> {
+    match (height_over(a, b), height_over(b, a)) {
+        (Some(x), Some(y)) => Some(x.min(y)),
+        (x, y) => x.or(y),
     }
-    let s = p0 - a;
-    let u = s.dot(pv) / det;
-    let qv = s.cross(e1);
-    let v = d.dot(qv) / det;
-    let t = e2.dot(qv) / det;
-    (0.0..=1.0).contains(&u) && v >= 0.0 && u + v <= 1.0 && (0.0..=1.0).contains(&t)
-}
-
-/// The distance between two triangles: 0 when they cross, else the least of the vertex-
-/// triangle and edge-edge distances (where the closest points of disjoint triangles lie).
-pub fn triangle_distance(a: [DVec3; 3], b: [DVec3; 3]) -> f64 {
-    let edges = |t: [DVec3; 3]| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])];
-    if edges(a).iter().any(|&(p, q)| segment_crosses(p, q, b))
-        || edges(b).iter().any(|&(p, q)| segment_crosses(p, q, a))
-    {
-        return 0.0;
-    }
-    let mut d = f64::INFINITY;
-    for &p in &a {
-        d = d.min((p - closest_on_triangle(p, b)).length());
-    }
-    for &p in &b {
-        d = d.min((p - closest_on_triangle(p, a)).length());
-    }
-    for (p0, p1) in edges(a) {
-        for (q0, q1) in edges(b) {
-            d = d.min(segment_distance(p0, p1, q0, q1));
-        }
-    }
-    d
 }
 
 // ---- Emitters next to receivers ----
 
-/// The largest gap a float32 renderer cannot resolve in `scene`: [`GAP_PRECISION`] x (1 +
-/// the largest world coordinate of its vertices, max |p_i|, what a renderer's ray offsets
-/// grow with: Mitsuba 3's are 8.9e-5 (1 + max |p_i|)).
+/// The scene-wide precision floor: [`GAP_PRECISION`] x (1 + max |p| over `scene`'s
+/// vertices). About the smallest gap the placement allows: the generator raises every gap
+/// to GAP_PRECISION x (1 + offset + scale x the scene's radius), its bound on |p|.
 pub fn precision_floor(scene: &Scene) -> f64 {
     let far = scene
         .triangles
         .iter()
         .flat_map(|t| t.positions)
-        .map(|p| p.abs().max_element() as f64)
+        .map(|p| p.as_dvec3().length())
+        .fold(0.0, f64::max);
+    GAP_PRECISION as f64 * (1.0 + far)
+}
+
+/// The precision floor where an emitter is: [`GAP_PRECISION`] x (1 + the largest world
+/// coordinate of its vertices, max |p_i|). What a float32 renderer resolves there: its ray
+/// offsets grow with the coordinates of the point they leave (Mitsuba 3: 8.9e-5 (1 + max
+/// |p_i|); restir: 256 ulps of each), and a receiver closer than that to the emitter
+/// starts its rays beyond it.
+pub fn local_floor(emitter: &[DVec3; 3]) -> f64 {
+    let far = emitter
+        .iter()
+        .map(|p| p.abs().max_element())
         .fold(0.0, f64::max);
     GAP_PRECISION as f64 * (1.0 + far)
 }
@@ -207,6 +199,8 @@ pub struct NearPair {
     pub receiver: [DVec3; 3],
     /// The emitter's longest edge.
     pub size: f64,
+    /// [`local_floor`] of the emitter.
+    pub floor: f64,
     /// Unit geometric normals.
     pub emitter_normal: DVec3,
     pub receiver_normal: DVec3,
@@ -214,9 +208,51 @@ pub struct NearPair {
     pub vertex_distances: [f64; 3],
 }
 
-/// Calls `visit` on every (emitter, receiver) pair of `scene` whose bounding boxes come
-/// within `reach(emitter size)` of each other.
-pub fn near_pairs(scene: &Scene, reach: impl Fn(f64) -> f64, mut visit: impl FnMut(&NearPair)) {
+impl NearPair {
+    pub fn min_vertex_distance(&self) -> f64 {
+        self.vertex_distances
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    pub fn max_vertex_distance(&self) -> f64 {
+        self.vertex_distances.iter().cloned().fold(0.0, f64::max)
+    }
+
+    /// The distance under which the emitter touches the receiver: 1e-5 of its size, or
+    /// what the float32 vertices' rounding leaves at its coordinates (its floor / 50, about
+    /// 80 ulps); always well under the floor.
+    pub fn touch_tolerance(&self) -> f64 {
+        (1e-5 * self.size).max(self.floor / 50.0)
+    }
+
+    /// Whether the emitter touches the receiver: a vertex on it, or no gap over it.
+    pub fn touches(&self) -> bool {
+        let tolerance = self.touch_tolerance();
+        self.min_vertex_distance() <= tolerance
+            || surface_gap(self.emitter, self.receiver).is_some_and(|d| d <= tolerance)
+    }
+
+    /// Whether the receiver lies in the plane of receiver `other` (the same face of a box,
+    /// a floor's other triangle).
+    pub fn coplanar_with(&self, other: &NearPair) -> bool {
+        let n = other.receiver_normal;
+        n.dot(self.receiver_normal).abs() > 1.0 - 1e-6
+            && self
+                .receiver
+                .iter()
+                .all(|&q| n.dot(q - other.receiver[0]).abs() <= self.touch_tolerance())
+    }
+}
+
+/// Calls `visit` once per emitter triangle of `scene` with its pairs with every receiver
+/// whose bounding box comes within `reach(emitter size, its local floor)` of its own.
+pub fn near_pairs(
+    scene: &Scene,
+    reach: impl Fn(f64, f64) -> f64,
+    mut visit: impl FnMut(&[NearPair]),
+) {
     let normal = |p: &[DVec3; 3]| (p[1] - p[0]).cross(p[2] - p[0]).normalize();
     let receivers: Vec<([DVec3; 3], DVec3, DVec3, DVec3)> = scene
         .triangles
@@ -232,61 +268,93 @@ pub fn near_pairs(scene: &Scene, reach: impl Fn(f64) -> f64, mut visit: impl FnM
             )
         })
         .collect();
+    let mut pairs = Vec::new();
     for t in scene.triangles.iter().filter(|t| emits(scene, t)) {
         let p = t.positions.map(Vec3::as_dvec3);
         let size = (p[1] - p[0])
             .length()
             .max((p[2] - p[1]).length())
             .max((p[0] - p[2]).length());
-        let reach = reach(size);
+        let floor = local_floor(&p);
+        let reach = reach(size, floor);
         let (lo, hi) = (
             p[0].min(p[1]).min(p[2]) - reach,
             p[0].max(p[1]).max(p[2]) + reach,
         );
         let emitter_normal = normal(&p);
+        pairs.clear();
         for &(q, receiver_normal, qlo, qhi) in &receivers {
             if qlo.cmpgt(hi).any() || qhi.cmplt(lo).any() {
                 continue;
             }
-            visit(&NearPair {
+            pairs.push(NearPair {
                 emitter: p,
                 receiver: q,
                 size,
+                floor,
                 emitter_normal,
                 receiver_normal,
                 vertex_distances: p.map(|x| (x - closest_on_triangle(x, q)).length()),
             });
         }
+        visit(&pairs);
     }
 }
 
-/// The distance under which an emitter touches a receiver: 1e-5 of its size, or what the
-/// float32 vertices' rounding leaves at the scene's coordinates (`floor` / 50, ~80 ulps).
-pub fn touch_tolerance(size: f64, floor: f64) -> f64 {
-    (1e-5 * size).max(floor / 50.0)
-}
-
-/// Every emitter-receiver pair of `scene` closer than [`precision_floor`] without touching
-/// (see [`touch_tolerance`]), as (distance / floor, a description): gaps no float32
-/// renderer resolves. Empty when the scene's gaps are all drawable.
+/// Every emitter-receiver pair of `scene` whose [`surface_gap`] is below the emitter's
+/// [`local_floor`], whatever their angle, as (gap / floor, a description): gaps no float32
+/// renderer resolves. Empty when every gap is drawable. Not gaps: an emitter touching the
+/// receiver, or touching another receiver triangle in its plane (the receiver is then the
+/// same surface, and the emitter's small heights over it the wedge next to the contact).
 pub fn gaps_below_floor(scene: &Scene) -> Vec<(f64, String)> {
-    let floor = precision_floor(scene);
     let mut out = Vec::new();
     near_pairs(
         scene,
-        |_| floor,
-        |pair| {
-            let d = triangle_distance(pair.emitter, pair.receiver);
-            if d > touch_tolerance(pair.size, floor) && d < floor {
-                out.push((
-                    d / floor,
-                    format!(
-                        "emitter {:?} is {d:.3e} from receiver {:?} (floor {floor:.3e})",
-                        pair.emitter, pair.receiver
-                    ),
-                ));
+        |_, floor| floor,
+        |pairs| {
+            let touched: Vec<&NearPair> = pairs.iter().filter(|p| p.touches()).collect();
+            for pair in pairs {
+                if touched.iter().any(|t| pair.coplanar_with(t)) {
+                    continue;
+                }
+                let Some(d) = surface_gap(pair.emitter, pair.receiver) else {
+                    continue;
+                };
+                if d < pair.floor {
+                    out.push((
+                        d / pair.floor,
+                        format!(
+                            "emitter {:?} is {d:.3e} from receiver {:?} (floor {:.3e})",
+                            pair.emitter, pair.receiver, pair.floor
+                        ),
+                    ));
+                }
             }
         },
     );
     out
+}
+
+/// A hand-made scene of quads (corners counter-clockwise seen from their front): receivers
+/// and emitters, for testing the checks above on known gaps.
+pub fn quad_scene(receivers: &[[Vec3; 4]], emitters: &[[Vec3; 4]]) -> Scene {
+    let mut b = GltfBuilder::new();
+    let grey = b.material(&MaterialDesc::diffuse("receiver", Vec3::splat(0.5)));
+    let lamp = b.material(&MaterialDesc::emitter(
+        "emitter",
+        Vec3::ONE,
+        Vec3::splat(0.5),
+    ));
+    let quads = receivers
+        .iter()
+        .map(|q| (q, grey))
+        .chain(emitters.iter().map(|q| (q, lamp)));
+    for (corners, m) in quads {
+        let mesh = b.mesh_with(
+            None,
+            &[PrimitiveDesc::triangles(corners, &[0, 1, 2, 0, 2, 3], m)],
+        );
+        b.node(None, Some(mesh), Mat4::IDENTITY);
+    }
+    load_slice(b.to_gltf_embedded().as_bytes(), None).expect("the quad scene loads")
 }

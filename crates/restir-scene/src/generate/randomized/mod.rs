@@ -17,13 +17,15 @@
 //! - is placed in the world by a uniform scale, a rotation and an offset (the camera and the
 //!   punctual lights with it, punctual intensities scaled by the square of the scale so the
 //!   exposure does not change). Seeds `4k` sit within 20 units of the origin at scale 0.5-2
-//!   (seed 0 exactly at the origin, unscaled and unrotated), `4k + 1` 300-1000 units away at
-//!   scale 3-10, `4k + 2` at scale 0.1-0.3 (up to ~25 units away), `4k + 3` at scale 30-100
-//!   300-1000 units away; turned about the vertical, or (30%) about any axis. Every
-//!   emitter-receiver gap is at least [`GAP_PRECISION`] x (1 + the largest world coordinate)
-//!   (what a float32 renderer resolves: both restir's ray offsets and Mitsuba 3's stay below
-//!   a fifth of it), and the offset is capped so that a 2% gap of a 1 m emitter stays above
-//!   that: float precision is exercised, but no gap falls below what can be drawn. About half of the seeds put the placement in one root node (the
+//!   (seed 0 exactly at the origin, unscaled and unrotated), `4k + 1` at scale 3-10, `4k + 2`
+//!   at scale 0.1-0.3, `4k + 3` at scale 30-100, the last three drawn 300-1000 units away;
+//!   turned about the vertical, or (30%) about any axis. Every emitter-receiver gap is at
+//!   least [`GAP_PRECISION`] x (1 + the largest world coordinate of its emitter) (what a
+//!   float32 renderer resolves: both restir's ray offsets and Mitsuba 3's stay below a fifth
+//!   of it), and the offset is capped so that a 2% gap of a 1 m emitter stays above that
+//!   floor: rooms and alcoves at scale 3 and more move hundreds of units, a city (tens of
+//!   metres across) stays at the origin, and no gap falls below what can be drawn. About half
+//!   of the seeds put the placement in one root node (the
 //!   scene under it in metres), the others bake it into every top-level node's matrix and
 //!   into the vertices of the quads written in place;
 //! - uses non-uniform node scales, mirroring nodes (negative determinant), rotations,
