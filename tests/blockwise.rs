@@ -20,7 +20,7 @@ mod common;
 
 use std::path::PathBuf;
 
-use common::estimate::{blocks_agree, blocks_runs, blocks_single};
+use common::estimate::{blocks_agree, blocks_of};
 use restir::compare::{blocks::bonferroni_z, BlockImage, Reference};
 use restir_gpu::{Method, NeeStrategy, RenderSettings, Renderer};
 use restir_scene::lights::LightTable;
@@ -93,12 +93,9 @@ fn estimators(light_alone: bool) -> Vec<(&'static str, RenderSettings)> {
     e
 }
 
-/// The blocks of `s`: nee and ris from one render, restir from independent runs.
+/// The blocks of `s` (restir's from independent runs).
 fn render_blocks(renderer: &mut Renderer, s: &RenderSettings) -> BlockImage {
-    match s.method {
-        Method::Restir(_) => blocks_runs(renderer, s, RESTIR_RUNS, SPP / RESTIR_RUNS, BLOCK),
-        _ => blocks_single(renderer, s, BLOCK),
-    }
+    blocks_of(renderer, s, RESTIR_RUNS, BLOCK)
 }
 
 /// Every estimator against the Mitsuba reference of `name`.

@@ -9,8 +9,8 @@
 //! and `path` at max depth 3, and by restir: nee, nee's BSDF sample alone (where the scene
 //! has no punctual or directional light, which no BSDF ray finds), ris and the default
 //! restir at depth 1; nee and restir at depth 3. Every 16 x 16 block must lie within z SE + 2%
-//! of Mitsuba's (z Bonferroni over every block compared, at 1%), the image means within z SE
-//! + 2%; and nee's BSDF half must agree with nee (both halves by MIS) block by block, a check
+//! of Mitsuba's (z Bonferroni over every block compared, at 1%), the image means within
+//! z SE + 2%; and nee's BSDF half must agree with nee (both halves by MIS) block by block, a check
 //! that needs no other renderer. A missing Mitsuba is a failure (`scripts/ensure-mitsuba.sh`
 //! installs it), never a skip.
 //!
@@ -31,7 +31,7 @@ use std::{
     sync::{Mutex, OnceLock},
 };
 
-use common::estimate::{blocks_agree, blocks_runs, blocks_single};
+use common::estimate::{blocks_agree, blocks_of};
 use restir::compare::{blocks::bonferroni_z, BlockImage, Reference};
 use restir_gpu::{Method, NeeStrategy, RenderSettings, Renderer};
 use restir_scene::{
@@ -144,12 +144,9 @@ fn settings(method: Method, nee_strategy: NeeStrategy, depth: u32) -> RenderSett
     }
 }
 
-/// The blocks of `s`: nee and ris from one render, restir from independent runs.
+/// The blocks of `s` (restir's from independent runs).
 fn render_blocks(renderer: &mut Renderer, s: &RenderSettings) -> BlockImage {
-    match s.method {
-        Method::Restir(_) => blocks_runs(renderer, s, RESTIR_RUNS, SPP / RESTIR_RUNS, BLOCK),
-        _ => blocks_single(renderer, s, BLOCK),
-    }
+    blocks_of(renderer, s, RESTIR_RUNS, BLOCK)
 }
 
 /// The renderer of `scene`, and whether the scene has punctual or directional lights.

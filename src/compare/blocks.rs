@@ -426,9 +426,9 @@ mod tests {
 
     #[test]
     fn bonferroni_thresholds() {
-        // One block at alpha 0.0027: z = 3; 64 blocks at 0.05: z = 3.16.
+        // Two-sided: one block at alpha 0.0027 gives z = 3; 64 blocks at 0.05, 3.36.
         assert!((bonferroni_z(1, 0.0027) - 3.0).abs() < 2e-3);
-        assert!((bonferroni_z(64, 0.05) - 3.16).abs() < 0.01);
+        assert!((bonferroni_z(64, 0.05) - 3.36).abs() < 0.01);
         assert!((erfc(0.0) - 1.0).abs() < 1e-7 && (erfc(-1.0) - 1.8427008).abs() < 1e-6);
     }
 }

@@ -353,7 +353,7 @@ mod tests {
         assert_eq!(
             v["reference"],
             serde_json::json!({"source": "ref.exr", "spp": null, "seed": null,
-                "wall_s": null, "noise_floor_rel_mse": null})
+                "wall_s": null, "noise_floor_rel_mse": null, "standard_error_source": null})
         );
         let rows = v["rows"].as_array().unwrap();
         assert_eq!(rows.len(), 3);

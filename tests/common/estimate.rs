@@ -217,6 +217,23 @@ pub fn blocks_runs(
     BlockImage::from_runs(base.width, base.height, block, &images)
 }
 
+/// The blocks of `s`: nee and ris from one render (their pixels are independent), restir
+/// from `restir_runs` independent runs of spp / runs iterations each (its reuse correlates
+/// pixels).
+pub fn blocks_of(
+    renderer: &mut Renderer,
+    s: &RenderSettings,
+    restir_runs: u32,
+    block: u32,
+) -> BlockImage {
+    match s.method {
+        restir_gpu::Method::Restir(_) => {
+            blocks_runs(renderer, s, restir_runs, s.spp / restir_runs, block)
+        }
+        _ => blocks_single(renderer, s, block),
+    }
+}
+
 /// Whether `test` agrees with `reference` in every block: |difference| within `z_max`
 /// combined standard errors + `relative` of the reference, and the image means within
 /// `z_max` standard errors of their ratio + `mean_tolerance`. Prints the summary and every
