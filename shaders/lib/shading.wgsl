@@ -82,7 +82,8 @@ fn shadow_ray(s: Surface, c: Contribution) -> Ray {
     }
     let d = c.shadow_end - origin;
     let length_d = length(d);
-    return Ray(origin, d / length_d, 0.0, length_d);
+    // Ends that meet (a light point on the offset origin): an empty segment, nothing between.
+    return Ray(origin, select(c.wi, d / length_d, length_d > 0.0), 0.0, length_d);
 }
 
 // V: true when nothing lies between the surface and the light point of `c`.
