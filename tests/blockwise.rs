@@ -8,7 +8,7 @@
 //! 2 x 2 of theirs exactly) and compared in blocks of 16 x 16 pixels (the references' 32 x 32):
 //! each block's mean luminance must lie within z SE + 1% of the reference's, z the
 //! Bonferroni threshold over every block the test compares (a correct renderer fails the test
-//! with probability 1%), and the image means within 1%. nee's standard errors come from its
+//! with probability 1%), and the image means within z SE + 1%. nee's standard errors come from its
 //! pixels' iterations (its pixels are independent), restir's from 32 independent runs (its
 //! spatial reuse correlates neighbouring pixels).
 //!
