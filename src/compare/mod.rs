@@ -48,5 +48,6 @@ pub use plan::{
 };
 pub use report::{Report, RowReport};
 pub use run::{
-    compare, measure, render_blocks, run, warm_up, Comparison, Row, REFERENCE_SEED_OFFSET,
+    compare, measure, output_blocks, render_blocks, run, warm_up, Comparison, Row,
+    REFERENCE_SEED_OFFSET,
 };

@@ -110,13 +110,18 @@ pub fn measure(
     Ok((row, out))
 }
 
+/// The blocks of `block` pixels of a render, their standard errors from its pixels'
+/// iterations (independent pixels: nee, ris; restir's reuse correlates them).
+pub fn output_blocks(out: &RenderOutput, block: u32) -> BlockImage {
+    let se = standard_errors(out);
+    BlockImage::from_rgb(out.width, out.height, block, &out.mean, |i| {
+        se[i].map(|e| e as f64)
+    })
+}
+
 /// `out` against `reference` in blocks of `block` pixels.
 pub fn render_blocks(out: &RenderOutput, block: u32, reference: &Reference) -> BlockComparison {
-    let se = standard_errors(out);
-    let test = BlockImage::from_rgb(out.width, out.height, block, &out.mean, |i| {
-        se[i].map(|e| e as f64)
-    });
-    BlockComparison::new(&test, &reference.blocks(block))
+    BlockComparison::new(&output_blocks(out, block), &reference.blocks(block))
 }
 
 /// Compiles every pipeline the configurations (and `nee`) use by rendering, on an 8 x 8

@@ -4,8 +4,7 @@
 
 use restir::compare::{
     blocks::{bonferroni_z, pixel_luminance},
-    metrics::standard_errors,
-    BlockComparison, BlockImage,
+    output_blocks, BlockComparison, BlockImage,
 };
 use restir_gpu::{RenderSettings, Renderer};
 use restir_scene::lights::luminance;
@@ -186,11 +185,7 @@ pub fn agrees_within(name: &str, test: &Estimate, reference: &Estimate, min_frac
 /// The blocks of `block` pixels of one render whose pixels are independent estimates (nee,
 /// ris): their standard errors from each pixel's iterations.
 pub fn blocks_single(renderer: &mut Renderer, s: &RenderSettings, block: u32) -> BlockImage {
-    let out = renderer.render(s, &mut |_| {}).unwrap();
-    let se = standard_errors(&out);
-    BlockImage::from_rgb(out.width, out.height, block, &out.mean, |i| {
-        se[i].map(|e| e as f64)
-    })
+    output_blocks(&renderer.render(s, &mut |_| {}).unwrap(), block)
 }
 
 /// The blocks of the mean of `runs` independent runs (seeds 17, 18, ...) of `spp_per_run`
