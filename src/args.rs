@@ -10,7 +10,8 @@ use clap::Args;
 use restir_gpu::{
     constants::{BvhLayout, MAX_NEIGHBORS},
     settings::DEFAULT_CANDIDATES,
-    BiasMode, Method, NeeStrategy, Region, RenderSettings, RestirSettings, Shading, Visibility,
+    BiasMode, LightSampler, Method, NeeStrategy, Region, RenderSettings, RestirSettings, Shading,
+    Visibility,
 };
 
 /// Every restir default.
@@ -192,6 +193,11 @@ pub struct EstimatorArgs {
     /// light-sampling bugs.
     #[arg(long, default_value = render_defaults().nee_strategy.name())]
     pub nee_strategy: NeeStrategy,
+    /// How a shading point picks its lights, for every method and the path tracer: power (an
+    /// alias table over emitted power, the same everywhere) or bvh (a light BVH over the
+    /// emitters, by what each part of it can send to the point; light tiles stay off).
+    #[arg(long, default_value = render_defaults().light_sampler.name())]
+    pub light_sampler: LightSampler,
     #[command(flatten)]
     pub resampling: ResamplingArgs,
 }
@@ -236,6 +242,7 @@ impl EstimatorArgs {
         let settings = RenderSettings {
             method: self.method(),
             nee_strategy: self.nee_strategy,
+            light_sampler: self.light_sampler,
             ..base
         };
         settings.validate()?;

@@ -21,3 +21,9 @@
 // marginal CDF over rows, then each row's conditional CDF. One zero entry each without one.
 @group(0) @binding(11) var<storage, read> environment_texels: array<vec4<f32>>;
 @group(0) @binding(12) var<storage, read> environment_cdf: array<f32>;
+// The light BVH (light_bvh.wgsl), one zero entry each unless lights are sampled from it:
+// interior nodes, the root first.
+@group(0) @binding(13) var<storage, read> light_bvh_nodes: array<LightBvhNode>;
+// [0] = (root reference, number of infinite lights n_inf); [1 .. 1 + n_inf] the infinite
+// lights' indices (x); [1 + n_inf + i] light i's bit trail (x the low 32 bits, y the high).
+@group(0) @binding(14) var<storage, read> light_bvh_lights: array<vec2<u32>>;

@@ -35,7 +35,8 @@ fn nee_bsdf_weight(p_b: f32, p_l: f32) -> f32 {
 }
 
 // The light sample (light, u, v) a ray found, the radiance it emits towards the ray, and the
-// pdf of sampling that point by light sampling, in solid angle at the ray's origin.
+// pdf of sampling that point by light sampling, in solid angle at the ray's origin, with the
+// light's pmf there.
 struct EmitterHit {
     found: bool,
     light: u32,
@@ -43,16 +44,18 @@ struct EmitterHit {
     v: f32,
     radiance: vec3<f32>,
     light_pdf_solid_angle: f32,
+    light_pmf: f32,
 }
 
 // Traces `ray` to its closest hit; `found` when that is the front face of a sampled emitter,
-// or the environment where the ray escapes.
-fn find_emitter(ray: Ray) -> EmitterHit {
-    return emitter_at_hit(ray, trace_closest(ray));
+// or the environment where the ray escapes. `ctx` is the light sampler's context of the
+// ray's origin: where the light pdf is evaluated.
+fn find_emitter(ctx: LightContext, ray: Ray) -> EmitterHit {
+    return emitter_at_hit(ctx, ray, trace_closest(ray));
 }
 
 // What `ray` finds at `hit`: `found` when it is the front face of a sampled emitter.
-fn emitter_at_hit(ray: Ray, hit: Hit) -> EmitterHit {
+fn emitter_at_hit(ctx: LightContext, ray: Ray, hit: Hit) -> EmitterHit {
     var e: EmitterHit;
     e.found = false;
     if hit.triangle == NO_HIT {
@@ -66,10 +69,11 @@ fn emitter_at_hit(ray: Ray, hit: Hit) -> EmitterHit {
             e.v = env.v;
             e.radiance = env.radiance;
             e.light_pdf_solid_angle = env.light_pdf_solid_angle;
+            e.light_pmf = infinite_light_pmf(frame.environment_light);
         }
         return e;
     }
-    let l = triangle_light_at_hit(ray, hit);
+    let l = triangle_light_at_hit(ctx, ray, hit);
     if l.light == NO_LIGHT {
         return e;
     }
@@ -81,20 +85,22 @@ fn emitter_at_hit(ray: Ray, hit: Hit) -> EmitterHit {
     e.light = l.light;
     e.radiance = triangle_emission(hit.triangle, vec3<f32>(b0, hit.barycentrics.x, hit.barycentrics.y));
     e.light_pdf_solid_angle = l.pdf_solid_angle;
+    e.light_pmf = l.pmf;
     e.found = true;
     return e;
 }
 
 // The light a ray sees at triangle hit `hit`: its light-table index (NO_LIGHT unless the hit
 // is the front face of a sampled emitter) and the light-sampling pdf of the hit point in
-// solid angle at the ray's origin.
+// solid angle at the ray's origin, whose light-sampling context is `ctx`.
 struct TriangleLightHit {
     light: u32,
     pdf_solid_angle: f32,
+    pmf: f32,
 }
 
-fn triangle_light_at_hit(ray: Ray, hit: Hit) -> TriangleLightHit {
-    var l = TriangleLightHit(NO_LIGHT, 0.0);
+fn triangle_light_at_hit(ctx: LightContext, ray: Ray, hit: Hit) -> TriangleLightHit {
+    var l = TriangleLightHit(NO_LIGHT, 0.0, 0.0);
     let light = bitcast<u32>(triangle_attributes[hit.triangle].uv2.z);
     if light == NO_LIGHT {
         return l;
@@ -106,7 +112,8 @@ fn triangle_light_at_hit(ray: Ray, hit: Hit) -> TriangleLightHit {
     if cos_light <= 0.0 {
         return l;
     }
-    let area_pdf = lights[light].pmf * 2.0 / len;
+    l.pmf = light_pmf(ctx, light);
+    let area_pdf = l.pmf * 2.0 / len;
     l.light = light;
     l.pdf_solid_angle = area_pdf * hit.t * hit.t / cos_light;
     return l;

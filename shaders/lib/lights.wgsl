@@ -1,5 +1,5 @@
-// Light sampling: the alias table over emitted power picks a light, a point on an emissive
-// triangle is uniform in area. A light sample is (light index, u, v); `light_point`
+// Light sampling: light_sampler.wgsl picks a light, a point on an emissive triangle is
+// uniform in area. A light sample is (light index, u, v); `light_point`
 // rebuilds the point from it deterministically, so reservoirs store only those three numbers.
 #import types
 #import math
@@ -8,17 +8,7 @@
 #import material
 #import environment
 #import bindings_frame
-
-// Picks a light from two uniforms (the arithmetic of restir_math::AliasTable::sample).
-fn sample_light_index(u_column: f32, u_accept: f32) -> u32 {
-    let n = arrayLength(&alias_table);
-    let column = min(u32(u_column * f32(n)), n - 1u);
-    let entry = alias_table[column];
-    if u_accept < entry.prob {
-        return column;
-    }
-    return entry.alias_index;
-}
+#import light_sampler
 
 // Uniform point on a triangle from two uniforms: barycentric weights of (p0, p1, p2).
 fn uniform_triangle_barycentrics(u: f32, v: f32) -> vec3<f32> {
@@ -116,8 +106,8 @@ fn tile_light_point(t: LightTileSample) -> LightPoint {
 }
 
 // Source pdf of a light sample in its measure: pmf x (1/area or 1).
-fn light_source_pdf(light_index: u32, lp: LightPoint) -> f32 {
-    return lights[light_index].pmf * lp.area_pdf;
+fn light_source_pdf(pmf: f32, lp: LightPoint) -> f32 {
+    return pmf * lp.area_pdf;
 }
 
 // Spot falloff of KHR_lights_punctual: t = clamp((cos - cos_outer) / (cos_inner - cos_outer)), t^2.
@@ -186,7 +176,7 @@ fn environment_seen(direction: vec3<f32>) -> EnvironmentHit {
     let l = environment_lookup(light, direction);
     e.found = true;
     e.radiance = l.radiance;
-    e.light_pdf_solid_angle = light.pmf * l.pdf;
+    e.light_pdf_solid_angle = infinite_light_pmf(frame.environment_light) * l.pdf;
     e.u = l.u;
     e.v = l.v;
     return e;

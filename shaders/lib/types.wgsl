@@ -225,6 +225,21 @@ struct LightTileSample {
     emission: vec4<f32>,
 }
 
+// An interior node of the light BVH (light_bvh.wgsl): the bounds of the lights below it
+// (positions in [lo, hi], total power phi, emission normals within the cone (w, cos_theta_o),
+// each emitting within theta_e of its normal) and its children: LIGHT_BVH_LEAF | light index,
+// or a node index.
+struct LightBvhNode {
+    lo: vec3<f32>,
+    phi: f32,
+    hi: vec3<f32>,
+    cos_theta_o: f32,
+    w: vec3<f32>,
+    cos_theta_e: f32,
+    children: vec2<u32>,
+    _pad: vec2<u32>,
+}
+
 // A path of the wavefront path tracer (passes path_*), between its passes: the ray leaving
 // its last vertex, the throughput up to there, and (path_extend) what the ray hit.
 struct PathState {

@@ -1,5 +1,5 @@
-// initial_ris: M = frame.candidates light samples per pixel from the power-proportional source
-// pdf p_l(y) = pmf(light) * (1/area or 1), streamed through a weighted reservoir with
+// initial_ris: M = frame.candidates light samples per pixel from the light sampler's source
+// pdf p_l(y) = pmf(light) * (1/area or 1) (light_sampler.wgsl), streamed through a weighted reservoir with
 // w = p_hat(y) / p_l(y), p_hat = luminance(f * Le * G) unshadowed (Talbot et al. 2005).
 // Output W = w_sum / (M p_hat(y)).
 // With frame.bsdf_candidates = B > 0, B cosine-sampled BSDF rays add the emitter points they
@@ -9,6 +9,8 @@
 //
 // With FLAG_LIGHT_TILES the light candidates of an 8 x 8 block come from one presampled tile
 // (light_tiles), each drawn uniformly from it (one uniform instead of four, no scene lookup).
+// Tiles are drawn from the power pmf: the light BVH, whose pmf depends on the pixel's
+// surface, takes its candidates per pixel.
 //
 // Reads: the scene, surfaces, light_tiles. Writes: reservoirs_out[pixel] (a pixel without a surface gets an
 // empty reservoir with M = 0). Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
@@ -48,6 +50,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let q = image_pixel(p);
     let block = (q.y / WORKGROUP_Y) * blocks_x + q.x / WORKGROUP_X;
     let tile = pcg_hash(block ^ pcg_hash(frame.iteration ^ frame.seed)) % LIGHT_TILE_COUNT;
+    let ctx = LightContext(s.position, s.geometric_normal);
     for (var c = 0u; c < frame.candidates; c++) {
         var light: u32;
         var u: f32;
@@ -63,11 +66,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             lp = tile_light_point(t);
             pdf = t.pdf;
         } else {
-            light = sample_light_index(rng_next_f32(&rng), rng_next_f32(&rng));
+            let choice = sample_light(ctx, &rng);
+            light = choice.light;
             u = rng_next_f32(&rng);
             v = rng_next_f32(&rng);
             lp = light_point(light, u, v);
-            pdf = light_source_pdf(light, lp);
+            pdf = light_source_pdf(choice.pmf, lp);
         }
         var w = 0.0;
         var p_hat = 0.0;
@@ -83,7 +87,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let p_b = bsdf_pdf_of_light_point(s, lp, contribution.wi, contribution.distance);
                 den = m_l * pdf + m_b * p_b;
             }
-            w = select(0.0, p_hat / den, den > 0.0);
+            // A light sample that found no light (pdf 0) is no candidate.
+            w = select(0.0, p_hat / den, den > 0.0 && pdf > 0.0);
         }
         if reservoir_update(&r, light, u, v, w, rng_next_f32(&rng)) {
             p_hat_selected = p_hat;
@@ -99,14 +104,14 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         e.found = false;
         if dot(wi, s.geometric_normal) > 0.0 && dot(wi, s.normal) > 0.0 {
             let origin = offset_ray_origin(s.position, s.geometric_normal);
-            e = find_emitter(Ray(origin, wi, 0.0, F32_MAX));
+            e = find_emitter(ctx, Ray(origin, wi, 0.0, F32_MAX));
         }
         if e.found {
             let lp = light_point(e.light, e.u, e.v);
             let contribution = contribution_at(s, e.light, lp);
             p_hat = luminance(contribution.value);
             let p_b = bsdf_pdf_of_light_point(s, lp, contribution.wi, contribution.distance);
-            let den = m_l * light_source_pdf(e.light, lp) + m_b * p_b;
+            let den = m_l * light_source_pdf(e.light_pmf, lp) + m_b * p_b;
             w = select(0.0, p_hat / den, den > 0.0);
         }
         if reservoir_update(&r, e.light, e.u, e.v, w, rng_next_f32(&rng)) {

@@ -32,7 +32,7 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) l
     t.light = light;
     t.u = u;
     t.v = v;
-    t.pdf = light_source_pdf(light, lp);
+    t.pdf = light_source_pdf(lights[light].pmf, lp);
     t.position = vec4<f32>(lp.position, tile_point_kind(lp));
     t.normal = vec4<f32>(lp.normal, lp.area_pdf);
     t.emission = vec4<f32>(lp.emission, 0.0);

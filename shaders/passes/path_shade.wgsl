@@ -4,10 +4,13 @@
 // that reached the vertex (0 for the ray from vertex 1, whose direct light is the method's):
 // - emission found (an emitter's front face, or the environment where the ray escapes):
 //   T Le p_b / (p_b + p_l), p_l the light-sampling pdf of that point in solid angle;
-// - while vertex <= max_depth: a light sample y (the power pmf, as nee) queues the shadow ray
+// - while vertex <= max_depth: a light sample y (the light sampler's, as nee) queues the shadow ray
 //   of T f Le G / p_l(y) x p_l / (p_l + p_b(y)) (areas), and a BSDF sample extends the path,
 //   T *= f cos / p_b; from vertex rr_start on it survives with probability
 //   q = min(1, max(T)) and T /= q (Russian roulette, unbiased).
+// The light sampler's context at a vertex is its ray origin with no normal (a path keeps no
+// normal between passes): the same for its light sample and for the pdf of what its BSDF
+// ray hits at the next vertex.
 //
 // Reads: paths_in[0 .. path_counts[2b]], the scene. Writes: radiance[pixel] (adds),
 // shadow_rays and path_counts[2b + 1], paths_out and path_counts[2b + 2].
@@ -52,7 +55,7 @@ fn main(
     let h = hit_surface(ray, hit, 0.0);
     if state.pdf > 0.0 && any(h.emission > vec3<f32>(0.0)) {
         // Only the light pdf: the emission itself is the hit surface's (its texture filtered).
-        let l = triangle_light_at_hit(ray, hit);
+        let l = triangle_light_at_hit(LightContext(state.origin, vec3<f32>(0.0)), ray, hit);
         let p_l = select(0.0, l.pdf_solid_angle, l.light != NO_LIGHT && frame.light_count > 0u);
         result += state.throughput * h.emission * nee_bsdf_weight(state.pdf, p_l);
     }
@@ -66,12 +69,13 @@ fn main(
     var sr: ShadowRay;
     sr.origin = offset_ray_origin(s.position, s.geometric_normal);
     if frame.light_count > 0u {
-        let light = sample_light_index(rng_next_f32(&rng), rng_next_f32(&rng));
+        let choice = sample_light(LightContext(sr.origin, vec3<f32>(0.0)), &rng);
+        let light = choice.light;
         let u = rng_next_f32(&rng);
         let v = rng_next_f32(&rng);
         let lp = light_point(light, u, v);
         let c = contribution_towards(s, wo, light, lp);
-        let pdf = light_source_pdf(light, lp);
+        let pdf = light_source_pdf(choice.pmf, lp);
         let p_b = bsdf_pdf_of_light_point_towards(s, wo, lp, c.wi, c.distance);
         let weight = nee_light_weight(pdf, p_b);
         if pdf > 0.0 && weight > 0.0 && any(c.value > vec3<f32>(0.0)) {

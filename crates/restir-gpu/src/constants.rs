@@ -107,6 +107,14 @@ pub const FLAG_NEE_BSDF_ONLY: u32 = 1024;
 /// distance to the unmoved light point (the bug before both ends were offset): short rays
 /// far from the origin end behind the light and report it as an occluder.
 pub const FLAG_PLANT_SHORT_SHADOW_RAYS: u32 = 2048;
+/// `LightSampler::Bvh`: lights are sampled from the light BVH for the shading point
+/// (shaders/lib/light_bvh.wgsl) instead of the power alias table.
+pub const FLAG_LIGHT_BVH: u32 = 4096;
+/// A light BVH child reference with this bit set is a light (the rest its index), else an
+/// interior node's index.
+pub const LIGHT_BVH_LEAF: u32 = 1 << 31;
+/// The light BVH's root reference when the tree is empty.
+pub const LIGHT_BVH_NONE: u32 = u32::MAX;
 
 /// `FrameUniforms.bias_mode` of a bias-correction mode.
 pub fn bias_code(mode: BiasMode) -> u32 {
@@ -196,6 +204,9 @@ pub fn shared() -> Vec<(String, Value)> {
         ("FLAG_NEE_LIGHT_ONLY", FLAG_NEE_LIGHT_ONLY),
         ("FLAG_NEE_BSDF_ONLY", FLAG_NEE_BSDF_ONLY),
         ("FLAG_PLANT_SHORT_SHADOW_RAYS", FLAG_PLANT_SHORT_SHADOW_RAYS),
+        ("FLAG_LIGHT_BVH", FLAG_LIGHT_BVH),
+        ("LIGHT_BVH_LEAF", LIGHT_BVH_LEAF),
+        ("LIGHT_BVH_NONE", LIGHT_BVH_NONE),
         ("LIGHT_TILE_COUNT", LIGHT_TILE_COUNT),
         ("LIGHT_TILE_SIZE", LIGHT_TILE_SIZE),
     ]

@@ -36,6 +36,8 @@ pub enum GpuError {
     },
     #[error("the BVH is {depth} levels deep, beyond the GPU traversal stack of {limit}: the scene's geometry is too degenerate for the BVH builder")]
     BvhTooDeep { depth: usize, limit: usize },
+    #[error(transparent)]
+    LightBvh(#[from] restir_scene::light_bvh::LightBvhError),
     #[error("the scene has no triangles: there is nothing to render")]
     EmptyScene,
     #[error("{0} BVH traversals overflowed the GPU stack; the image would be wrong")]

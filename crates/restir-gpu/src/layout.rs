@@ -203,6 +203,22 @@ pub struct LightTileSample {
 }
 assert_size!(LightTileSample, 64);
 
+/// An interior node of the light BVH (crate::light_bvh): its lights' bounds and its two
+/// children (`LIGHT_BVH_LEAF` | light index, or a node index).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct LightBvhNode {
+    pub lo: [f32; 3],
+    pub phi: f32,
+    pub hi: [f32; 3],
+    pub cos_theta_o: f32,
+    pub w: [f32; 3],
+    pub cos_theta_e: f32,
+    pub children: [u32; 2],
+    pub _pad: [u32; 2],
+}
+assert_size!(LightBvhNode, 64);
+
 /// A path of the wavefront path tracer between its passes (`PathState` in WGSL).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -331,6 +347,9 @@ mod tests {
         check_layout!(m, "LightTileSample", LightTileSample, [
             "light" => light, "u" => u, "v" => v, "pdf" => pdf, "position" => position,
             "normal" => normal, "emission" => emission]);
+        check_layout!(m, "LightBvhNode", LightBvhNode, [
+            "lo" => lo, "phi" => phi, "hi" => hi, "cos_theta_o" => cos_theta_o, "w" => w,
+            "cos_theta_e" => cos_theta_e, "children" => children, "_pad" => _pad]);
         check_layout!(m, "PathState", PathState, [
             "origin" => origin, "pixel" => pixel, "direction" => direction, "pdf" => pdf,
             "throughput" => throughput, "hit_t" => hit_t, "hit_triangle" => hit_triangle,

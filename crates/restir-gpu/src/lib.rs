@@ -8,6 +8,7 @@ pub mod contract;
 pub mod frame;
 pub mod kernel;
 pub mod layout;
+pub mod light_bvh;
 pub mod passes;
 pub mod pipeline;
 pub mod raytrace;
@@ -28,6 +29,7 @@ pub use restir_math::gris::BiasMode;
 #[cfg(feature = "testing")]
 pub use settings::PlantedBias;
 pub use settings::{
-    Method, NeeStrategy, RenderSettings, RestirSettings, SettingsError, Shading, Visibility,
+    LightSampler, Method, NeeStrategy, RenderSettings, RestirSettings, SettingsError, Shading,
+    Visibility,
 };
 pub use tiles::{Region, TilePlan};

@@ -15,7 +15,7 @@ use crate::{
     pipeline::{BindGroups, Pipeline},
     scene_buffers::SceneBuffers,
     schedule::{self, Res, Step},
-    settings::{Method, NeeStrategy, RenderSettings, Shading, Visibility},
+    settings::{LightSampler, Method, NeeStrategy, RenderSettings, Shading, Visibility},
     tiles::{Region, Tile, TilePlan},
     timing::GpuTimer,
 };
@@ -252,9 +252,12 @@ impl Renderer {
             if r.bsdf_candidates > 0 {
                 flags |= constants::FLAG_BSDF_CANDIDATES;
             }
-            if r.light_tiles {
-                flags |= constants::FLAG_LIGHT_TILES;
-            }
+        }
+        if s.uses_light_tiles() {
+            flags |= constants::FLAG_LIGHT_TILES;
+        }
+        if s.light_sampler == LightSampler::Bvh {
+            flags |= constants::FLAG_LIGHT_BVH;
         }
         Specialization {
             bias_mode: bias_code(restir.bias),
@@ -452,6 +455,9 @@ impl Renderer {
                 spatial_passes,
                 s.max_depth,
             )?);
+        }
+        if s.light_sampler == LightSampler::Bvh {
+            self.scene.ensure_light_bvh(&self.ctx)?;
         }
         // The first iteration's steps, and every later one's.
         let first = self.prepare(s, 0)?;

@@ -40,6 +40,10 @@ pub struct SceneBuffers {
     pub features: u32,
     /// The light-table index of the environment light, `NO_LIGHT` for none.
     pub environment_light: u32,
+    /// The light records, kept for building the light BVH when a render first needs it.
+    lights: Vec<layout::Light>,
+    /// Whether the light BVH's buffers hold the tree (else one zero entry each).
+    has_light_bvh: bool,
 }
 
 /// Host-side arrays, ready to upload. Separate from the upload so it can be tested on the CPU.
@@ -478,6 +482,14 @@ impl SceneBuffers {
                 Res::EnvironmentCdf,
                 upload(ctx, "environment_cdf", &arrays.environment_cdf)?,
             ),
+            (
+                Res::LightBvhNodes,
+                upload::<layout::LightBvhNode>(ctx, "light_bvh_nodes", &[])?,
+            ),
+            (
+                Res::LightBvhLights,
+                upload::<[u32; 2]>(ctx, "light_bvh_lights", &[])?,
+            ),
         ];
         let gpu_triangles = arrays
             .bvh
@@ -499,7 +511,33 @@ impl SceneBuffers {
             gpu_triangles,
             features: arrays.features,
             environment_light: arrays.environment_light,
+            lights: arrays.lights,
+            has_light_bvh: false,
         })
+    }
+
+    /// Builds and uploads the light BVH unless it is there (`--light-sampler bvh`); returns
+    /// the seconds it took (0 when it was there).
+    pub fn ensure_light_bvh(&mut self, ctx: &GpuContext) -> Result<f64, GpuError> {
+        if self.has_light_bvh {
+            return Ok(0.0);
+        }
+        let start = std::time::Instant::now();
+        let gpu = crate::light_bvh::pack(&crate::light_bvh::build(&self.lights)?);
+        let mut nodes = Some(upload(ctx, "light_bvh_nodes", &gpu.nodes)?);
+        let mut lights = Some(upload(ctx, "light_bvh_lights", &gpu.lights)?);
+        for (res, u) in self.buffers.iter_mut() {
+            let new = match res {
+                Res::LightBvhNodes => nodes.take(),
+                Res::LightBvhLights => lights.take(),
+                _ => None,
+            };
+            if let Some(new) = new {
+                *u = new;
+            }
+        }
+        self.has_light_bvh = true;
+        Ok(start.elapsed().as_secs_f64())
     }
 }
 

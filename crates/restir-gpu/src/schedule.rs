@@ -36,6 +36,8 @@ pub enum Res {
     TriangleUv1,
     EnvironmentTexels,
     EnvironmentCdf,
+    LightBvhNodes,
+    LightBvhLights,
     FrameUniforms,
     Surfaces,
     PreviousSurfaces,
@@ -79,6 +81,8 @@ impl Res {
                 (ResourceKind::Storage, 16)
             }
             Res::EnvironmentCdf => (ResourceKind::Storage, 4),
+            Res::LightBvhNodes => (ResourceKind::Storage, size(size_of::<LightBvhNode>())),
+            Res::LightBvhLights => (ResourceKind::Storage, 8),
             Res::FrameUniforms => (
                 ResourceKind::Uniform { dynamic: true },
                 size(size_of::<FrameUniforms>()),
@@ -120,6 +124,8 @@ impl Res {
                 | Res::TriangleUv1
                 | Res::EnvironmentTexels
                 | Res::EnvironmentCdf
+                | Res::LightBvhNodes
+                | Res::LightBvhLights
                 | Res::FrameUniforms
                 | Res::PreviousSurfaces
                 | Res::Accumulators
@@ -146,6 +152,8 @@ pub fn default_resource(name: &str) -> Option<Res> {
         "triangle_uv1" => Res::TriangleUv1,
         "environment_texels" => Res::EnvironmentTexels,
         "environment_cdf" => Res::EnvironmentCdf,
+        "light_bvh_nodes" => Res::LightBvhNodes,
+        "light_bvh_lights" => Res::LightBvhLights,
         "frame" => Res::FrameUniforms,
         "surfaces" => Res::Surfaces,
         "previous_surfaces" => Res::PreviousSurfaces,
@@ -221,7 +229,7 @@ pub fn schedule(s: &RenderSettings, iteration: u32) -> Vec<Step> {
     match &s.method {
         Method::Nee => steps.push(Step::dispatch(&passes::NEE, &[])),
         Method::Ris { .. } | Method::Restir(_) => {
-            if matches!(&s.method, Method::Restir(r) if r.light_tiles) {
+            if s.uses_light_tiles() {
                 steps.push(Step::dispatch(&passes::LIGHT_TILES, &[]));
             }
             steps.push(Step::dispatch(

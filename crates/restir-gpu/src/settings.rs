@@ -270,6 +270,10 @@ pub struct RenderSettings {
     /// Which halves of next-event estimation `nee`'s pixels and the path tracer's vertices
     /// take: the light sample, the BSDF sample, or both combined by MIS.
     pub nee_strategy: NeeStrategy,
+    /// How lights are picked for a shading point: by power alone, or from the light BVH for
+    /// the point (nee's light sample, RIS and ReSTIR candidates, the path tracer's NEE, and
+    /// the light pdf in the MIS weights of BSDF samples).
+    pub light_sampler: LightSampler,
     /// Test only: Russian roulette without dividing by the survival probability.
     #[cfg(feature = "testing")]
     #[serde(skip)]
@@ -279,6 +283,42 @@ pub struct RenderSettings {
     #[cfg(feature = "testing")]
     #[serde(skip)]
     pub planted_short_shadow_rays: bool,
+}
+
+/// How a shading point picks a light (docs/DESIGN.md, "Light sampling").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LightSampler {
+    /// The alias table over emitted power: the same pmf everywhere, two uniforms a sample.
+    #[default]
+    Power,
+    /// The light BVH (Conty Estevez and Kulla 2018, as pbrt-v4): each light with probability
+    /// by its bounds' importance for the point's position and normal, built over the emitters
+    /// on the first render that uses it. Light tiles, presampled for a whole block, stay
+    /// off with it.
+    Bvh,
+}
+
+impl LightSampler {
+    pub fn name(self) -> &'static str {
+        match self {
+            LightSampler::Power => "power",
+            LightSampler::Bvh => "bvh",
+        }
+    }
+}
+
+impl std::str::FromStr for LightSampler {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "power" => Ok(LightSampler::Power),
+            "bvh" => Ok(LightSampler::Bvh),
+            _ => Err(format!(
+                "unknown light sampler `{s}`: expected power or bvh"
+            )),
+        }
+    }
 }
 
 /// The halves of next-event estimation (docs/DESIGN.md, "NEE"). Each alone is unbiased for
@@ -342,6 +382,7 @@ impl Default for RenderSettings {
             max_depth: 1,
             rr_start: DEFAULT_RR_START,
             nee_strategy: NeeStrategy::Mis,
+            light_sampler: LightSampler::default(),
             #[cfg(feature = "testing")]
             planted_rr_bias: false,
             #[cfg(feature = "testing")]
@@ -442,6 +483,13 @@ impl RenderSettings {
             (r.radius.ceil().min(1e6) as u32)
                 .saturating_mul(r.spatial_passes + r.reuse_iterations as u32)
         })
+    }
+
+    /// Whether restir's light candidates come from light tiles: asked for, and drawn from the
+    /// power pmf that the tiles presample.
+    pub fn uses_light_tiles(&self) -> bool {
+        self.light_sampler == LightSampler::Power
+            && self.method.restir_settings().is_some_and(|r| r.light_tiles)
     }
 
     /// The restir parameters, mutably (None for nee and ris).
