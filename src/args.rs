@@ -23,10 +23,19 @@ fn render_defaults() -> RenderSettings {
     RenderSettings::default()
 }
 
+/// A flag's state as `--help` says it.
+fn on_off(on: bool) -> &'static str {
+    if on {
+        "on"
+    } else {
+        "off"
+    }
+}
+
 /// Indirect light, shared by `render` and `compare`.
 #[derive(Args, Debug, Clone)]
 pub struct TransportArgs {
-    /// Scattering vertices of a path. 1 (the default) is direct light only. N >= 2 adds
+    /// Scattering vertices of a path. 1 is direct light only. N >= 2 adds
     /// N - 1 bounces of indirect light, path traced with next-event estimation and MIS
     /// against BSDF sampling; the first hit's direct light stays the method's (nee, ris or
     /// restir). Russian roulette ends paths from --rr-start on.
@@ -172,11 +181,22 @@ pub struct EstimatorArgs {
     /// weight, no ray in the reuse, one shadow ray when shading the selected sample).
     #[arg(long, default_value = restir_defaults().visibility.name())]
     pub visibility: Visibility,
-    /// Reuse the previous iteration's reservoirs (restir; off by default).
-    #[arg(long, overrides_with = "no_reuse_iterations")]
+    #[arg(
+        long,
+        overrides_with = "no_reuse_iterations",
+        help = format!(
+            "Reuse the previous iteration's reservoirs (restir) [default: {}]",
+            on_off(restir_defaults().reuse_iterations)
+        )
+    )]
     pub reuse_iterations: bool,
-    /// Do not reuse reservoirs across iterations.
-    #[arg(long)]
+    #[arg(
+        long,
+        help = format!(
+            "Do not reuse reservoirs across iterations{}",
+            if restir_defaults().reuse_iterations { "" } else { " (the default)" }
+        )
+    )]
     pub no_reuse_iterations: bool,
     /// Shading of restir's final reservoirs: inputs (the last reuse pass's expected value over
     /// its selection, sum m_i W_i f V: no colour noise from picking one light, no extra rays)
@@ -305,8 +325,8 @@ pub struct RenderArgs {
 /// The scene's acceleration structure.
 #[derive(Args, Debug, Clone, Copy)]
 pub struct BvhArgs {
-    /// BVH layout the GPU traverses: cwbvh (compressed 8-wide, the default: faster on
-    /// lavapipe, see `restir bench-rays`) or bvh2 (binary).
+    /// BVH layout the GPU traverses: cwbvh (compressed 8-wide: faster on lavapipe, see
+    /// `restir bench-rays`) or bvh2 (binary).
     #[arg(long = "bvh", default_value_t = BvhLayout::default())]
     pub layout: BvhLayout,
 }

@@ -130,11 +130,12 @@ impl RestirSettings {
 
 /// The defaults are the unbiased configuration with the lowest relMSE at equal time (2 s,
 /// 256 x 256, lavapipe on 2 cores) over the bundled many-light scenes, the stage and the
-/// city, from the search in the README ("Choosing the defaults"): 8 candidates, one spatial
-/// pass of 4 neighbours, pairwise MIS, no reuse across iterations, visibility only in the
-/// shading of the selected sample, light candidates from presampled light tiles (which
-/// halve initial_ris's cost on lavapipe). On a CPU rasteriser a shadow ray costs about a third of a
-/// frame of nee, so the modes that trace rays in the reuse lose there.
+/// city, from the search in docs/MEASUREMENTS.md ("Equal time, and how the defaults were
+/// chosen"): 8 candidates, one spatial pass of 4 neighbours, pairwise MIS, no reuse across
+/// iterations, visibility only in the shading of the selected sample, light candidates from
+/// presampled light tiles (which halve initial_ris's cost on lavapipe). On a CPU rasteriser a
+/// shadow ray costs about a third of a frame of nee, so the modes that trace rays in the
+/// reuse lose there.
 impl Default for RestirSettings {
     fn default() -> Self {
         Self {
