@@ -1,22 +1,21 @@
-//! The README says what the parser does: every default its usage block (and the full one of
-//! docs/USAGE.md) states is clap's, every option and subcommand it names exists, and its first
-//! two commands are the set-up: a render of the bundled scene, and the test command that
-//! `.ci/run` runs.
+//! Every default that README.md's usage block (and docs/USAGE.md's full one) states is
+//! clap's, every option and subcommand it names exists, and the README's first two commands
+//! are the set-up: a render of the bundled scene, and the test command that `.ci/run` runs.
 //!
-//! The usage block is the first fenced block after the `## Usage` heading (docs/USAGE.md:
-//! after `## The commands in full`), one line per subcommand or option:
+//! A usage block is the first fenced block after its heading, one line per subcommand or
+//! option:
 //! - `restir SUBCOMMAND ...` (unindented) starts a subcommand; a `[default: X]` on it is the
-//!   default of the subcommand's positional argument that has one;
-//! - `  -o, --name VALUE  text  [default: X]` or `  --name ...` (indented, starting with `-`)
-//!   is an option of that subcommand; `--[no-]name` is a pair of flags whose default is `on`
-//!   or `off` as `restir render` with neither behaves (and as `--name`'s help says);
+//!   default of its positional argument;
+//! - `  -o, --name VALUE  text  [default: X]` (indented, starting with `-`) is an option of
+//!   that subcommand. `--[no-]name` is a pair of flags, whose default is `on` or `off` as
+//!   `restir render` with neither behaves (and as `--name`'s help says);
 //! - any other indented line continues the description above it.
 //!
-//! An option that takes a value and has a clap default must state it, and an option without
-//! one must not state any.
+//! An option with a clap default must state it; one without must not state any. A flag may
+//! say `[default: off]`.
 
 use clap::{Arg, ArgAction, Command, CommandFactory, Parser};
-use restir::cli::Cli;
+use restir::cli::{Cli, Command as Sub};
 
 const README: &str = include_str!("../README.md");
 const USAGE: &str = include_str!("../docs/USAGE.md");
@@ -25,59 +24,55 @@ const CI: &str = include_str!("../.ci/run");
 /// The lines of the first fenced block after the line `heading`.
 fn block_after<'a>(text: &'a str, heading: &str) -> Result<Vec<&'a str>, String> {
     let mut lines = text.lines().skip_while(|l| l.trim_end() != heading);
-    if lines.next().is_none() {
-        return Err(format!("no heading `{heading}`"));
-    }
+    lines.next().ok_or(format!("no heading `{heading}`"))?;
     let mut lines = lines.skip_while(|l| !l.starts_with("```"));
-    if lines.next().is_none() {
-        return Err(format!("no fenced block after `{heading}`"));
-    }
-    let block: Vec<&str> = lines.take_while(|l| !l.starts_with("```")).collect();
-    Ok(block)
+    lines
+        .next()
+        .ok_or(format!("no fenced block after `{heading}`"))?;
+    Ok(lines.take_while(|l| !l.starts_with("```")).collect())
 }
 
 /// The `X` of a line's `[default: X]`.
 fn stated_default(line: &str) -> Option<&str> {
     let start = line.rfind("[default: ")? + "[default: ".len();
-    let end = start + line[start..].find(']')?;
-    Some(&line[start..end])
+    Some(&line[start..start + line[start..].find(']')?])
 }
 
 /// clap's default of `arg`, its values joined by commas.
 fn clap_default(arg: &Arg) -> Option<String> {
-    let values = arg.get_default_values();
-    (!values.is_empty()).then(|| {
-        values
-            .iter()
-            .map(|v| v.to_string_lossy())
-            .collect::<Vec<_>>()
-            .join(",")
-    })
+    let values: Vec<_> = arg
+        .get_default_values()
+        .iter()
+        .map(|v| v.to_string_lossy())
+        .collect();
+    (!values.is_empty()).then(|| values.join(","))
 }
 
-/// `restir render ARGS...`'s settings, as text to compare.
-fn render_settings(args: &[&str]) -> Result<String, String> {
-    let argv = ["restir", "render"].iter().chain(args);
-    let cli = Cli::try_parse_from(argv).map_err(|e| e.to_string())?;
-    match cli.command {
-        restir::cli::Command::Render(r) => r
-            .settings()
-            .map(|s| format!("{s:?}"))
-            .map_err(|e| e.to_string()),
-        _ => unreachable!("parsed as render"),
-    }
-}
-
-/// What `restir render` does with neither `--name` nor `--no-name`: `on` or `off`.
+/// What `restir render` does with neither `--NAME` nor `--no-NAME`: `on` or `off`.
 fn pair_default(name: &str) -> Result<&'static str, String> {
-    let neither = render_settings(&[])?;
-    let on = render_settings(&[&format!("--{name}")])?;
-    let off = render_settings(&[&format!("--no-{name}")])?;
-    match (neither == on, neither == off) {
+    let settings = |flag: Option<String>| {
+        let argv = ["restir".to_string(), "render".to_string()]
+            .into_iter()
+            .chain(flag);
+        match Cli::try_parse_from(argv)
+            .map_err(|e| e.to_string())?
+            .command
+        {
+            Sub::Render(r) => r
+                .settings()
+                .map(|s| format!("{s:?}"))
+                .map_err(|e| e.to_string()),
+            _ => unreachable!("parsed as render"),
+        }
+    };
+    let neither = settings(None)?;
+    let on = neither == settings(Some(format!("--{name}")))?;
+    let off = neither == settings(Some(format!("--no-{name}")))?;
+    match (on, off) {
         (true, false) => Ok("on"),
         (false, true) => Ok("off"),
         _ => Err(format!(
-            "--[no-]{name}: the pair does not switch one setting on and off"
+            "--[no-]{name} does not switch one setting on and off"
         )),
     }
 }
@@ -85,105 +80,74 @@ fn pair_default(name: &str) -> Result<&'static str, String> {
 /// Checks one option line of `sub`; returns whether it stated a default.
 fn check_option(sub: &Command, line: &str) -> Result<bool, String> {
     let name = sub.get_name();
-    let mut rest = line.trim_start();
-    let mut short = None;
-    let bytes = rest.as_bytes();
-    if bytes.len() >= 3 && bytes[0] == b'-' && bytes[1] != b'-' && bytes[2] == b',' {
-        short = Some(bytes[1] as char);
-        rest = rest[3..].trim_start();
+    let mut words = line.split_whitespace();
+    let mut word = words.next().unwrap_or("");
+    let short = word.strip_prefix('-').and_then(|s| s.strip_suffix(','));
+    if short.is_some() {
+        word = words.next().unwrap_or("");
     }
-    let token = rest.split_whitespace().next().unwrap_or("");
-    let Some(long) = token.strip_prefix("--") else {
-        return Err(format!("{name}: `{token}` is not an option (--name)"));
-    };
-    let long = long.split('=').next().unwrap();
+    let long = word
+        .strip_prefix("--")
+        .ok_or(format!("{name}: `{word}` is not an option (--name)"))?;
     let find = |long: &str| {
         sub.get_arguments()
             .find(|a| a.get_long() == Some(long))
-            .ok_or_else(|| format!("{name}: clap has no option --{long}"))
+            .ok_or(format!("{name}: clap has no option --{long}"))
     };
     let stated = stated_default(line);
-    if let Some(pair) = long.strip_prefix("[no-]") {
-        for long in [pair.to_string(), format!("no-{pair}")] {
-            let arg = find(&long)?;
-            if arg.get_action().takes_values() {
-                return Err(format!(
-                    "{name}: --{long} takes a value, not a flag of a pair"
-                ));
-            }
-        }
-        if name != "render" {
-            return Err(format!(
-                "{name}: --[no-]{pair} pairs are checked for render only"
-            ));
+    let actual = if let Some(pair) = long.strip_prefix("[no-]") {
+        let (on, off) = (find(pair)?, find(&format!("no-{pair}"))?);
+        if name != "render" || on.get_action().takes_values() || off.get_action().takes_values() {
+            return Err(format!("{name}: --{long} is not a pair of render's flags"));
         }
         let actual = pair_default(pair)?;
-        // --help says it too (clap prints no default for a flag).
-        let help = find(pair)?
-            .get_help()
-            .map(|h| h.to_string())
-            .unwrap_or_default();
+        let help = on.get_help().map(|h| h.to_string()).unwrap_or_default();
         if !help.contains(&format!("[default: {actual}]")) {
             return Err(format!(
                 "{name}: --{pair}'s help does not say [default: {actual}]"
             ));
         }
-        return match stated {
-            Some(s) if s == actual => Ok(true),
-            Some(s) => Err(format!(
-                "{name}: --[no-]{pair}: the text says [default: {s}], restir does `{actual}`"
-            )),
-            None => Err(format!(
-                "{name}: --[no-]{pair}: state its default ({actual})"
-            )),
-        };
-    }
-    let arg = find(long)?;
-    if let Some(c) = short {
-        if arg.get_short() != Some(c) {
-            return Err(format!("{name}: --{long} has no short form -{c}"));
+        Some(actual.to_string())
+    } else {
+        let arg = find(long)?;
+        if short.is_some_and(|c| arg.get_short().map(String::from).as_deref() != Some(c)) {
+            return Err(format!(
+                "{name}: --{long} has no short form -{}",
+                short.unwrap()
+            ));
         }
-    }
-    if !arg.get_action().takes_values() {
-        // A flag: clap's default is false; the text may say off.
-        let actual = match arg.get_action() {
-            ArgAction::SetTrue => "off",
-            ArgAction::SetFalse => "on",
-            _ => return Ok(false),
-        };
-        return match stated {
-            None => Ok(false),
-            Some(s) if s == actual => Ok(true),
-            Some(s) => Err(format!("{name}: --{long}: [default: {s}], clap: {actual}")),
-        };
-    }
-    match (stated, clap_default(arg)) {
-        (Some(s), Some(c)) if s == c => Ok(true),
-        (Some(s), Some(c)) => Err(format!("{name}: --{long}: [default: {s}], clap: {c}")),
-        (Some(s), None) => Err(format!(
-            "{name}: --{long}: [default: {s}], but clap has no default"
-        )),
-        (None, Some(c)) => Err(format!("{name}: --{long}: state its default ({c})")),
+        match arg.get_action() {
+            ArgAction::SetTrue | ArgAction::SetFalse if stated.is_none() => None,
+            ArgAction::SetTrue => Some("off".to_string()),
+            ArgAction::SetFalse => Some("on".to_string()),
+            _ => clap_default(arg),
+        }
+    };
+    match (stated, actual) {
+        (Some(s), Some(a)) if s == a => Ok(true),
+        (Some(s), Some(a)) => Err(format!("{name}: --{long}: [default: {s}], restir's: {a}")),
+        (Some(s), None) => Err(format!("{name}: --{long}: [default: {s}], but it has none")),
+        (None, Some(a)) => Err(format!("{name}: --{long}: state its default ({a})")),
         (None, None) => Ok(false),
     }
 }
 
 /// Checks a subcommand line's stated default against its positional argument's.
-fn check_subcommand_default(sub: &Command, line: &str) -> Result<bool, String> {
+fn check_subcommand(sub: &Command, line: &str) -> Result<bool, String> {
     let Some(stated) = stated_default(line) else {
         return Ok(false);
     };
     let name = sub.get_name();
-    let positional: Vec<String> = sub
+    match &sub
         .get_positionals()
         .filter_map(clap_default)
-        .collect::<Vec<_>>();
-    match &positional[..] {
+        .collect::<Vec<_>>()[..]
+    {
         [c] if c == stated => Ok(true),
-        [c] => Err(format!("{name}: [default: {stated}], clap: {c}")),
-        _ => Err(format!(
-            "{name}: [default: {stated}], but it has {} positional defaults",
-            positional.len()
+        [c] => Err(format!("{name}: [default: {stated}], restir's: {c}")),
+        p => Err(format!(
+            "{name}: [default: {stated}], but {} positional defaults",
+            p.len()
         )),
     }
 }
@@ -196,31 +160,21 @@ fn check_usage(text: &str, heading: &str) -> (Vec<String>, usize) {
         Ok(lines) => lines,
         Err(e) => return (vec![e], 0),
     };
-    let mut errors = Vec::new();
-    let mut defaults = 0;
+    let (mut errors, mut defaults) = (Vec::new(), 0);
     let mut sub: Option<&Command> = None;
     for line in lines {
         let result = if let Some(rest) = line.strip_prefix("restir ") {
             let name = rest.split_whitespace().next().unwrap_or("");
-            match cli.find_subcommand(name) {
-                Some(s) => {
-                    sub = Some(s);
-                    check_subcommand_default(s, line)
-                }
-                None => {
-                    sub = None;
-                    Err(format!("restir has no subcommand `{name}`"))
-                }
-            }
+            sub = cli.find_subcommand(name);
+            sub.ok_or(format!("restir has no subcommand `{name}`"))
+                .and_then(|s| check_subcommand(s, line))
         } else if line.trim().is_empty() {
             Ok(false)
         } else if !line.starts_with(' ') {
             Err(format!("not a `restir SUBCOMMAND` line: `{line}`"))
         } else if line.trim_start().starts_with('-') {
-            match sub {
-                Some(s) => check_option(s, line),
-                None => Err(format!("an option outside a subcommand: `{line}`")),
-            }
+            sub.ok_or(format!("an option outside a subcommand: `{line}`"))
+                .and_then(|s| check_option(s, line))
         } else {
             Ok(false)
         };
@@ -240,7 +194,7 @@ fn readme_usage_states_claps_defaults() {
         "README.md's usage block:\n{}",
         errors.join("\n")
     );
-    // The main render options are there (a block whose format changed would check nothing).
+    // A block whose format changed would check nothing.
     assert!(defaults >= 25, "only {defaults} defaults found");
 }
 
@@ -255,133 +209,90 @@ fn full_usage_states_claps_defaults() {
     assert!(defaults >= 40, "only {defaults} defaults found");
 }
 
-/// README.md with `from` replaced by `to` (which must be there once).
-fn planted(from: &str, to: &str) -> String {
-    assert_eq!(
-        README.matches(from).count(),
-        1,
-        "`{from}` once in README.md"
-    );
-    README.replacen(from, to, 1)
-}
-
 #[test]
 fn a_wrong_or_unknown_option_in_the_readme_fails() {
-    let failing = |text: String, expect: &str| {
-        let (errors, _) = check_usage(&text, "## Usage");
+    // README.md with its one `from` replaced by `to` must give an error containing `expect`.
+    let planted = |from: &str, to: &str, expect: &str| {
+        assert_eq!(
+            README.matches(from).count(),
+            1,
+            "`{from}` once in README.md"
+        );
+        let (errors, _) = check_usage(&README.replacen(from, to, 1), "## Usage");
         assert!(
             errors.iter().any(|e| e.contains(expect)),
-            "expected an error with `{expect}`, got {errors:?}"
+            "`{to}`: expected an error with `{expect}`, got {errors:?}"
         );
     };
     let line = |name: &str| {
-        README
-            .lines()
-            .find(|l| l.trim_start().starts_with(&format!("--{name} ")))
+        let start = format!("--{name} ");
+        let found = README.lines().find(|l| l.trim_start().starts_with(&start));
+        found
             .unwrap_or_else(|| panic!("--{name} in README.md"))
             .to_string()
     };
     // A wrong default, of a number, an enum and a float.
     let candidates = line("candidates");
-    failing(
-        planted(
-            &candidates,
-            &candidates.replace("[default: 8]", "[default: 32]"),
-        ),
-        "--candidates: [default: 32], clap: 8",
+    let wrong = candidates.replace("[default: 8]", "[default: 32]");
+    planted(
+        &candidates,
+        &wrong,
+        "--candidates: [default: 32], restir's: 8",
     );
     let shading = line("shading");
-    failing(
-        planted(&shading, &shading.replace("selected]", "inputs]")),
-        "--shading: [default: inputs], clap: selected",
+    let wrong = shading.replace("[default: selected]", "[default: inputs]");
+    planted(
+        &shading,
+        &wrong,
+        "--shading: [default: inputs], restir's: selected",
     );
     let radius = line("radius");
-    failing(
-        planted(&radius, &radius.replace("[default: 30]", "[default: 30.5]")),
-        "--radius",
-    );
+    let wrong = radius.replace("[default: 30]", "[default: 30.5]");
+    planted(&radius, &wrong, "--radius: [default: 30.5], restir's: 30");
     // The pair's default is what restir does.
     let reuse = line("[no-]reuse-iterations");
-    failing(
-        planted(&reuse, &reuse.replace("[default: off]", "[default: on]")),
-        "the text says [default: on], restir does `off`",
-    );
+    let wrong = reuse.replace("[default: off]", "[default: on]");
+    planted(&reuse, &wrong, "[default: on], restir's: off");
     // A default left out, and one stated where clap has none.
-    failing(
-        planted(&candidates, "  --candidates N"),
-        "state its default (8)",
-    );
+    planted(&candidates, "  --candidates N", "state its default (8)");
     let png = line("png");
-    failing(
-        planted(&png, &format!("{png} [default: out.png]")),
-        "--png: [default: out.png], but clap has no default",
-    );
-    // An option or a subcommand clap does not have.
-    failing(
-        planted(&candidates, &format!("{candidates}\n  --candidate-count N")),
-        "clap has no option --candidate-count",
-    );
-    failing(
-        planted(&candidates, &format!("{candidates}\n  -c, --candidates N")),
-        "has no short form -c",
-    );
-    failing(
-        planted("restir merge ", "restir join "),
-        "no subcommand `join`",
-    );
+    let wrong = format!("{png} [default: out.png]");
+    planted(&png, &wrong, "--png: [default: out.png], but it has none");
+    // An option, a short form or a subcommand clap does not have.
+    let extra = format!("{candidates}\n  --candidate-count N");
+    planted(&candidates, &extra, "clap has no option --candidate-count");
+    let extra = format!("{candidates}\n  -c, --candidates N");
+    planted(&candidates, &extra, "has no short form -c");
+    planted("restir merge ", "restir join ", "no subcommand `join`");
     // A positional default.
-    failing(
-        planted("[default: assets]", "[default: scenes]"),
-        "generate-assets: [default: scenes], clap: assets",
-    );
-}
-
-/// The fenced blocks of `text`, each as its lines, with the line number of its opening fence.
-fn fenced_blocks(text: &str) -> Vec<(usize, Vec<&str>)> {
-    let mut blocks = Vec::new();
-    let mut open: Option<(usize, Vec<&str>)> = None;
-    for (i, line) in text.lines().enumerate() {
-        match (&mut open, line.starts_with("```")) {
-            (None, true) => open = Some((i, Vec::new())),
-            (Some(_), true) => blocks.push(open.take().unwrap()),
-            (Some((_, lines)), false) => lines.push(line),
-            (None, false) => {}
-        }
-    }
-    blocks
+    let expect = "generate-assets: [default: scenes], restir's: assets";
+    planted("[default: assets]", "[default: scenes]", expect);
 }
 
 #[test]
 fn readme_starts_with_the_two_set_up_commands() {
-    let blocks = fenced_blocks(README);
-    let usage = README
-        .lines()
-        .position(|l| l == "## Usage")
-        .expect("a ## Usage section");
-    let [(render_at, render), (test_at, test), ..] = &blocks[..] else {
-        panic!("README.md has fewer than two fenced blocks");
+    let top = &README[..README.find("\n## Usage\n").expect("a ## Usage section")];
+    // The contents of the fenced blocks before the usage, without their ```sh line.
+    let blocks: Vec<&str> = top.split("```").skip(1).step_by(2).collect();
+    let [render, test, ..] = blocks[..]
+        .iter()
+        .map(|b| b.split_once('\n').unwrap().1.trim_end())
+        .collect::<Vec<_>>()[..]
+    else {
+        panic!("README.md has fewer than two fenced blocks before its usage");
     };
-    assert!(
-        *render_at < usage && *test_at < usage,
-        "the two commands come first"
-    );
-    let [render] = render[..] else {
-        panic!("the render command is one line: {render:?}");
-    };
-    let [test] = test[..] else {
-        panic!("the test command is one line: {test:?}");
-    };
+    for command in [render, test] {
+        assert!(!command.contains('\n'), "a command of one line: {command}");
+    }
 
     // 1. The software Vulkan driver where none is installed, then a render of the bundled
     //    scene to an EXR that restir's parser accepts.
     let args = render
         .strip_prefix("scripts/ensure-vulkan.sh && cargo run -- ")
         .unwrap_or_else(|| panic!("the render command: {render}"));
-    let argv: Vec<&str> = std::iter::once("restir")
-        .chain(args.split_whitespace())
-        .collect();
-    let cli = Cli::try_parse_from(&argv).unwrap_or_else(|e| panic!("{render}: {e}"));
-    let restir::cli::Command::Render(r) = cli.command else {
+    let argv = std::iter::once("restir").chain(args.split_whitespace());
+    let cli = Cli::try_parse_from(argv).unwrap_or_else(|e| panic!("{render}: {e}"));
+    let Sub::Render(r) = cli.command else {
         panic!("the first command renders: {render}");
     };
     assert!(r.scene.is_none(), "it renders the bundled scene");
@@ -393,10 +304,8 @@ fn readme_starts_with_the_two_set_up_commands() {
         test.starts_with("scripts/ensure-vulkan.sh && ") && test.contains("cargo test --workspace"),
         "the test command: {test}"
     );
-    let ci = CI
-        .lines()
-        .find_map(|l| l.strip_prefix(test))
-        .unwrap_or_else(|| panic!(".ci/run does not run the README's test command `{test}`"));
+    let ci = CI.lines().find_map(|l| l.strip_prefix(test));
+    let ci = ci.unwrap_or_else(|| panic!(".ci/run does not run the README's `{test}`"));
     assert!(
         ci.split_whitespace().all(|a| a == "--locked"),
         ".ci/run adds `{ci}` to the README's test command"
@@ -404,23 +313,21 @@ fn readme_starts_with_the_two_set_up_commands() {
 
     // The scripts they run exist and are executable.
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    for command in [render, test] {
-        for script in command
-            .split_whitespace()
-            .filter(|w| w.starts_with("scripts/"))
+    for script in [render, test]
+        .iter()
+        .flat_map(|c| c.split_whitespace())
+        .filter(|w| w.starts_with("scripts/"))
+    {
+        let meta = std::fs::metadata(root.join(script)).unwrap_or_else(|e| panic!("{script}: {e}"));
+        #[cfg(unix)]
         {
-            let meta =
-                std::fs::metadata(root.join(script)).unwrap_or_else(|e| panic!("{script}: {e}"));
-            #[cfg(unix)]
-            {
-                use std::os::unix::fs::PermissionsExt;
-                assert!(
-                    meta.permissions().mode() & 0o111 != 0,
-                    "{script} is executable"
-                );
-            }
-            #[cfg(not(unix))]
-            let _ = meta;
+            use std::os::unix::fs::PermissionsExt;
+            assert!(
+                meta.permissions().mode() & 0o111 != 0,
+                "{script} is executable"
+            );
         }
+        #[cfg(not(unix))]
+        let _ = meta;
     }
 }
