@@ -29,6 +29,8 @@ struct Stats<'a> {
     rays_per_pixel_iteration: RaysPerPixel,
     bvh: BvhStats,
     adapter: String,
+    /// The persistent pipeline cache's file and what was loaded and saved (null when off).
+    pipeline_cache: Option<restir_gpu::pipeline_cache::CacheReport>,
     triangles: u32,
     lights: u32,
     /// Pixels of the image with a NaN or infinite channel (0 unless something is wrong).
@@ -59,6 +61,9 @@ struct Seconds {
     load: f64,
     bvh_build: f64,
     gpu_setup: f64,
+    /// Creating (and compiling in the driver) the pipelines, before `render` and the time
+    /// budget start; small when they come from the pipeline cache.
+    compile: f64,
     render: f64,
     write: f64,
 }
@@ -233,12 +238,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
         None => String::new(),
     };
     eprintln!(
-        "rendered {} iterations of {}x{}{region} with {} in {:.2} s on {} -> {}",
+        "rendered {} iterations of {}x{}{region} with {} in {:.2} s (after {:.2} s of \
+         pipeline compiles) on {} -> {}",
         out.iterations,
         out.width,
         out.height,
         settings.method.name(),
         out.render_seconds,
+        out.compile_seconds,
         ctx.adapter_info.name,
         args.output.display()
     );
@@ -249,6 +256,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
                 load: load_s,
                 bvh_build: renderer.scene.bvh.build_seconds,
                 gpu_setup: setup_s,
+                compile: out.compile_seconds,
                 render: out.render_seconds,
                 write: write_s,
             },
@@ -275,6 +283,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
                 }
             },
             adapter: ctx.adapter_description(),
+            pipeline_cache: ctx.pipeline_cache.as_ref().map(|c| c.report()),
             triangles: renderer.scene.triangle_count,
             lights: renderer.scene.light_count,
             non_finite_pixels: out

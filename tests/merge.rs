@@ -55,6 +55,7 @@ fn synthetic(width: u32, height: u32, iterations: u32) -> RenderOutput {
         rays: RayCounts::default(),
         gpu_ms: BTreeMap::new(),
         render_seconds: 0.0,
+        compile_seconds: 0.0,
         tiles: None,
         pixel_iterations: 0,
     }

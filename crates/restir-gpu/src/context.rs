@@ -4,6 +4,8 @@
 
 use thiserror::Error;
 
+use crate::pipeline_cache::{self, PipelineCache};
+
 #[derive(Debug, Error)]
 pub enum GpuError {
     #[error(
@@ -96,6 +98,9 @@ pub struct GpuContext {
     pub limits: wgpu::Limits,
     /// Timestamp queries inside and between passes are available.
     pub timestamps: bool,
+    /// The persistent pipeline cache ([`crate::pipeline_cache`]); None where it is off or
+    /// the adapter keeps none.
+    pub pipeline_cache: Option<PipelineCache>,
 }
 
 impl GpuContext {
@@ -127,8 +132,12 @@ impl GpuContext {
                 .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
         };
         let adapter_info = adapter.get_info();
-        let wanted =
+        let cache_dir = pipeline_cache::cache_dir();
+        let mut wanted =
             wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS;
+        if cache_dir.is_some() {
+            wanted |= wgpu::Features::PIPELINE_CACHE;
+        }
         let features = adapter.features() & wanted;
         let limits = adapter.limits();
         let (device, queue) = adapter
@@ -145,7 +154,11 @@ impl GpuContext {
                 adapter: adapter_info.name.clone(),
                 source,
             })?;
+        let pipeline_cache = cache_dir
+            .filter(|_| features.contains(wgpu::Features::PIPELINE_CACHE))
+            .and_then(|dir| PipelineCache::open(&device, &adapter_info, &dir));
         Ok(Self {
+            pipeline_cache,
             device,
             queue,
             limits,
@@ -161,6 +174,19 @@ impl GpuContext {
             "{} ({:?}, {:?}, {} {})",
             i.name, i.backend, i.device_type, i.driver, i.driver_info
         )
+    }
+
+    /// The pipeline cache to create pipelines with (None: none).
+    pub fn pipeline_cache(&self) -> Option<&wgpu::PipelineCache> {
+        self.pipeline_cache.as_ref().map(|c| c.get())
+    }
+
+    /// Saves the pipeline cache if pipelines were created since the last save (a failure is
+    /// a warning, never an error).
+    pub fn save_pipeline_cache(&self) {
+        if let Some(c) = &self.pipeline_cache {
+            c.save();
+        }
     }
 
     /// The most bytes one storage binding may hold.

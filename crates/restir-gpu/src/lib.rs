@@ -10,6 +10,8 @@ pub mod kernel;
 pub mod layout;
 pub mod passes;
 pub mod pipeline;
+pub mod pipeline_cache;
+pub mod pipelines;
 pub mod raytrace;
 pub mod reflect;
 pub mod renderer;

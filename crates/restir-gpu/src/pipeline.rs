@@ -5,7 +5,7 @@
 
 use crate::{
     constants::Specialization,
-    context::GpuError,
+    context::{GpuContext, GpuError},
     reflect::{self, Binding, BindingKind, EntryPoint},
     shaders,
 };
@@ -102,7 +102,7 @@ impl Pipeline {
     /// pipeline. `dynamic(name)` says which uniform bindings take a per-dispatch offset.
     /// Bounds checks stay on (a BVH bug must not become a lost device).
     pub fn new(
-        device: &wgpu::Device,
+        ctx: &GpuContext,
         label: &str,
         source: &str,
         entry: &str,
@@ -110,17 +110,19 @@ impl Pipeline {
         dynamic: &dyn Fn(&str) -> bool,
     ) -> Result<Self, GpuError> {
         let wgsl = shaders::compose_specialized(label, source, spec)?;
-        Self::from_wgsl(device, label, wgsl, entry, dynamic)
+        Self::from_wgsl(ctx, label, wgsl, entry, dynamic)
     }
 
-    /// A pipeline of already composed WGSL.
+    /// A pipeline of already composed WGSL, created through the context's pipeline cache
+    /// (which the caller saves, [`GpuContext::save_pipeline_cache`]).
     pub fn from_wgsl(
-        device: &wgpu::Device,
+        ctx: &GpuContext,
         label: &str,
         wgsl: String,
         entry: &str,
         dynamic: &dyn Fn(&str) -> bool,
     ) -> Result<Self, GpuError> {
+        let device = &ctx.device;
         let (module, info) = shaders::validate(label, &wgsl)?;
         let reflected = reflect::reflect(label, &module, &info, entry)?;
         let groups = reflected.group_count();
@@ -164,7 +166,7 @@ impl Pipeline {
             module: &module,
             entry_point: Some(entry),
             compilation_options: Default::default(),
-            cache: None,
+            cache: ctx.pipeline_cache(),
         });
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Validation {

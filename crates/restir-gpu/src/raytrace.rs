@@ -134,7 +134,7 @@ impl RayTracer {
     fn prepare(&mut self, query: Query, workgroup: [u32; 2]) -> Result<(), GpuError> {
         if !self.pipelines.contains_key(&(query, workgroup)) {
             let pipeline = Pipeline::new(
-                &self.host.ctx.device,
+                &self.host.ctx,
                 "trace_rays",
                 &source(workgroup),
                 query.entry(),
@@ -145,6 +145,7 @@ impl RayTracer {
                 },
                 &dynamic_uniform,
             )?;
+            self.host.ctx.save_pipeline_cache();
             self.pipelines.insert((query, workgroup), pipeline);
         }
         Ok(())

@@ -12,7 +12,8 @@ use crate::{
     frame::{Frame, MAX_BATCH},
     layout::{Accumulator, FrameUniforms, Status},
     passes::{self, Dispatch, Pass},
-    pipeline::{BindGroups, Pipeline},
+    pipeline::BindGroups,
+    pipelines::Pipelines,
     scene_buffers::SceneBuffers,
     schedule::{self, Res, Step},
     settings::{Method, NeeStrategy, RenderSettings, Shading, Visibility},
@@ -52,6 +53,10 @@ pub struct RenderOutput {
     /// GPU milliseconds per pass, summed over iterations (empty without timestamp queries).
     pub gpu_ms: BTreeMap<String, f64>,
     pub render_seconds: f64,
+    /// Wall seconds of creating (and having the driver compile) the pipelines this render
+    /// needs and its bind groups, before `render_seconds` and the time budget start: small
+    /// where an earlier render of the renderer, or the driver's cache, had them.
+    pub compile_seconds: f64,
     /// How the region was cut into tiles (None before rendering).
     pub tiles: Option<TilePlan>,
     /// Pixels traced times iterations, over all tiles with their aprons: what the ray counts
@@ -78,6 +83,7 @@ impl RenderOutput {
             rays: RayCounts::default(),
             gpu_ms: BTreeMap::new(),
             render_seconds: 0.0,
+            compile_seconds: 0.0,
             tiles: None,
             pixel_iterations: 0,
         }
@@ -118,37 +124,6 @@ pub struct Progress {
 /// Whether `name` is a uniform binding bound at a per-iteration dynamic offset.
 pub fn dynamic_uniform(name: &str) -> bool {
     schedule::default_resource(name) == Some(Res::FrameUniforms)
-}
-
-/// The pipelines compiled so far, one per pass and specialization, each compiled at its first
-/// use.
-#[derive(Default)]
-pub struct Pipelines(BTreeMap<(&'static str, Specialization), Pipeline>);
-
-impl Pipelines {
-    pub fn get_or_create(
-        &mut self,
-        device: &wgpu::Device,
-        pass: &'static Pass,
-        spec: Specialization,
-    ) -> Result<&Pipeline, GpuError> {
-        use std::collections::btree_map::Entry;
-        Ok(match self.0.entry((pass.name, spec)) {
-            Entry::Occupied(e) => e.into_mut(),
-            Entry::Vacant(e) => e.insert(Pipeline::new(
-                device,
-                pass.name,
-                pass.source,
-                passes::ENTRY_POINT,
-                &spec,
-                &dynamic_uniform,
-            )?),
-        })
-    }
-
-    fn get(&self, key: &(&'static str, Specialization)) -> &Pipeline {
-        &self.0[key]
-    }
 }
 
 /// A step ready to record: its pipeline and bind groups for both G-buffer parities.
@@ -293,14 +268,15 @@ impl Renderer {
         }
     }
 
-    /// The steps of iteration `iteration` with their pipelines and bind groups.
-    fn prepare(&mut self, s: &RenderSettings, iteration: u32) -> Result<Vec<Recorded>, GpuError> {
-        let device = &self.ctx.device;
-        let frame = self.frame.as_ref().expect("the frame is built first");
-        let scene = &self.scene;
+    /// The steps of iteration `iteration`, each dispatch with its pipeline's specialization.
+    fn specialized_steps(
+        &self,
+        s: &RenderSettings,
+        iteration: u32,
+    ) -> Vec<(Step, Option<(&'static Pass, Specialization)>)> {
         let spec = Specialization {
-            bvh: scene.bvh.layout,
-            scene: scene.features,
+            bvh: self.scene.bvh.layout,
+            scene: self.scene.features,
             ..Self::specialization(s, iteration)
         };
         let steps = schedule::schedule(s, iteration);
@@ -311,15 +287,35 @@ impl Renderer {
         };
         let last_reuse = steps.iter().rposition(is_reuse);
         steps
-            .iter()
+            .into_iter()
             .enumerate()
-            .map(|(i, step)| match step {
-                Step::Dispatch { pass, indirect, .. } => {
-                    let mut spec = spec;
-                    if is_reuse(step) && Some(i) != last_reuse {
-                        spec.flags &= !constants::FLAG_SHADE_INPUTS;
+            .map(|(i, step)| {
+                let key = match &step {
+                    Step::Dispatch { pass, .. } => {
+                        let mut spec = spec;
+                        if is_reuse(&step) && Some(i) != last_reuse {
+                            spec.flags &= !constants::FLAG_SHADE_INPUTS;
+                        }
+                        Some((*pass, spec))
                     }
-                    let pipeline = self.pipelines.get_or_create(device, pass, spec)?;
+                    _ => None,
+                };
+                (step, key)
+            })
+            .collect()
+    }
+
+    /// The steps of iteration `iteration` with their pipelines and bind groups.
+    fn prepare(&mut self, s: &RenderSettings, iteration: u32) -> Result<Vec<Recorded>, GpuError> {
+        let steps = self.specialized_steps(s, iteration);
+        let device = &self.ctx.device;
+        let frame = self.frame.as_ref().expect("the frame is built first");
+        let scene = &self.scene;
+        steps
+            .iter()
+            .map(|(step, key)| match (step, key) {
+                (Step::Dispatch { indirect, .. }, Some((pass, spec))) => {
+                    let pipeline = self.pipelines.get_or_create(&self.ctx, pass, *spec)?;
                     let groups = |parity: usize| {
                         pipeline.bind_groups(device, &|name| {
                             let res = step.resource(name)?;
@@ -327,19 +323,45 @@ impl Renderer {
                         })
                     };
                     Ok(Recorded::Dispatch {
-                        key: (pass.name, spec),
+                        key: (pass.name, *spec),
                         groups: [groups(0)?, groups(1)?],
                         dispatch: pass.dispatch,
                         indirect: *indirect,
                     })
                 }
-                Step::Copy { from, to } => Ok(Recorded::Copy {
+                (Step::Copy { from, to }, _) => Ok(Recorded::Copy {
                     from: *from,
                     to: *to,
                 }),
-                Step::Clear(res) => Ok(Recorded::Clear(*res)),
+                (Step::Clear(res), _) => Ok(Recorded::Clear(*res)),
+                (Step::Dispatch { .. }, None) => unreachable!("a dispatch has a pipeline"),
             })
             .collect()
+    }
+
+    /// Dispatches every pipeline of `steps` once over no workgroups: a driver may compile a
+    /// pipeline only at its first dispatch (lavapipe's LLVM does: seconds for a pass, which
+    /// would otherwise be spent inside the time budget), and writes nothing here.
+    fn compile_in_driver(&self, steps: &[&[Recorded]]) -> Result<(), GpuError> {
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("compile"),
+            });
+        for step in steps.iter().flat_map(|s| s.iter()) {
+            if let Recorded::Dispatch { key, groups, .. } = step {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some(key.0),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pipelines.get(key).pipeline);
+                groups[0].set(&mut pass, 0);
+                pass.dispatch_workgroups(0, 0, 0);
+            }
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        self.ctx.wait()
     }
 
     /// Records the steps of one iteration.
@@ -453,9 +475,23 @@ impl Renderer {
                 s.max_depth,
             )?);
         }
-        // The first iteration's steps, and every later one's.
+        // The first iteration's steps, and every later one's: every pipeline the render uses
+        // exists, and is compiled by the driver, before the clock of the time budget starts.
+        let compile_start = Instant::now();
+        let compiled = self.pipelines.len();
+        let keys: Vec<_> = [0, 1]
+            .into_iter()
+            .flat_map(|it| self.specialized_steps(s, it))
+            .filter_map(|(_, key)| key)
+            .collect();
+        self.pipelines.create_all(&self.ctx, &keys)?;
         let first = self.prepare(s, 0)?;
         let later = self.prepare(s, 1)?;
+        if self.pipelines.len() > compiled {
+            self.compile_in_driver(&[&first, &later])?;
+            self.ctx.save_pipeline_cache();
+        }
+        let compile_seconds = compile_start.elapsed().as_secs_f64();
         let mut timer = GpuTimer::new(&self.ctx);
         let mut out = RenderOutput::new(s, region);
         let start = Instant::now();
@@ -488,6 +524,7 @@ impl Renderer {
         }
         out.iterations = iterations;
         out.render_seconds = start.elapsed().as_secs_f64();
+        out.compile_seconds = compile_seconds;
         out.gpu_ms = timer
             .totals_ms
             .iter()

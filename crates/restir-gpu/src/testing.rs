@@ -91,7 +91,8 @@ impl KernelRunner {
                 );
             }
         }
-        let pipeline = Pipeline::from_wgsl(&self.ctx.device, entry, wgsl, entry, &dynamic_uniform)?;
+        let pipeline = Pipeline::from_wgsl(&self.ctx, entry, wgsl, entry, &dynamic_uniform)?;
+        self.ctx.save_pipeline_cache();
         let h = &self.host;
         let input_buffer = h.storage("test_input", input);
         let output = h.output("test_output", (output_len * size_of::<O>()) as u64);
