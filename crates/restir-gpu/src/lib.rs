@@ -11,6 +11,8 @@ pub mod layout;
 pub mod light_bvh;
 pub mod passes;
 pub mod pipeline;
+pub mod pipeline_cache;
+pub mod pipelines;
 pub mod raytrace;
 pub mod reflect;
 pub mod renderer;
