@@ -55,6 +55,11 @@ pub enum Command {
         /// The .gltf to write.
         #[arg(short, long)]
         output: PathBuf,
+        /// A city of about this many emissive quads (1000 to 1,000,000; within a few
+        /// percent), its layout drawn from the seed: a denser window style and as many
+        /// blocks as it needs. Not the same city as the seed's without it.
+        #[arg(long)]
+        emitters: Option<usize>,
     },
 }
 
@@ -72,14 +77,35 @@ pub fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::GenerateTestScene { kind, seed, output } => {
-            let gltf = restir_scene::generate::test_scene(kind, seed).to_gltf_embedded();
+        Command::GenerateTestScene {
+            kind,
+            seed,
+            output,
+            emitters,
+        } => {
+            let gltf = generated_scene(kind, seed, emitters)?.to_gltf_embedded();
             crate::output::write_atomically(&output, |w| {
                 std::io::Write::write_all(w, gltf.as_bytes()).map_err(Into::into)
             })?;
-            eprintln!("wrote {} ({kind}, seed {seed})", output.display());
+            let density = emitters.map_or(String::new(), |n| format!(", ~{n} emitters"));
+            eprintln!("wrote {} ({kind}, seed {seed}{density})", output.display());
             Ok(())
         }
+    }
+}
+
+/// The randomized test scene of `kind` and `seed`; with `emitters`, a city of about that
+/// many emissive quads (an error for the other kinds, or outside the generator's range).
+pub fn generated_scene(
+    kind: restir_scene::generate::TestSceneKind,
+    seed: u64,
+    emitters: Option<usize>,
+) -> Result<restir_scene::generate::GltfBuilder> {
+    use restir_scene::generate::{test_city, test_scene, TestSceneKind};
+    match (kind, emitters) {
+        (_, None) => Ok(test_scene(kind, seed)),
+        (TestSceneKind::City, Some(n)) => Ok(test_city(seed, n)?),
+        (_, Some(_)) => anyhow::bail!("--emitters is for city scenes only, not {kind}"),
     }
 }
 

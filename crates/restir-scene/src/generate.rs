@@ -22,8 +22,8 @@ mod spheres;
 pub use city::{city, CITY_SEED};
 pub use dense::{dense_stage, SPHERE_TRIANGLES};
 pub use randomized::{
-    test_scene, ParseTestSceneKindError, TestSceneKind, CITY_EMISSIVE_BUDGET, GAP_FLOOR,
-    GAP_PRECISION,
+    test_city, test_scene, CityEmittersError, ParseTestSceneKindError, TestSceneKind,
+    CITY_EMISSIVE_BUDGET, CITY_EMITTERS, GAP_FLOOR, GAP_PRECISION,
 };
 pub use spheres::{
     sphere_grid, SPHERE_GRID_DIELECTRIC, SPHERE_GRID_GOLD, SPHERE_GRID_ROUGHNESS,

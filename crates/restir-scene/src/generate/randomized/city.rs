@@ -4,6 +4,7 @@
 
 use glam::{Mat4, Quat, Vec2, Vec3};
 
+use super::density::{self, Density, PLANNED_LIT};
 use super::state::{yaw_to, Gen};
 use super::{CITY_EMISSIVE_BUDGET, FEATURES};
 use crate::generate::hue;
@@ -25,10 +26,10 @@ impl Facade {
     }
 }
 
-/// The city's windows stop at this many emissive triangles, its shop fronts, uplights,
-/// signs and downlights at [`CITY_EMISSIVE_BUDGET`] less [`LAMP_RESERVE`] (the street lamps
-/// come last).
-const WINDOW_BUDGET: usize = CITY_EMISSIVE_BUDGET - 3000;
+/// The city's windows stop at its emissive budget ([`CITY_EMISSIVE_BUDGET`], or a density
+/// city's guard) less [`WINDOW_RESERVE`] triangles, its shop fronts, uplights, signs and
+/// downlights at the budget less [`LAMP_RESERVE`] (the street lamps come last).
+const WINDOW_RESERVE: usize = 3000;
 const LAMP_RESERVE: usize = 800;
 
 /// How a facade's windows are laid out.
@@ -51,7 +52,7 @@ pub(super) fn windows(
     palette: &[(u32, bool)],
     budget: usize,
 ) {
-    let n = ((f.width - 0.6) / style.spacing).floor().max(0.0) as usize;
+    let n = density::window_columns(f.width, style.spacing);
     if n == 0 {
         return;
     }
@@ -137,6 +138,8 @@ struct Storefront {
     uplights: bool,
     signs: bool,
     canopies: bool,
+    /// The city's emissive budget (triangles).
+    budget: usize,
 }
 
 /// Shop fronts (standing on `base`), and as asked uplights, a sign and canopies with
@@ -144,7 +147,7 @@ struct Storefront {
 fn storefront(g: &mut Gen, f: &Facade, lights: &CityLights, front: Storefront, stone: u32) {
     let bays = (f.width / 5.0).floor().max(1.0) as usize;
     let bay = f.width / bays as f32;
-    let budget = CITY_EMISSIVE_BUDGET - LAMP_RESERVE;
+    let budget = front.budget - LAMP_RESERVE;
     for k in 0..bays {
         if g.emissive_triangles + 6 > budget {
             return;
@@ -208,16 +211,100 @@ fn storefront(g: &mut Gen, f: &Facade, lights: &CityLights, front: Storefront, s
     }
 }
 
-/// [`TestSceneKind::City`](super::TestSceneKind::City).
-pub(super) fn city(g: &mut Gen) {
+/// A building lot: the building's box and its street-facing facades.
+struct Lot {
+    lo: Vec3,
+    hi: Vec3,
+    material: u32,
+    facades: Vec<Facade>,
+}
+
+/// Draws lot (`a`, `c`) of the `lots` grid of the block at (`bx`, `bz`), `size` its lots'
+/// sides: setbacks from the streets, height and facade material.
+#[allow(clippy::too_many_arguments)]
+fn draw_lot(
+    g: &mut Gen,
+    (bx, bz): (f32, f32),
+    (a, c): (usize, usize),
+    (lots_x, lots_z): (usize, usize),
+    size: Vec2,
+    heights: (f32, f32),
+    facade_ms: &[u32],
+) -> Lot {
+    let v = Vec3::new;
+    let (lw, ld) = (size.x, size.y);
+    let setback = g.rng.uniform(1.5, 3.0);
+    let inner = 0.6;
+    // Street sides keep the setback (the sidewalk), inner sides a narrow gap.
+    let xa = bx + a as f32 * lw + if a == 0 { setback } else { inner };
+    let xb = bx + (a + 1) as f32 * lw - if a + 1 == lots_x { setback } else { inner };
+    let za = bz + c as f32 * ld + if c == 0 { setback } else { inner };
+    let zb = bz + (c + 1) as f32 * ld - if c + 1 == lots_z { setback } else { inner };
+    let height = g.rng.log_uniform(heights.0, heights.1);
+    let material = facade_ms[g.rng.index(facade_ms.len())];
+    // The street-facing facades (origin at the left end seen from outside).
+    let mut sides = Vec::new();
+    if a == 0 {
+        sides.push((v(xa, 0.0, za), Vec3::Z, Vec3::NEG_X, zb - za));
+    }
+    if a + 1 == lots_x {
+        sides.push((v(xb, 0.0, zb), Vec3::NEG_Z, Vec3::X, zb - za));
+    }
+    if c == 0 {
+        sides.push((v(xb, 0.0, za), Vec3::NEG_X, Vec3::NEG_Z, xb - xa));
+    }
+    if c + 1 == lots_z {
+        sides.push((v(xa, 0.0, zb), Vec3::X, Vec3::Z, xb - xa));
+    }
+    let facades = sides
+        .into_iter()
+        .map(|(origin, along, normal, width)| Facade {
+            origin,
+            along,
+            normal,
+            width,
+            height,
+        })
+        .collect();
+    Lot {
+        lo: v(xa, 0.0, za),
+        hi: v(xb, height, zb),
+        material,
+        facades,
+    }
+}
+
+/// The building of `lot`, its windows and its shop fronts.
+fn build_lot(
+    g: &mut Gen,
+    lot: &Lot,
+    style: &WindowStyle,
+    lights: &CityLights,
+    front: Storefront,
+    stone: u32,
+) {
+    g.slab("building", lot.lo, lot.hi, lot.material);
+    for f in &lot.facades {
+        windows(g, f, style, &lights.windows, front.budget - WINDOW_RESERVE);
+        storefront(g, f, lights, front, stone);
+    }
+}
+
+/// [`TestSceneKind::City`](super::TestSceneKind::City); with `emitters`, a city of about
+/// that many emissive quads ([`density`]).
+pub(super) fn city(g: &mut Gen, emitters: Option<usize>) {
     let v = Vec3::new;
     let nx = 1 + g.rng.index(3);
     let nz = 1 + g.rng.index(3);
     let block = g.rng.uniform(18.0, 34.0);
     let street = g.rng.uniform(8.0, 14.0);
+    let density = emitters.map(|n| Density::plan(g, n, block, street));
+    let (nx, nz) = density.map_or((nx, nz), |d| (d.nx, d.nz));
+    let heights = density.map_or((6.0, 45.0), |d| (d.min_height, d.max_height));
+    let budget = density.map_or(CITY_EMISSIVE_BUDGET, |d| d.budget());
     let pitch = block + street;
     let (ex, ez) = (nx as f32 * pitch - street, nz as f32 * pitch - street);
-    let max_height = 45.0;
+    let max_height = heights.1;
     g.place_world(0.5 * v(ex + 2.0 * street, 0.0, ez + 2.0 * street).length() + max_height);
     // The moon (1) more often than the others: it lights what the lamps leave dark.
     let on: Vec<bool> = (0..FEATURES)
@@ -241,6 +328,11 @@ pub(super) fn city(g: &mut Gen) {
         g.rng.uniform(0.3, 0.7)
     };
     let floor_height = g.rng.uniform(2.8, 3.8);
+    // A density city has its own window style; its lit share is set once its lots are drawn.
+    let (style_spacing, lit, floor_height) = match density {
+        Some(d) => (d.spacing, PLANNED_LIT, d.floor_height),
+        None => (style_spacing, lit, floor_height),
+    };
     let kerb = if on[2] { g.rng.uniform(0.1, 0.2) } else { 0.0 };
     // Street lamps: ground irradiance ~ L A / h^2 under them, A ~ 0.1 m^2, h ~ 6 m.
     let window_size = Vec2::new(
@@ -289,14 +381,17 @@ pub(super) fn city(g: &mut Gen) {
         uplights: on[3],
         signs: on[4],
         canopies: on[7],
+        budget,
     };
-    let style = WindowStyle {
+    let mut style = WindowStyle {
         floor_height,
         spacing: style_spacing,
         size: window_size,
         lit,
         first: kerb + 4.0,
     };
+    // A density city draws every lot before building any (the lit share needs them all).
+    let mut drawn = Vec::new();
     for i in 0..nx {
         for k in 0..nz {
             let bx = x0 + i as f32 * pitch;
@@ -309,49 +404,31 @@ pub(super) fn city(g: &mut Gen) {
                     walk_m,
                 );
             }
-            let (lots_x, lots_z) = (1 + g.rng.index(2), 1 + g.rng.index(2));
-            let (lw, ld) = (block / lots_x as f32, block / lots_z as f32);
-            for a in 0..lots_x {
-                for c in 0..lots_z {
-                    let setback = g.rng.uniform(1.5, 3.0);
-                    let inner = 0.6;
-                    // Street sides keep the setback (the sidewalk), inner sides a narrow gap.
-                    let xa = bx + a as f32 * lw + if a == 0 { setback } else { inner };
-                    let xb =
-                        bx + (a + 1) as f32 * lw - if a + 1 == lots_x { setback } else { inner };
-                    let za = bz + c as f32 * ld + if c == 0 { setback } else { inner };
-                    let zb =
-                        bz + (c + 1) as f32 * ld - if c + 1 == lots_z { setback } else { inner };
-                    let height = g.rng.log_uniform(6.0, max_height);
-                    let m = facade_ms[g.rng.index(facade_ms.len())];
-                    g.slab("building", v(xa, 0.0, za), v(xb, height, zb), m);
-                    // The street-facing facades (origin at the left end seen from outside).
-                    let mut facades = Vec::new();
-                    if a == 0 {
-                        facades.push((v(xa, 0.0, za), Vec3::Z, Vec3::NEG_X, zb - za));
-                    }
-                    if a + 1 == lots_x {
-                        facades.push((v(xb, 0.0, zb), Vec3::NEG_Z, Vec3::X, zb - za));
-                    }
-                    if c == 0 {
-                        facades.push((v(xb, 0.0, za), Vec3::NEG_X, Vec3::NEG_Z, xb - xa));
-                    }
-                    if c + 1 == lots_z {
-                        facades.push((v(xa, 0.0, zb), Vec3::X, Vec3::Z, xb - xa));
-                    }
-                    for (origin, along, normal, width) in facades {
-                        let f = Facade {
-                            origin,
-                            along,
-                            normal,
-                            width,
-                            height,
-                        };
-                        windows(g, &f, &style, &lights.windows, WINDOW_BUDGET);
-                        storefront(g, &f, &lights, front, stone_m);
+            let lots = (1 + g.rng.index(2), 1 + g.rng.index(2));
+            let size = Vec2::new(block / lots.0 as f32, block / lots.1 as f32);
+            for a in 0..lots.0 {
+                for c in 0..lots.1 {
+                    let lot = draw_lot(g, (bx, bz), (a, c), lots, size, heights, &facade_ms);
+                    match density {
+                        Some(_) => drawn.push(lot),
+                        None => build_lot(g, &lot, &style, &lights, front, stone_m),
                     }
                 }
             }
+        }
+    }
+    if let Some(d) = density {
+        let facades: Vec<Facade> = drawn.iter().flat_map(|l| l.facades.clone()).collect();
+        let others = facades
+            .iter()
+            .map(|f| {
+                density::storefront_quads(f.width, front.uplights, front.signs, front.canopies)
+            })
+            .sum::<f32>()
+            + density::expected_lamps(nx, nz, ex, ez);
+        style.lit = d.lit(&facades, style.first, style.size.y, others);
+        for lot in &drawn {
+            build_lot(g, lot, &style, &lights, front, stone_m);
         }
     }
     // Street lamps along the streets between and around the blocks (x-running streets at

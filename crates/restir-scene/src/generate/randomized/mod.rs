@@ -48,6 +48,7 @@ use room::room;
 use state::Gen;
 
 mod city;
+mod density;
 mod gadgets;
 mod mixed;
 mod room;
@@ -64,6 +65,9 @@ pub const GAP_PRECISION: f32 = 5e-4;
 
 /// The most emissive triangles a [`TestSceneKind::City`] scene has (windows stop there).
 pub const CITY_EMISSIVE_BUDGET: usize = 18_000;
+
+/// The fewest and the most emissive quads [`test_city`] makes.
+pub const CITY_EMITTERS: std::ops::RangeInclusive<usize> = 1000..=1_000_000;
 
 /// How many optional features each kind numbers (seed `k` forces feature `k % 9`).
 const FEATURES: u64 = 9;
@@ -183,9 +187,35 @@ impl FromStr for TestSceneKind {
 pub fn test_scene(kind: TestSceneKind, seed: u64) -> GltfBuilder {
     let mut g = Gen::new(kind, seed);
     match kind {
-        TestSceneKind::City => city(&mut g),
+        TestSceneKind::City => city(&mut g, None),
         TestSceneKind::Room => room(&mut g),
         TestSceneKind::Mixed => mixed(&mut g),
     }
     g.b
+}
+
+/// An emitter count outside [`CITY_EMITTERS`].
+#[derive(Clone, Debug, thiserror::Error, PartialEq, Eq)]
+#[error(
+    "a test city has {lo} to {hi} emitters, not {0}",
+    lo = CITY_EMITTERS.start(),
+    hi = CITY_EMITTERS.end()
+)]
+pub struct CityEmittersError(pub usize);
+
+/// A [`TestSceneKind::City`] of about `emitters` emissive quads (within a few percent: the
+/// lamps, shop fronts and the lit share of the window slots are drawn), its layout and window
+/// style drawn from `seed`, with the same features, materials, gaps and placements as
+/// [`test_scene`]'s cities (the seed's forced feature included). The window style is
+/// denser than theirs (1.2-1.8 m apart, towers 12-120 m high) and the grid of blocks as
+/// large as the count needs (about 3 x 3 blocks for 10,000, 12 x 12 for 100,000). A city of
+/// a given seed and count is not [`test_scene`]'s city of that seed: they are drawn
+/// differently.
+pub fn test_city(seed: u64, emitters: usize) -> Result<GltfBuilder, CityEmittersError> {
+    if !CITY_EMITTERS.contains(&emitters) {
+        return Err(CityEmittersError(emitters));
+    }
+    let mut g = Gen::new(TestSceneKind::City, seed);
+    city(&mut g, Some(emitters));
+    Ok(g.b)
 }
