@@ -32,6 +32,10 @@ pub enum Command {
     /// Ray throughput (Mrays/s) of the GPU traversals (BVH2, CWBVH) and obvhs' CPU
     /// traversal on the same primary, shadow and incoherent rays.
     BenchRays(crate::bench_rays::BenchRaysArgs),
+    /// Equal-time relMSE of the estimators against Mitsuba 3 `direct` at 256 spp (its render
+    /// time is every method's budget), per scene of a set, against a cached converged
+    /// Mitsuba reference.
+    BenchEqualTime(crate::bench_equal_time::BenchEqualTimeArgs),
     /// Merge region EXRs (`render --region` / `--tile`) into the full image, losslessly,
     /// after checking that they are parts of one render that together cover it exactly.
     Merge(crate::merge::MergeArgs),
@@ -69,6 +73,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Compare(args) => crate::compare::run(args),
         Command::Experiments(args) => crate::experiments::run(args),
         Command::BenchRays(args) => crate::bench_rays::run(args),
+        Command::BenchEqualTime(args) => crate::bench_equal_time::run(args),
         Command::Merge(args) => crate::merge::run(args),
         Command::GenerateAssets { dir } => {
             std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
