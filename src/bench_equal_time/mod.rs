@@ -93,6 +93,10 @@ pub struct BenchEqualTimeArgs {
     /// Seed of the renders (Mitsuba's and restir's; the reference uses seed + 1000).
     #[arg(long, default_value_t = 1)]
     pub seed: u32,
+    /// Only render (and cache) the references, then stop: the long untimed part, e.g. while
+    /// the machine is busy, before a timed run on a quiet one.
+    #[arg(long)]
+    pub references_only: bool,
     /// Also write the results as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -203,33 +207,50 @@ pub fn bench(args: &BenchEqualTimeArgs) -> Result<Report> {
         python: args.python.clone(),
         script: args.mitsuba_script.clone(),
     };
-    let ctx = Arc::new(GpuContext::new()?);
-    let mut scenes = Vec::new();
+    let timed = MitsubaSettings {
+        width: args.width,
+        height: args.height,
+        spp: args.mitsuba_spp,
+        passes: 1,
+        seed: args.seed,
+    };
+    let reference_settings = MitsubaSettings {
+        spp: args.reference_spp,
+        passes: args.reference_passes,
+        seed: args.seed + REFERENCE_SEED_OFFSET,
+        ..timed
+    };
+    // Every reference first (the long, untimed part, cached), so that the timed renders
+    // after it run back to back.
+    let mut references = Vec::new();
     for scene in args.scenes()? {
-        eprintln!("{}: {}", scene.name, scene.path.display());
-        let timed = MitsubaSettings {
-            width: args.width,
-            height: args.height,
-            spp: args.mitsuba_spp,
-            passes: 1,
-            seed: args.seed,
-        };
-        let reference_settings = MitsubaSettings {
-            spp: args.reference_spp,
-            passes: args.reference_passes,
-            seed: args.seed + REFERENCE_SEED_OFFSET,
-            ..timed
-        };
         let (reference, reference_path, cached) = tool
             .reference(&scene.path, reference_settings, &args.cache)
             .with_context(|| format!("the reference of {}", scene.name))?;
-        let floor = reference.noise_floor().unwrap_or(f64::NAN);
         eprintln!(
-            "  reference: {} spp{} (noise floor {floor:.3e}) {}",
+            "{}: reference {} spp{} (noise floor {:.3e}) {}",
+            scene.name,
             args.reference_spp,
             if cached { ", cached" } else { "" },
+            reference.noise_floor().unwrap_or(f64::NAN),
             reference_path.display()
         );
+        references.push((scene, reference, reference_path, cached));
+    }
+    let ctx = Arc::new(GpuContext::new()?);
+    let mut scenes = Vec::new();
+    if args.references_only {
+        return Ok(Report {
+            width: args.width,
+            height: args.height,
+            mitsuba_spp: args.mitsuba_spp,
+            adapter: ctx.adapter_description(),
+            scenes,
+        });
+    }
+    for (scene, reference, reference_path, cached) in references {
+        eprintln!("{}: {}", scene.name, scene.path.display());
+        let floor = reference.noise_floor().unwrap_or(f64::NAN);
         let stem = args.cache.join("runs").join(format!(
             "{}-mitsuba-{}spp-{}x{}",
             scene.name, args.mitsuba_spp, args.width, args.height

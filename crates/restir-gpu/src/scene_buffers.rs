@@ -516,6 +516,11 @@ impl SceneBuffers {
         })
     }
 
+    /// The light records, as the GPU holds them (the light BVH is built over these).
+    pub fn light_records(&self) -> &[layout::Light] {
+        &self.lights
+    }
+
     /// Builds and uploads the light BVH unless it is there (`--light-sampler bvh`); returns
     /// the seconds it took (0 when it was there).
     pub fn ensure_light_bvh(&mut self, ctx: &GpuContext) -> Result<f64, GpuError> {

@@ -30,7 +30,7 @@ pub const LIBRARY: &[(&str, &str)] = wgsl_table!("lib":
 /// Test kernels, `shaders/tests/*.wgsl`: the GPU side of the GPU-vs-CPU kernel tests.
 #[cfg(feature = "testing")]
 pub const TEST_KERNELS: &[(&str, &str)] =
-    wgsl_table!("tests": "traverse", "kernels", "mis_weights");
+    wgsl_table!("tests": "traverse", "kernels", "mis_weights", "light_bvh_kernels");
 
 /// The source of pass `name`, `shaders/passes/<name>.wgsl`.
 #[macro_export]

@@ -45,6 +45,11 @@ impl KernelRunner {
         &self.host.scene
     }
 
+    /// Builds and uploads the light BVH (what a `--light-sampler bvh` render does first).
+    pub fn ensure_light_bvh(&mut self) -> Result<f64, GpuError> {
+        self.host.scene.ensure_light_bvh(&self.ctx)
+    }
+
     /// Runs `entry` of test kernel file `shader` with `workgroups` x-groups over `input`,
     /// returning `output_len` elements of output. Errors if any traversal overflowed its stack.
     pub fn run<I: bytemuck::Pod, O: bytemuck::Pod>(
