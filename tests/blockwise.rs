@@ -22,7 +22,7 @@ use std::path::PathBuf;
 
 use common::estimate::{blocks_agree, blocks_of};
 use restir::compare::{blocks::bonferroni_z, BlockImage, Reference};
-use restir_gpu::{Method, NeeStrategy, RenderSettings, Renderer};
+use restir_gpu::{LightSampler, Method, NeeStrategy, RenderSettings, Renderer};
 use restir_scene::lights::LightTable;
 
 /// The references' size, and the renders' (half of it).
@@ -73,7 +73,8 @@ fn settings(method: Method, nee_strategy: NeeStrategy) -> RenderSettings {
     }
 }
 
-/// The estimators a scene must agree on: nee with each strategy, ris, the default restir.
+/// The estimators a scene must agree on: nee with each strategy, ris, the default restir, and
+/// nee and restir with the light BVH.
 /// Without nee's light sample alone where `light_alone` is false: on the city, whose shop
 /// fronts hang a few cm above the sidewalk, G = cos cos / d^2 of a light sample near their
 /// lower edge is unbounded and the light sample alone has a near-infinite variance (its
@@ -89,8 +90,26 @@ fn estimators(light_alone: bool) -> Vec<(&'static str, RenderSettings)> {
     ];
     if light_alone {
         e.insert(1, ("nee light", settings(Method::Nee, NeeStrategy::Light)));
+        e.push((
+            "nee light bvh",
+            bvh(settings(Method::Nee, NeeStrategy::Light)),
+        ));
     }
+    // The light BVH's samples and pmf (nee's MIS weights, restir's candidates).
+    e.push(("nee bvh", bvh(settings(Method::Nee, NeeStrategy::Mis))));
+    e.push((
+        "restir bvh",
+        bvh(settings(Method::restir(), NeeStrategy::Mis)),
+    ));
     e
+}
+
+/// `s` with the light BVH's samples.
+fn bvh(s: RenderSettings) -> RenderSettings {
+    RenderSettings {
+        light_sampler: LightSampler::Bvh,
+        ..s
+    }
 }
 
 /// The blocks of `s` (restir's from independent runs).

@@ -33,7 +33,7 @@ use std::{
 
 use common::estimate::{blocks_agree, blocks_of};
 use restir::compare::{blocks::bonferroni_z, BlockImage, Reference};
-use restir_gpu::{Method, NeeStrategy, RenderSettings, Renderer};
+use restir_gpu::{LightSampler, Method, NeeStrategy, RenderSettings, Renderer};
 use restir_scene::{
     generate::{test_scene, TestSceneKind},
     lights::LightTable,
@@ -176,15 +176,36 @@ fn estimators(punctual: bool) -> Vec<(&'static str, RenderSettings)> {
     if !punctual {
         e.insert(1, ("nee bsdf", settings(Method::Nee, NeeStrategy::Bsdf, 1)));
     }
+    // The light BVH's pmf in nee's light sample and MIS weights, restir's candidates and the
+    // path tracer's NEE.
+    e.extend([
+        ("nee bvh", bvh(settings(Method::Nee, NeeStrategy::Mis, 1))),
+        (
+            "restir bvh",
+            bvh(settings(Method::restir(), NeeStrategy::Mis, 1)),
+        ),
+        (
+            "nee bvh depth 3",
+            bvh(settings(Method::Nee, NeeStrategy::Mis, 3)),
+        ),
+    ]);
     e
+}
+
+/// `s` with the light BVH's samples.
+fn bvh(s: RenderSettings) -> RenderSettings {
+    RenderSettings {
+        light_sampler: LightSampler::Bvh,
+        ..s
+    }
 }
 
 /// Every estimator of [`estimators`] against Mitsuba on each scene, and nee's BSDF half
 /// against nee. Returns the failures.
 fn check(scenes: &[(TestSceneKind, u64)]) -> Vec<String> {
     let blocks_per_image = ((SIZE / BLOCK) * (SIZE / BLOCK)) as usize;
-    // Every comparison of every scene: at most 6 estimators and nee's halves.
-    let z = bonferroni_z(scenes.len() * 7 * blocks_per_image, FAMILY_ALPHA);
+    // Every comparison of every scene: at most 9 estimators and nee's halves.
+    let z = bonferroni_z(scenes.len() * 10 * blocks_per_image, FAMILY_ALPHA);
     let mut failures = Vec::new();
     for &(kind, seed) in scenes {
         let path = write_scene(kind, seed);
@@ -198,7 +219,8 @@ fn check(scenes: &[(TestSceneKind, u64)]) -> Vec<String> {
             if !blocks_agree(&name, &test, reference, z, RELATIVE, MEAN_TOLERANCE) {
                 failures.push(name);
             }
-            if s.method == Method::Nee && s.max_depth == 1 {
+            if s.method == Method::Nee && s.max_depth == 1 && s.light_sampler == LightSampler::Power
+            {
                 nee.push(test);
             }
         }

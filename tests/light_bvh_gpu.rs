@@ -6,21 +6,33 @@
 //!   light sum to 1;
 //! - each sample reports the pmf that `light_bvh_pmf` gives its light, and the samples'
 //!   frequencies pass a chi-square test against those pmfs (a miss is a cell of its own),
-//!   where a planted 10% error in the pmf fails it.
+//!   where a planted 10% error in the pmf fails it;
+//! - a generated city of a million emissive triangles builds its tree and renders, nee with
+//!   the BVH agreeing with nee with the power pmf block by block (within the noise of 64 spp
+//!   at 48 x 48, about 6% on the image mean: a gross error such as a subtree never sampled
+//!   fails it; the fine checks are the ones above and tests/blockwise.rs, tests/generated.rs).
 //!
 //! No Vulkan adapter is a loud failure, never a skip.
 
 mod common;
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
-use restir_gpu::{constants::NO_LIGHT, light_bvh, testing::KernelRunner, GpuContext};
+use restir::compare::blocks::bonferroni_z;
+use restir_gpu::{
+    constants::NO_LIGHT, light_bvh, testing::KernelRunner, LightSampler, Method, RenderSettings,
+    Renderer,
+};
 use restir_math::Pcg32;
 use restir_scene::{
-    lights::LightTable, Camera, Material, PunctualKind, PunctualLight, Scene, Triangle,
+    generate::test_city, lights::LightTable, Camera, Material, PunctualKind, PunctualLight, Scene,
+    Triangle,
 };
-use std::sync::Arc;
 
-use common::{chi_square_quantile, pooled_chi_square};
+use common::{
+    chi_square_quantile,
+    estimate::{blocks_agree, blocks_single},
+    pooled_chi_square,
+};
 
 const KERNELS: &str = "light_bvh_kernels";
 const WORKGROUP: u32 = 64;
@@ -131,10 +143,7 @@ fn input(points: &[(Vec3, Vec3)], seed: u32) -> Vec<u32> {
 }
 
 fn runner() -> KernelRunner {
-    let ctx = Arc::new(GpuContext::new().expect(
-        "the light BVH tests need a Vulkan adapter: install mesa-vulkan-drivers (lavapipe); \
-         VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json forces it",
-    ));
+    let ctx = common::gpu();
     let scene = scene();
     let table = LightTable::build(&scene);
     let mut runner = KernelRunner::new(ctx, &scene, &table).expect("uploading the test scene");
@@ -266,4 +275,52 @@ fn gpu_samples_follow_the_gpu_pmf() {
             "point {k}: a planted 10% error passes: chi2 {cp:.1} <= {qp:.1}"
         );
     }
+}
+
+/// 500,000 emissive quads: a million emissive triangles (the most whose attributes fit
+/// lavapipe's 128 MiB storage buffers), rendered at 48 x 48 by nee with either sampler.
+#[test]
+fn a_million_emitters_build_and_render() {
+    let start = std::time::Instant::now();
+    let glb = test_city(21, 500_000).expect("a city").to_glb();
+    let scene = restir_scene::load_slice(&glb, None).expect("loading the city");
+    let lights = LightTable::build(&scene);
+    assert!(lights.len() >= 1_000_000, "{} lights", lights.len());
+    let mut renderer = Renderer::new(common::gpu(), &scene, &lights).expect("uploading");
+    let loaded = start.elapsed();
+    let power = RenderSettings {
+        width: 48,
+        height: 48,
+        spp: 64,
+        seed: 4,
+        method: Method::Nee,
+        ..Default::default()
+    };
+    let bvh = RenderSettings {
+        light_sampler: LightSampler::Bvh,
+        ..power.clone()
+    };
+    let block = 16;
+    let a = blocks_single(&mut renderer, &power, block);
+    let rendered = start.elapsed();
+    let b = blocks_single(&mut renderer, &bvh, block);
+    eprintln!(
+        "{} lights: generated, loaded and uploaded in {loaded:.1?}, power render {:.1?}, \
+         BVH build and render {:.1?}",
+        lights.len(),
+        rendered - loaded,
+        start.elapsed() - rendered
+    );
+    let z = bonferroni_z(a.mean.len(), 0.01);
+    assert!(
+        blocks_agree(
+            "1M emitters, nee bvh against nee power",
+            &b,
+            &a,
+            z,
+            0.02,
+            0.02
+        ),
+        "nee with the light BVH disagrees with nee with the power pmf"
+    );
 }
