@@ -1,6 +1,6 @@
 // The reflectance model: the glTF 2.0 metallic-roughness BRDF (the specification's Appendix
 // B) with the KHR_materials_specular factor, and its importance sampling. The CPU twin is
-// restir_math::brdf, operation for operation (docs/DESIGN.md, "The BRDF").
+// restir_math::brdf, operation for operation (docs/ESTIMATORS.md, "The BRDF").
 //
 // alpha = roughness^2 (at least MIN_ALPHA), GGX D, the height-correlated Smith visibility,
 // Schlick Fresnel (F0 = base colour for metals; 0.04 s and F90 = s for dielectrics, s the

@@ -1,6 +1,6 @@
 // What a BSDF-sampled ray finds (brdf.wgsl samples the direction): the emitter a ray hits,
 // with the light-sampling pdf of that point converted to solid angle for MIS, and the BSDF
-// pdf of a light point (docs/DESIGN.md, "BSDF samples").
+// pdf of a light point (docs/ESTIMATORS.md, "BSDF samples").
 #import types
 #import math
 #import bindings_scene

@@ -1,4 +1,4 @@
-// The wavefront path tracer's shared pieces (docs/DESIGN.md, "Paths"): queue slots, the
+// The wavefront path tracer's shared pieces (docs/ESTIMATORS.md, "Paths"): queue slots, the
 // random streams of a path, and the BSDF sample that extends a path from a vertex.
 #import types
 #import math

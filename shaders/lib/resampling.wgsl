@@ -1,5 +1,5 @@
 // Generalised RIS over a canonical reservoir and its neighbours' (Lin et al. 2022), with the
-// bias-correction modes of docs/DESIGN.md ("Generalised RIS", "Bias-correction modes"). A
+// bias-correction modes of docs/ESTIMATORS.md ("Generalised RIS", "Bias-correction modes"). A
 // library with explicit state: the pass gathers a ReuseInputs (input 0 is the pixel's own,
 // canonical, reservoir), calls `resample` with the ReuseParams of its frame, and writes the
 // ReuseResult itself. The only other state it reads is the frame's: the reservoirs and

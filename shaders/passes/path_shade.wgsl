@@ -1,6 +1,6 @@
 // path_shade: path vertex b + 2 of every path queued for bounce b (bounce_uniforms.pass_index;
 // the camera's hit is vertex 1), as a path tracer with next-event estimation and MIS
-// (docs/DESIGN.md, "Paths"). With T the path's throughput and p_b the BSDF pdf of the ray
+// (docs/ESTIMATORS.md, "Paths"). With T the path's throughput and p_b the BSDF pdf of the ray
 // that reached the vertex (0 for the ray from vertex 1, whose direct light is the method's):
 // - emission found (an emitter's front face, or the environment where the ray escapes):
 //   T Le p_b / (p_b + p_l), p_l the light-sampling pdf of that point in solid angle;

@@ -1,4 +1,4 @@
-// path_start: the first bounce of the path tracer (--max-depth >= 2; docs/DESIGN.md,
+// path_start: the first bounce of the path tracer (--max-depth >= 2; docs/ESTIMATORS.md,
 // "Paths"). At each pixel's first hit a BSDF sample (brdf.wgsl's mixture) gives the direction
 // of the path's second segment and the throughput f cos / p_b. The path is queued for bounce 0
 // with pdf 0: emission found along that segment is direct light at the first hit, which the

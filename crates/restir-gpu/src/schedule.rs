@@ -296,7 +296,7 @@ pub fn schedule(s: &RenderSettings, iteration: u32) -> Vec<Step> {
     steps
 }
 
-/// The path tracer's steps after the first hit's direct light (docs/DESIGN.md, "Paths"):
+/// The path tracer's steps after the first hit's direct light (docs/ESTIMATORS.md, "Paths"):
 /// path_start samples a direction at the first hit; bounce b (0-based) traces the paths of
 /// queue b to vertex b + 2 (path_extend), adds the emission found there and, while vertex
 /// b + 2 <= `max_depth`, samples a light (a shadow ray into the shadow queue of bounce b) and

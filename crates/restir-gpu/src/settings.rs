@@ -18,7 +18,7 @@ pub const MAX_SPATIAL_PASSES: u32 = 32;
 /// defaults for how it was chosen).
 pub const DEFAULT_CANDIDATES: u32 = 8;
 
-/// The estimator and its parameters (docs/DESIGN.md, "Estimators").
+/// The estimator and its parameters (docs/ESTIMATORS.md, "Estimators").
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(tag = "name", rename_all = "lowercase")]
 pub enum Method {
@@ -156,7 +156,7 @@ impl Default for RestirSettings {
     }
 }
 
-/// How `restir` turns its final reservoir into a pixel estimate (docs/DESIGN.md, "Shading").
+/// How `restir` turns its final reservoir into a pixel estimate (docs/ESTIMATORS.md, "Shading").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Shading {
@@ -191,7 +191,7 @@ impl std::str::FromStr for Shading {
     }
 }
 
-/// Where `restir` accounts for visibility (docs/DESIGN.md, "Bias-correction modes").
+/// Where `restir` accounts for visibility (docs/ESTIMATORS.md, "Bias-correction modes").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Visibility {
@@ -263,7 +263,7 @@ pub struct RenderSettings {
     /// allow). Smaller tiles need less GPU memory.
     pub max_tile_pixels: Option<u64>,
     /// Scattering vertices of a path: 1 is direct light only; N >= 2 follows N - 1 bounces
-    /// after the first hit, whose direct light stays the method's (docs/DESIGN.md, "Paths").
+    /// after the first hit, whose direct light stays the method's (docs/ESTIMATORS.md, "Paths").
     pub max_depth: u32,
     /// The first path vertex (the camera's hit is vertex 1) at which Russian roulette may end
     /// a path.
@@ -286,7 +286,7 @@ pub struct RenderSettings {
     pub planted_short_shadow_rays: bool,
 }
 
-/// How a shading point picks a light (docs/DESIGN.md, "Light sampling").
+/// How a shading point picks a light (docs/ESTIMATORS.md, "Light sampling").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LightSampler {
@@ -322,7 +322,7 @@ impl std::str::FromStr for LightSampler {
     }
 }
 
-/// The halves of next-event estimation (docs/DESIGN.md, "NEE"). Each alone is unbiased for
+/// The halves of next-event estimation (docs/ESTIMATORS.md, "NEE"). Each alone is unbiased for
 /// area lights and the environment (the BSDF sample never finds a punctual or directional
 /// light): their disagreement localises bugs of light sampling, BSDF sampling or their MIS.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]

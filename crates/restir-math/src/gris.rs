@@ -1,5 +1,5 @@
 //! Generalised resampled importance sampling (GRIS, Lin et al. 2022) with the bias-correction
-//! modes of docs/DESIGN.md: the CPU reference of the spatial-reuse pass.
+//! modes of docs/ESTIMATORS.md: the CPU reference of the spatial-reuse pass.
 //!
 //! # What is computed
 //! Input i is a reservoir from pixel i: a sample `X_i` (or none), its unbiased contribution
@@ -34,7 +34,7 @@ use thiserror::Error;
 use crate::reservoir::Reservoir;
 use crate::rng::Pcg32;
 
-/// How the MIS weights m_i of generalised RIS are chosen (docs/DESIGN.md,
+/// How the MIS weights m_i of generalised RIS are chosen (docs/ESTIMATORS.md,
 /// "Bias-correction modes").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]

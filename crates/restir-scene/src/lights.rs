@@ -1,6 +1,6 @@
 //! The light list every estimator samples from, and its power-proportional alias table.
 //!
-//! Source pdf (docs/DESIGN.md, "Estimators"): p(y) = pmf(light) * (1/area for an emissive
+//! Source pdf (docs/ESTIMATORS.md, "Estimators"): p(y) = pmf(light) * (1/area for an emissive
 //! triangle, 1 for a punctual light), pmf proportional to the emitted power below. The
 //! estimators' target is luminance, so every power is the luminance
 //! Y = 0.2126 R + 0.7152 G + 0.0722 B of the emitted RGB power:
