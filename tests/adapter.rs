@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::cli::{restir, scratch};
+use common::cli::{scratch, tiny_render};
 
 fn read_json(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
@@ -15,24 +15,8 @@ fn read_json(path: &std::path::Path) -> serde_json::Value {
 fn restir_adapter_picks_the_device() {
     let dir = scratch("adapter");
     let render = |adapter: &str| {
-        let stats = dir.join("stats.json");
-        let _ = std::fs::remove_file(&stats);
-        let out = restir()
-            .args(["render", "-o"])
-            .arg(dir.join("a.exr"))
-            .args([
-                "--width",
-                "8",
-                "--height",
-                "8",
-                "--spp",
-                "1",
-                "--stats-json",
-            ])
-            .arg(&stats)
-            .env("RESTIR_ADAPTER", adapter)
-            .output()
-            .unwrap();
+        let (mut command, stats) = tiny_render(&dir);
+        let out = command.env("RESTIR_ADAPTER", adapter).output().unwrap();
         (out, stats)
     };
     let (out, stats) = render("0");

@@ -16,10 +16,10 @@ mod common;
 use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
-use glam::{Mat4, Vec2, Vec3, Vec4};
+use glam::{Mat4, Vec3, Vec4};
 use restir_gpu::{testing::KernelRunner, GpuContext};
 use restir_math::{Pcg32, Reservoir};
-use restir_scene::{lights::LightTable, Camera, Material, Scene, Triangle};
+use restir_scene::{lights::LightTable, Camera, Material, Scene};
 
 /// The test-kernel file of `shaders/tests/`.
 const KERNELS: &str = "kernels";
@@ -67,16 +67,7 @@ fn many_lights_scene() -> Scene {
             centre + Vec3::new(size, 0.0, 0.1 * rng.next_f32()),
             centre + Vec3::new(0.3 * rng.next_f32(), size, 0.0),
         ];
-        let n = (positions[1] - positions[0])
-            .cross(positions[2] - positions[0])
-            .normalize();
-        triangles.push(Triangle {
-            positions,
-            normals: [n; 3],
-            uvs: [Vec2::ZERO; 3],
-            material: i as u32,
-            ..Default::default()
-        });
+        triangles.push(common::flat_triangle(positions, i as u32));
         let scale = 10f32.powf(4.0 * rng.next_f32() - 2.0);
         let tint = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) + 0.05;
         materials.push(Material {

@@ -16,7 +16,7 @@
 
 mod common;
 
-use glam::{Mat4, Vec2, Vec3, Vec4};
+use glam::{Mat4, Vec3, Vec4};
 use restir::compare::blocks::bonferroni_z;
 use restir_gpu::{
     constants::NO_LIGHT, light_bvh, testing::KernelRunner, LightSampler, Method, RenderSettings,
@@ -25,7 +25,6 @@ use restir_gpu::{
 use restir_math::Pcg32;
 use restir_scene::{
     generate::test_city, lights::LightTable, Camera, Material, PunctualKind, PunctualLight, Scene,
-    Triangle,
 };
 
 use common::{
@@ -57,16 +56,7 @@ fn scene() -> Scene {
         let size = 0.2 + 2.0 * r();
         let mut corner = || Vec3::new(r() - 0.5, r() - 0.5, r() - 0.5) * 2.0 * size;
         let positions = [c, c + corner(), c + corner()];
-        let n = (positions[1] - positions[0])
-            .cross(positions[2] - positions[0])
-            .normalize_or_zero();
-        triangles.push(Triangle {
-            positions,
-            normals: [n; 3],
-            uvs: [Vec2::ZERO; 3],
-            material: i as u32,
-            ..Default::default()
-        });
+        triangles.push(common::flat_triangle(positions, i as u32));
         materials.push(Material {
             base_color: Vec4::new(0.5, 0.5, 0.5, 1.0),
             emission: Vec3::new(r(), r(), r()) * 10f32.powf(3.0 * r() - 1.5) + 0.01,

@@ -6,7 +6,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::cli::{files_in, restir, scratch};
+use common::cli::{files_in, scratch, tiny_render};
 
 struct Run {
     ok: bool,
@@ -16,24 +16,8 @@ struct Run {
 
 /// A tiny render with its pipeline cache in `cache_dir`, and its `--stats-json`.
 fn render(dir: &Path, cache_dir: &std::ffi::OsStr) -> Run {
-    let stats = dir.join("stats.json");
-    let _ = std::fs::remove_file(&stats);
-    let out = restir()
-        .args(["render", "-o"])
-        .arg(dir.join("a.exr"))
-        .args([
-            "--width",
-            "8",
-            "--height",
-            "8",
-            "--spp",
-            "1",
-            "--stats-json",
-        ])
-        .arg(&stats)
-        .env("RESTIR_CACHE_DIR", cache_dir)
-        .output()
-        .unwrap();
+    let (mut command, stats) = tiny_render(dir);
+    let out = command.env("RESTIR_CACHE_DIR", cache_dir).output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     let stats = std::fs::read_to_string(&stats)
         .map(|s| serde_json::from_str(&s).unwrap())

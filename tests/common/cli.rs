@@ -14,6 +14,28 @@ pub fn restir() -> Command {
     Command::new(env!("CARGO_BIN_EXE_restir"))
 }
 
+/// `restir render` of the bundled scene at 8 x 8 and 1 spp into `dir/a.exr`, its
+/// `--stats-json` in `dir/stats.json` (removed first, so a failed render leaves none).
+pub fn tiny_render(dir: &Path) -> (Command, PathBuf) {
+    let stats = dir.join("stats.json");
+    let _ = std::fs::remove_file(&stats);
+    let mut command = restir();
+    command
+        .args(["render", "-o"])
+        .arg(dir.join("a.exr"))
+        .args([
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--spp",
+            "1",
+            "--stats-json",
+        ])
+        .arg(&stats);
+    (command, stats)
+}
+
 /// A fresh, empty folder for one test.
 pub fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("restir-test-{}-{name}", std::process::id()));

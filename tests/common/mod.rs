@@ -31,24 +31,27 @@ pub fn render(scene: &Scene, settings: &restir_gpu::RenderSettings) -> restir_gp
     renderer.render(settings, &mut |_| {}).unwrap()
 }
 
+/// A triangle of material `material` with its face normal at every vertex.
+pub fn flat_triangle(positions: [Vec3; 3], material: u32) -> Triangle {
+    let n = (positions[1] - positions[0])
+        .cross(positions[2] - positions[0])
+        .normalize_or_zero();
+    Triangle {
+        positions,
+        normals: [n; 3],
+        uvs: [Vec2::ZERO; 3],
+        material,
+        ..Default::default()
+    }
+}
+
 /// A scene of bare triangles with one diffuse material.
 pub fn scene_from_triangles(triangles: &[[Vec3; 3]]) -> Scene {
     Scene {
         environment: None,
         triangles: triangles
             .iter()
-            .map(|&positions| {
-                let n = (positions[1] - positions[0])
-                    .cross(positions[2] - positions[0])
-                    .normalize_or_zero();
-                Triangle {
-                    positions,
-                    normals: [n; 3],
-                    uvs: [Vec2::ZERO; 3],
-                    material: 0,
-                    ..Default::default()
-                }
-            })
+            .map(|&positions| flat_triangle(positions, 0))
             .collect(),
         materials: vec![Material::default()],
         textures: vec![],

@@ -26,14 +26,7 @@ impl Pipelines {
         use std::collections::btree_map::Entry;
         Ok(match self.0.entry((pass.name, spec)) {
             Entry::Occupied(e) => e.into_mut(),
-            Entry::Vacant(e) => e.insert(Pipeline::new(
-                ctx,
-                pass.name,
-                pass.source,
-                passes::ENTRY_POINT,
-                &spec,
-                &dynamic_uniform,
-            )?),
+            Entry::Vacant(e) => e.insert(compile(ctx, pass, &spec)?),
         })
     }
 
@@ -68,14 +61,7 @@ impl Pipelines {
                             let Some(&(pass, spec)) = missing.get(i) else {
                                 return done;
                             };
-                            let pipeline = Pipeline::new(
-                                ctx,
-                                pass.name,
-                                pass.source,
-                                passes::ENTRY_POINT,
-                                &spec,
-                                &dynamic_uniform,
-                            );
+                            let pipeline = compile(ctx, pass, &spec);
                             done.push(((pass.name, spec), pipeline));
                         }
                     })
@@ -100,4 +86,16 @@ impl Pipelines {
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
     }
+}
+
+/// Pass `pass`'s pipeline under `spec`.
+fn compile(ctx: &GpuContext, pass: &Pass, spec: &Specialization) -> Result<Pipeline, GpuError> {
+    Pipeline::new(
+        ctx,
+        pass.name,
+        pass.source,
+        passes::ENTRY_POINT,
+        spec,
+        &dynamic_uniform,
+    )
 }
