@@ -270,6 +270,15 @@ impl EstimatorArgs {
     }
 }
 
+/// `restir render`'s options alone, as a parser of their own (`restir bench-equal-time`
+/// parses its methods with it).
+#[derive(clap::Parser, Debug)]
+#[command(name = "restir render")]
+pub struct RenderCommand {
+    #[command(flatten)]
+    pub args: RenderArgs,
+}
+
 #[derive(Args, Debug)]
 pub struct RenderArgs {
     /// The scene (.gltf or .glb). Without one, the bundled Cornell box.
@@ -520,15 +529,9 @@ mod tests {
 
     use super::*;
 
-    #[derive(Parser)]
-    struct Render {
-        #[command(flatten)]
-        args: RenderArgs,
-    }
-
     fn settings(args: &[&str]) -> Result<RenderSettings> {
         let argv = ["restir"].iter().chain(args);
-        Render::try_parse_from(argv)?.args.settings()
+        RenderCommand::try_parse_from(argv)?.args.settings()
     }
 
     #[test]
@@ -604,7 +607,7 @@ mod tests {
         );
         // env/N: SLURM_ARRAY_TASK_ID first, then JOB_COMPLETION_INDEX.
         let args = |tile: &str| {
-            Render::try_parse_from(["restir", "--height=70", "--tile", tile])
+            RenderCommand::try_parse_from(["restir", "--height=70", "--tile", tile])
                 .unwrap()
                 .args
         };

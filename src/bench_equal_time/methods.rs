@@ -9,10 +9,7 @@ use restir_gpu::constants::BvhLayout;
 use restir_gpu::{GpuContext, RenderOutput, RenderSettings, Renderer};
 use restir_scene::{lights::LightTable, Scene};
 
-use crate::{
-    args::RenderArgs,
-    cli::{Cli, Command},
-};
+use crate::args::{RenderArgs, RenderCommand};
 
 /// One method: a name (a row of the table) and the `restir render` arguments that select it.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -44,9 +41,9 @@ impl FromStr for MethodArg {
 
 /// Whether `restir render` takes the option `--LONG`.
 pub fn render_accepts(long: &str) -> bool {
-    Cli::command()
-        .find_subcommand("render")
-        .is_some_and(|c| c.get_arguments().any(|a| a.get_long() == Some(long)))
+    RenderCommand::command()
+        .get_arguments()
+        .any(|a| a.get_long() == Some(long))
 }
 
 /// The default methods: nee, ris and restir with their defaults, and nee and restir with
@@ -87,7 +84,7 @@ pub struct Common {
 
 impl Prepared {
     pub fn new(method: &MethodArg, common: Common, budget: Duration) -> Result<Self> {
-        let mut argv: Vec<String> = ["restir", "render"].map(String::from).to_vec();
+        let mut argv: Vec<String> = vec!["restir render".into()];
         // A method may cap its own iterations (--spp), below the budget's.
         let own_spp = method
             .args
@@ -140,13 +137,11 @@ impl Prepared {
     }
 }
 
-/// `restir render`'s arguments from `argv` (which starts with `restir render`).
+/// `restir render`'s arguments from `argv` (which starts with the program name).
 fn parse_render(argv: &[String]) -> Result<RenderArgs> {
-    let cli = Cli::try_parse_from(argv).map_err(|e| anyhow::anyhow!("{e}"))?;
-    match cli.command {
-        Command::Render(a) => Ok(a),
-        _ => unreachable!("the first argument is render"),
-    }
+    RenderCommand::try_parse_from(argv)
+        .map(|c| c.args)
+        .map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 /// Renderers of one scene, one per BVH layout the methods ask for.

@@ -8,7 +8,7 @@ use crate::{
     context::{GpuContext, GpuError},
     passes::{self, Pass},
     pipeline::Pipeline,
-    renderer::dynamic_uniform,
+    schedule::dynamic_uniform,
 };
 
 /// The pipelines compiled so far, one per pass and specialization, each compiled at its first

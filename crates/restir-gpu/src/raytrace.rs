@@ -15,8 +15,8 @@ use crate::{
     kernel::KernelHost,
     layout::FrameUniforms,
     pipeline::Pipeline,
-    renderer::dynamic_uniform,
     scene_buffers::SceneBuffers,
+    schedule::dynamic_uniform,
 };
 
 const SOURCE: &str = include_str!(concat!(

@@ -121,11 +121,6 @@ pub struct Progress {
     pub iterations_per_tile: u32,
 }
 
-/// Whether `name` is a uniform binding bound at a per-iteration dynamic offset.
-pub fn dynamic_uniform(name: &str) -> bool {
-    schedule::default_resource(name) == Some(Res::FrameUniforms)
-}
-
 /// A step ready to record: its pipeline and bind groups for both G-buffer parities.
 enum Recorded {
     Dispatch {

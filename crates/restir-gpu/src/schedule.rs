@@ -351,3 +351,8 @@ pub fn path_dispatch_offset(b: u32, shadows: bool) -> u64 {
 pub fn dispatches_per_iteration(s: &RenderSettings) -> u32 {
     schedule(s, 1).iter().filter(|s| s.pass().is_some()).count() as u32
 }
+
+/// Whether `name` is a uniform binding bound at a per-iteration dynamic offset.
+pub fn dynamic_uniform(name: &str) -> bool {
+    default_resource(name) == Some(Res::FrameUniforms)
+}

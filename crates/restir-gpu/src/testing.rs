@@ -12,8 +12,8 @@ use crate::{
     context::{GpuContext, GpuError},
     kernel::KernelHost,
     pipeline::Pipeline,
-    renderer::dynamic_uniform,
     scene_buffers::SceneBuffers,
+    schedule::dynamic_uniform,
     shaders,
 };
 
