@@ -321,6 +321,9 @@ pub fn bench(args: &BenchEqualTimeArgs) -> Result<Report> {
 /// The subcommand: the table on stdout, and the JSON.
 pub fn run(args: BenchEqualTimeArgs) -> Result<()> {
     let report = bench(&args)?;
+    if args.references_only {
+        return Ok(());
+    }
     print!("{}", report.markdown());
     if let Some(path) = &args.json {
         crate::output::write_json(path, &report)?;
