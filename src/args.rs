@@ -116,12 +116,47 @@ impl TransportArgs {
     }
 }
 
+/// An option's value, or `auto`: the method's default, chosen by equal-time measurement
+/// (`--light-sampler`, `--candidates`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OrAuto<T> {
+    Auto,
+    Value(T),
+}
+
+impl<T> OrAuto<T> {
+    /// The value given, else `auto`.
+    pub fn or(self, auto: T) -> T {
+        match self {
+            OrAuto::Auto => auto,
+            OrAuto::Value(v) => v,
+        }
+    }
+}
+
+impl<T: std::str::FromStr> std::str::FromStr for OrAuto<T>
+where
+    T::Err: std::fmt::Display,
+{
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(OrAuto::Auto),
+            _ => s
+                .parse::<T>()
+                .map(OrAuto::Value)
+                .map_err(|e| format!("{e}, or auto")),
+        }
+    }
+}
+
 /// The resampling parameters, shared by `render` and `compare`.
 #[derive(Args, Debug, Clone)]
 pub struct ResamplingArgs {
-    /// RIS candidates per pixel (M).
-    #[arg(long, default_value_t = DEFAULT_CANDIDATES)]
-    pub candidates: u32,
+    /// RIS candidates per pixel (M), or auto: 8 for ris, 16 for restir (what measured best at
+    /// equal time).
+    #[arg(long, default_value = "auto")]
+    pub candidates: OrAuto<u32>,
     /// BSDF-sampled RIS candidates per pixel beside the light candidates (restir), combined
     /// with them by MIS; one closest-hit ray each.
     #[arg(long, default_value_t = restir_defaults().bsdf_candidates)]
@@ -152,7 +187,7 @@ impl ResamplingArgs {
     /// restir with these parameters and the other defaults.
     pub fn restir(&self) -> RestirSettings {
         RestirSettings {
-            candidates: self.candidates,
+            candidates: self.candidates.or(restir_defaults().candidates),
             bsdf_candidates: self.bsdf_candidates,
             light_tiles: self.light_tiles,
             spatial_passes: self.spatial_passes,
@@ -214,10 +249,11 @@ pub struct EstimatorArgs {
     #[arg(long, default_value = render_defaults().nee_strategy.name())]
     pub nee_strategy: NeeStrategy,
     /// How a shading point picks its lights, for every method and the path tracer: power (an
-    /// alias table over emitted power, the same everywhere) or bvh (a light BVH over the
-    /// emitters, by what each part of it can send to the point; light tiles stay off).
-    #[arg(long, default_value = render_defaults().light_sampler.name())]
-    pub light_sampler: LightSampler,
+    /// alias table over emitted power, the same everywhere), bvh (a light BVH over the
+    /// emitters, by what each part of it can send to the point; light tiles stay off) or
+    /// auto (what measured best at equal time: bvh for nee, power for ris and restir).
+    #[arg(long, default_value = "auto")]
+    pub light_sampler: OrAuto<LightSampler>,
     #[command(flatten)]
     pub resampling: ResamplingArgs,
 }
@@ -245,7 +281,7 @@ impl EstimatorArgs {
         match self.method {
             Method::Nee => Method::Nee,
             Method::Ris { .. } => Method::Ris {
-                candidates: restir.candidates,
+                candidates: self.resampling.candidates.or(DEFAULT_CANDIDATES),
             },
             Method::Restir(_) => Method::Restir(restir),
         }
@@ -262,7 +298,9 @@ impl EstimatorArgs {
         let settings = RenderSettings {
             method: self.method(),
             nee_strategy: self.nee_strategy,
-            light_sampler: self.light_sampler,
+            light_sampler: self
+                .light_sampler
+                .or(LightSampler::best_for(&self.method())),
             ..base
         };
         settings.validate()?;
@@ -537,6 +575,21 @@ mod tests {
     #[test]
     fn defaults_are_the_settings_defaults() {
         assert_eq!(settings(&[]).unwrap(), RenderSettings::default());
+    }
+
+    #[test]
+    fn the_light_sampler_follows_the_method_unless_given() {
+        let sampler = |args: &[&str]| settings(args).unwrap().light_sampler;
+        assert_eq!(sampler(&["--method=nee"]), LightSampler::Bvh);
+        assert_eq!(sampler(&["--method=ris"]), LightSampler::Power);
+        assert_eq!(sampler(&[]), LightSampler::Power);
+        assert_eq!(
+            sampler(&["--method=nee", "--light-sampler=power"]),
+            LightSampler::Power
+        );
+        assert_eq!(sampler(&["--light-sampler=bvh"]), LightSampler::Bvh);
+        let e = settings(&["--light-sampler=tree"]).unwrap_err().to_string();
+        assert!(e.contains("power or bvh, or auto"), "{e}");
     }
 
     #[test]

@@ -233,11 +233,18 @@ fn a_wrong_or_unknown_option_in_the_readme_fails() {
     };
     // A wrong default, of a number, an enum and a float.
     let candidates = line("candidates");
-    let wrong = candidates.replace("[default: 8]", "[default: 32]");
+    let neighbors = line("neighbors");
+    let wrong = neighbors.replace("[default: 4]", "[default: 32]");
+    planted(
+        &neighbors,
+        &wrong,
+        "--neighbors: [default: 32], restir's: 4",
+    );
+    let wrong = candidates.replace("[default: auto]", "[default: 8]");
     planted(
         &candidates,
         &wrong,
-        "--candidates: [default: 32], restir's: 8",
+        "--candidates: [default: 8], restir's: auto",
     );
     let shading = line("shading");
     let wrong = shading.replace("[default: selected]", "[default: inputs]");
@@ -254,7 +261,7 @@ fn a_wrong_or_unknown_option_in_the_readme_fails() {
     let wrong = reuse.replace("[default: off]", "[default: on]");
     planted(&reuse, &wrong, "[default: on], restir's: off");
     // A default left out, and one stated where clap has none.
-    planted(&candidates, "  --candidates N", "state its default (8)");
+    planted(&neighbors, "  --neighbors N", "state its default (4)");
     let png = line("png");
     let wrong = format!("{png} [default: out.png]");
     planted(&png, &wrong, "--png: [default: out.png], but it has none");

@@ -14,9 +14,12 @@ use crate::{
 /// Most spatial reuse passes per iteration.
 pub const MAX_SPATIAL_PASSES: u32 = 32;
 
-/// RIS candidates per pixel (M) of `ris` and `restir` unless set (see [`RestirSettings`]'s
-/// defaults for how it was chosen).
+/// RIS candidates per pixel (M) of `ris` unless set; restir's default is
+/// [`DEFAULT_RESTIR_CANDIDATES`] (both chosen by equal-time measurement, docs/MEASUREMENTS.md).
 pub const DEFAULT_CANDIDATES: u32 = 8;
+/// restir's light candidates per pixel unless set: with one BSDF candidate beside them, 1.2-1.5x
+/// lower relMSE at equal time than 8 without on the cities of the tuning set, equal on the stage.
+pub const DEFAULT_RESTIR_CANDIDATES: u32 = 16;
 
 /// The estimator and its parameters (docs/ESTIMATORS.md, "Estimators").
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -139,8 +142,8 @@ impl RestirSettings {
 impl Default for RestirSettings {
     fn default() -> Self {
         Self {
-            candidates: DEFAULT_CANDIDATES,
-            bsdf_candidates: 0,
+            candidates: DEFAULT_RESTIR_CANDIDATES,
+            bsdf_candidates: 1,
             light_tiles: true,
             spatial_passes: 1,
             neighbors: 4,
@@ -301,6 +304,18 @@ pub enum LightSampler {
 }
 
 impl LightSampler {
+    /// The sampler that measured best at equal time for `method` (`restir render
+    /// --light-sampler auto`, the CLI's default; docs/MEASUREMENTS.md, "Equal time"): the
+    /// BVH for nee, whose one light sample a point takes is worth its traversal; the power
+    /// pmf for ris and restir, whose many candidates come cheaply from light tiles and whose
+    /// resampling recovers much of what the BVH's importance would add.
+    pub fn best_for(method: &Method) -> LightSampler {
+        match method {
+            Method::Nee => LightSampler::Bvh,
+            Method::Ris { .. } | Method::Restir(_) => LightSampler::Power,
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             LightSampler::Power => "power",
