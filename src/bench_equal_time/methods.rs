@@ -46,21 +46,23 @@ pub fn render_accepts(long: &str) -> bool {
         .any(|a| a.get_long() == Some(long))
 }
 
-/// The default methods: nee, ris and restir with their defaults, and nee and restir with
-/// `--light-sampler bvh` where `restir render` has that option.
+/// The default methods: nee, ris and restir with their defaults, and beside them nee with
+/// the power pmf and restir with its previous defaults (8 light candidates, no BSDF one), which
+/// the defaults replaced.
 pub fn default_methods() -> Vec<MethodArg> {
-    let mut list = vec![
+    [
         ("nee", "--method nee"),
+        ("nee-power", "--method nee --light-sampler power"),
         ("ris", "--method ris"),
         ("restir", "--method restir"),
-    ];
-    if render_accepts("light-sampler") {
-        list.push(("nee-bvh", "--method nee --light-sampler bvh"));
-        list.push(("restir-bvh", "--method restir --light-sampler bvh"));
-    }
-    list.into_iter()
-        .map(|(n, a)| MethodArg::from_str(&format!("{n}={a}")).expect("valid default"))
-        .collect()
+        (
+            "restir-8-no-bsdf",
+            "--method restir --candidates 8 --bsdf-candidates 0",
+        ),
+    ]
+    .into_iter()
+    .map(|(n, a)| MethodArg::from_str(&format!("{n}={a}")).expect("valid default"))
+    .collect()
 }
 
 /// A method's settings for the bench's image: `restir render`'s parser over the method's
@@ -233,7 +235,9 @@ mod tests {
         assert!(Prepared::new(&unknown, common, t).is_err());
         assert!(render_accepts("nee-strategy") && !render_accepts("no-such-flag"));
         let names: Vec<String> = default_methods().into_iter().map(|m| m.name).collect();
-        assert_eq!(names[..3], ["nee", "ris", "restir"]);
-        assert_eq!(names.len() == 5, render_accepts("light-sampler"));
+        assert_eq!(
+            names,
+            ["nee", "nee-power", "ris", "restir", "restir-8-no-bsdf"]
+        );
     }
 }

@@ -82,8 +82,8 @@ pub struct BenchEqualTimeArgs {
     #[arg(long, default_value = "target/bench-equal-time")]
     pub cache: PathBuf,
     /// A method to render, NAME='RESTIR RENDER ARGS' (repeatable; replaces the default list:
-    /// nee, ris, restir, and nee-bvh and restir-bvh with --light-sampler bvh where render has
-    /// that option). The bench gives the size, seed and time budget; a method's own --spp
+    /// nee, ris and restir with their defaults, nee with --light-sampler power and restir
+    /// with --candidates 8 --bsdf-candidates 0, its previous defaults). The bench gives the size, seed and time budget; a method's own --spp
     /// caps its iterations.
     #[arg(long = "method", value_name = "NAME=ARGS")]
     pub methods: Vec<MethodArg>,
