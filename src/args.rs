@@ -333,7 +333,8 @@ pub struct RenderArgs {
 #[derive(Args, Debug, Clone, Copy)]
 pub struct BvhArgs {
     /// BVH layout the GPU traverses: cwbvh (compressed 8-wide: faster on lavapipe, see
-    /// `restir bench-rays`) or bvh2 (binary).
+    /// `restir bench-rays`), bvh2 (binary) or hw (the device's hardware ray queries,
+    /// VK_KHR_ray_query: a GPU driver that has them, or Mesa >= 24.1's lavapipe).
     #[arg(long = "bvh", default_value_t = BvhLayout::default())]
     pub layout: BvhLayout,
 }

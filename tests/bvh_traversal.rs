@@ -1,6 +1,14 @@
 //! The WGSL BVH traversals agree with obvhs' CPU traversal of the same tree hit for hit, for
 //! every layout (BVH2, CWBVH): closest hit (same triangle, t within 1e-4 relative) and any hit
-//! (same answer), 0 mismatches allowed. On 100k random triangles, on the generated stage of a
+//! (same answer), 0 mismatches allowed. The hardware ray queries (`hw`, against the CPU
+//! traversal of the BVH2 whose leaf order the BLAS is fed in) are held to the same, with two
+//! exceptions that the hardware's own intersection test makes legitimate: a hit on another
+//! triangle at the same t whose surface holds the hit point (a shared edge, an overlapping
+//! twin: at most 0.1% of hits, 10 of 65k on the million-triangle stage, 5% in the
+//! degenerate case), and, in the degenerate
+//! case only, rays that start exactly on a triangle (t = 0 hits, which lavapipe does not
+//! report and the renderer never asks for). On an adapter without ray queries the hw cases
+//! fail, naming the missing feature. On 100k random triangles, on the generated stage of a
 //! million triangles, and on degenerate input (coplanar, overlapping and zero-area triangles,
 //! rays parallel to faces, rays starting on a surface). A traversal deeper than the GPU stack
 //! is an error, never a silent miss.
@@ -65,6 +73,32 @@ struct Agreement {
     closest_mismatches: usize,
     anyhit_mismatches: usize,
     hits: usize,
+    /// hw only: closest hits on another triangle at the same t (within 1e-4 relative) whose
+    /// surface holds the hit point, where the CPU's Möller-Trumbore test picked a neighbour
+    /// across a shared edge or an overlapping twin.
+    ties: usize,
+    /// hw only: rays that start exactly on a triangle, which obvhs' BVH2 hits at t = 0 and the
+    /// hardware (lavapipe) does not; skipped.
+    surface_starts: usize,
+}
+
+/// Whether `p` lies on triangle `tri` (within `eps` of its plane, barycentrics >= -1e-4).
+fn on_triangle(tri: &[Vec3; 3], p: Vec3, eps: f32) -> bool {
+    let (e1, e2) = (tri[1] - tri[0], tri[2] - tri[0]);
+    let n = e1.cross(e2);
+    if n.length_squared() == 0.0 {
+        return false;
+    }
+    let q = p - tri[0];
+    if q.dot(n).abs() > eps * n.length() {
+        return false;
+    }
+    let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+    let (q1, q2) = (q.dot(e1), q.dot(e2));
+    let det = d11 * d22 - d12 * d12;
+    let u = (d22 * q1 - d12 * q2) / det;
+    let v = (d11 * q2 - d12 * q1) / det;
+    u >= -1e-4 && v >= -1e-4 && u + v <= 1.0 + 1e-4
 }
 
 /// Traces `rays` on the GPU through a BVH of `layout` over `tris` and compares every answer
@@ -92,10 +126,30 @@ fn agreement(tris: &[[Vec3; 3]], rays: &[TestRay], layout: BvhLayout) -> Agreeme
         let d = Vec3::from_slice(&ray.direction[..3]);
         let tmax = ray.origin[3];
         let cpu = bvh.closest_hit(gpu_tris, o, d, tmax);
+        let hw = layout == BvhLayout::Hw;
+        if hw && matches!(cpu, Some((_, t)) if t == 0.0) {
+            a.surface_starts += 1;
+            continue;
+        }
+        let t_close = |t: f32| (gpu.t - t).abs() <= 1e-4 * t.abs().max(1e-3);
         let ok = match cpu {
             Some((tri, t)) => {
                 a.hits += 1;
-                gpu.triangle == tri && ((gpu.t - t).abs() <= 1e-4 * t.abs().max(1e-3))
+                if hw
+                    && gpu.triangle != tri
+                    && gpu.triangle < gpu_tris.len() as u32
+                    && t_close(t)
+                    && on_triangle(
+                        &gpu_tris[gpu.triangle as usize],
+                        o + d * gpu.t,
+                        1e-5 * (1.0 + (o + d * gpu.t).abs().max_element()),
+                    )
+                {
+                    a.ties += 1;
+                    true
+                } else {
+                    gpu.triangle == tri && t_close(t)
+                }
             }
             None => gpu.triangle == NO_HIT,
         };
@@ -113,6 +167,12 @@ fn agreement(tris: &[[Vec3; 3]], rays: &[TestRay], layout: BvhLayout) -> Agreeme
 }
 
 fn assert_agrees(tris: &[[Vec3; 3]], rays: &[TestRay], min_hits: usize) {
+    assert_agrees_with(tris, rays, min_hits, false);
+}
+
+/// `degenerate`: rays starting on a surface (the hw traversal skips them), on shared edges and
+/// on exact duplicates are planted.
+fn assert_agrees_with(tris: &[[Vec3; 3]], rays: &[TestRay], min_hits: usize, degenerate: bool) {
     for layout in BvhLayout::ALL {
         let a = agreement(tris, rays, layout);
         eprintln!("{layout}: {a:?} of {} rays", rays.len());
@@ -124,6 +184,20 @@ fn assert_agrees(tris: &[[Vec3; 3]], rays: &[TestRay], min_hits: usize) {
         );
         assert_eq!(a.closest_mismatches, 0, "{layout}: closest-hit mismatches");
         assert_eq!(a.anyhit_mismatches, 0, "{layout}: any-hit mismatches");
+        // Ties: 10 of 65k hits on the million-triangle stage, 140 of 11k in the degenerate
+        // case.
+        let tie_bound = if degenerate { 0.05 } else { 0.001 };
+        assert!(
+            a.ties as f64 <= tie_bound * a.hits as f64,
+            "{layout}: {} ties of {} hits",
+            a.ties,
+            a.hits
+        );
+        assert!(
+            degenerate || a.surface_starts == 0,
+            "{layout}: {} rays start on a surface",
+            a.surface_starts
+        );
     }
 }
 
@@ -237,7 +311,7 @@ fn degenerate_input() {
             f32::MAX,
         ));
     }
-    assert_agrees(&tris, &rays, rays.len() / 4);
+    assert_agrees_with(&tris, &rays, rays.len() / 4, true);
 }
 
 #[test]
@@ -281,7 +355,7 @@ fn a_tree_deeper_than_the_stack_is_refused() {
     // 2^-80 to 2^80: deeper than either stack.
     let scene = common::scene_from_triangles(&deep_tree_triangles(2.0, 80.0));
     let lights = LightTable::build(&scene);
-    for layout in BvhLayout::ALL {
+    for layout in BvhLayout::SOFTWARE {
         let err = KernelRunner::with_bvh(common::gpu(), &scene, &lights, layout)
             .err()
             .unwrap_or_else(|| panic!("{layout}: a tree deeper than the stack must be refused"));
@@ -305,7 +379,7 @@ fn a_stack_overflow_on_the_gpu_is_an_error() {
             test_ray(o, Vec3::ONE.normalize(), f32::MAX)
         })
         .collect();
-    for layout in BvhLayout::ALL {
+    for layout in BvhLayout::SOFTWARE {
         let runner = KernelRunner::with_bvh(common::gpu(), &scene, &lights, layout).unwrap();
         let full: Vec<TestHit> = runner
             .run("traverse", "main", &rays, rays.len(), 4)

@@ -108,7 +108,7 @@ fn bad_settings_are_clear_errors() {
         (vec!["--method", "magic"], "magic"),
         (vec!["--shading", "smooth"], "expected inputs or selected"),
         (vec!["--time-budget=-1"], "--time-budget"),
-        (vec!["--bvh", "bvh4"], "expected bvh2 or cwbvh"),
+        (vec!["--bvh", "bvh4"], "expected bvh2, cwbvh or hw"),
         (vec!["--max-depth", "0"], "--max-depth"),
         (vec!["--max-depth", "65"], "--max-depth"),
         (vec!["--rr-start", "1"], "--rr-start"),

@@ -63,8 +63,12 @@ fn load(b: &GltfBuilder) -> Scene {
 }
 
 fn render(scene: &Scene) -> RenderOutput {
+    render_with(scene, restir_bvh::BvhLayout::default())
+}
+
+fn render_with(scene: &Scene, layout: restir_bvh::BvhLayout) -> RenderOutput {
     let lights = LightTable::build(scene);
-    let mut renderer = Renderer::new(common::gpu(), scene, &lights).unwrap();
+    let mut renderer = Renderer::with_bvh(common::gpu(), scene, &lights, layout).unwrap();
     let settings = RenderSettings {
         width: SIZE,
         height: SIZE,
@@ -281,6 +285,31 @@ fn mismatches(scene: &Scene, out: &RenderOutput, opaque: bool) -> (usize, usize)
         }
     }
     (checked, off)
+}
+
+/// Every traversal, the hardware ray queries' candidate confirmation included.
+#[test]
+fn alpha_mask_cuts_out_shadows_and_view_with_every_bvh_layout() {
+    for layout in restir_bvh::BvhLayout::ALL {
+        let masked = masked_occluder(AlphaMode::Mask);
+        let out = render_with(&masked, layout);
+        let (checked, off) = mismatches(&masked, &out, false);
+        assert!(
+            checked > 500,
+            "{layout}: only {checked} pixels away from edges"
+        );
+        assert_eq!(
+            off, 0,
+            "{layout}: {off} of {checked} pixels differ from the cut-out"
+        );
+        let opaque = masked_occluder(AlphaMode::Opaque);
+        let out = render_with(&opaque, layout);
+        assert_eq!(
+            mismatches(&opaque, &out, true).1,
+            0,
+            "{layout}: the opaque occluder"
+        );
+    }
 }
 
 #[test]

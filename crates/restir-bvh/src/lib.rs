@@ -8,6 +8,11 @@
 //!   quantised to 8 bits, walked by `shaders/lib/cwbvh.wgsl` in the order of obvhs'
 //!   `traverse!` macro.
 //!
+//! - hw: no tree of ours on the GPU: the device's ray-query hardware (VK_KHR_ray_query) builds
+//!   its own acceleration structure over the triangles, fed in the leaf order of a BVH2 built
+//!   here (an acceleration-structure builder may depend on input order: lavapipe's is 70-200x
+//!   slower to trace on randomly ordered triangles), whose CPU traversal stays the reference.
+//!
 //! The traversal test compares each GPU traversal with obvhs' CPU traversal of the same tree,
 //! hit for hit.
 
@@ -41,16 +46,29 @@ pub enum BvhLayout {
     /// Compressed wide BVH8, 80-byte nodes, eight 8-bit quantised child boxes each.
     #[default]
     Cwbvh,
+    /// The device's hardware ray queries over its own acceleration structure (a BLAS over
+    /// the triangles in a BVH2's leaf order, in a one-instance TLAS).
+    Hw,
 }
 
 impl BvhLayout {
-    pub const ALL: [BvhLayout; 2] = [BvhLayout::Bvh2, BvhLayout::Cwbvh];
+    /// Every layout; [`Hw`](Self::Hw) needs a device with ray queries to run (any machine
+    /// composes and validates its shaders).
+    pub const ALL: [BvhLayout; 3] = [BvhLayout::Bvh2, BvhLayout::Cwbvh, BvhLayout::Hw];
+    /// The layouts whose tree the WGSL walks itself: they run on every device.
+    pub const SOFTWARE: [BvhLayout; 2] = [BvhLayout::Bvh2, BvhLayout::Cwbvh];
 
     pub fn name(self) -> &'static str {
         match self {
             Self::Bvh2 => "bvh2",
             Self::Cwbvh => "cwbvh",
+            Self::Hw => "hw",
         }
+    }
+
+    /// Whether the traversal needs hardware ray queries.
+    pub fn is_hardware(self) -> bool {
+        self == Self::Hw
     }
 }
 
@@ -66,7 +84,7 @@ impl FromStr for BvhLayout {
         Self::ALL
             .into_iter()
             .find(|l| l.name() == s)
-            .ok_or_else(|| format!("unknown BVH layout `{s}`: expected bvh2 or cwbvh"))
+            .ok_or_else(|| format!("unknown BVH layout `{s}`: expected bvh2, cwbvh or hw"))
     }
 }
 
@@ -186,7 +204,7 @@ impl GpuBvh {
             max_depth: 0,
             build_seconds: 0.0,
             cpu: match layout {
-                BvhLayout::Bvh2 => CpuBvh::Bvh2(Default::default()),
+                BvhLayout::Bvh2 | BvhLayout::Hw => CpuBvh::Bvh2(Default::default()),
                 BvhLayout::Cwbvh => CpuBvh::Cwbvh(Default::default()),
             },
         };
@@ -196,7 +214,9 @@ impl GpuBvh {
         let mut build_time = Duration::ZERO;
         let start = std::time::Instant::now();
         match layout {
-            BvhLayout::Bvh2 => {
+            // For hw the BVH2 gives the triangle order and the CPU reference; its nodes stay
+            // on the host.
+            BvhLayout::Bvh2 | BvhLayout::Hw => {
                 let bvh2 = build_bvh2_from_tris(&tris, quality.params(), &mut build_time);
                 bvh.nodes = bvh2
                     .nodes
@@ -226,13 +246,13 @@ impl GpuBvh {
 
     /// Whether the GPU's fixed-size stack is deep enough for this tree.
     pub fn fits_gpu_stack(&self) -> bool {
-        self.max_depth <= self.stack_size() + 1
+        self.layout.is_hardware() || self.max_depth <= self.stack_size() + 1
     }
 
     /// Entries of the GPU traversal stack of this layout.
     pub fn stack_size(&self) -> usize {
         match self.layout {
-            BvhLayout::Bvh2 => GPU_STACK_SIZE,
+            BvhLayout::Bvh2 | BvhLayout::Hw => GPU_STACK_SIZE,
             BvhLayout::Cwbvh => GPU_CWBVH_STACK_SIZE,
         }
     }
@@ -401,9 +421,10 @@ mod tests {
             bvh.max_depth
         );
         assert_eq!("cwbvh".parse::<BvhLayout>(), Ok(BvhLayout::Cwbvh));
+        assert_eq!("hw".parse::<BvhLayout>(), Ok(BvhLayout::Hw));
         assert!("bvh4"
             .parse::<BvhLayout>()
             .unwrap_err()
-            .contains("bvh2 or cwbvh"));
+            .contains("bvh2, cwbvh or hw"));
     }
 }

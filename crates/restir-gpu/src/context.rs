@@ -25,6 +25,19 @@ pub enum GpuError {
         adapter: String,
         source: wgpu::RequestDeviceError,
     },
+    #[error(
+        "--bvh hw needs hardware ray queries (VK_KHR_ray_query and \
+         VK_KHR_acceleration_structure, wgpu's EXPERIMENTAL_RAY_QUERY), which the Vulkan \
+         adapter `{adapter}` lacks. Mesa >= 24.1's lavapipe has them (Mesa 25 is tested), as \
+         do recent GPU drivers; or use --bvh cwbvh"
+    )]
+    NoRayQuery { adapter: String },
+    #[error("--bvh hw: the scene's {triangles} triangles exceed the {limit} that one acceleration structure of `{adapter}` may hold; use --bvh cwbvh")]
+    AccelerationStructureTooLarge {
+        triangles: u64,
+        limit: u64,
+        adapter: String,
+    },
     #[error("GPU work failed: {0}")]
     Poll(#[from] wgpu::PollError),
     #[error("reading back a GPU buffer failed: {0}")]
@@ -100,6 +113,9 @@ pub struct GpuContext {
     pub limits: wgpu::Limits,
     /// Timestamp queries inside and between passes are available.
     pub timestamps: bool,
+    /// The device has hardware ray queries (`Features::EXPERIMENTAL_RAY_QUERY`,
+    /// VK_KHR_ray_query): the `hw` BVH layout can be used.
+    pub ray_queries: bool,
     /// The persistent pipeline cache ([`crate::pipeline_cache`]); None where it is off or
     /// the adapter keeps none.
     pub pipeline_cache: Option<PipelineCache>,
@@ -140,14 +156,31 @@ impl GpuContext {
         if cache_dir.is_some() {
             wanted |= wgpu::Features::PIPELINE_CACHE;
         }
+        // Hardware ray queries (`--bvh hw`) where the adapter has them (VK_KHR_ray_query:
+        // Mesa >= 24.1's lavapipe, recent GPU drivers). They are experimental in wgpu 30.
+        let ray_queries = adapter
+            .features()
+            .contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
+        if ray_queries {
+            wanted |= wgpu::Features::EXPERIMENTAL_RAY_QUERY;
+        }
         let features = adapter.features() & wanted;
+        // The adapter's own limits, the acceleration-structure ones included (the defaults of
+        // those are 0).
         let limits = adapter.limits();
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("restir"),
                 required_features: features,
                 required_limits: limits.clone(),
-                experimental_features: wgpu::ExperimentalFeatures::disabled(),
+                experimental_features: if ray_queries {
+                    // SAFETY: EXPERIMENTAL_RAY_QUERY is the only experimental feature asked
+                    // for; its acceleration structures are built from validated buffers and
+                    // the shaders that query them are naga-validated like every other.
+                    unsafe { wgpu::ExperimentalFeatures::enabled() }
+                } else {
+                    wgpu::ExperimentalFeatures::disabled()
+                },
                 memory_hints: wgpu::MemoryHints::Performance,
                 trace: wgpu::Trace::Off,
             })
@@ -165,6 +198,7 @@ impl GpuContext {
             queue,
             limits,
             timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY),
+            ray_queries,
             adapter_info,
         })
     }

@@ -31,6 +31,7 @@ impl Named {
         Resource {
             label: self.label,
             buffer: &self.buffer,
+            tlas: None,
             kind: ResourceKind::Storage,
             element_size: self.element_size,
         }
@@ -213,6 +214,7 @@ impl Frame {
             Res::FrameUniforms => Resource {
                 label: "frame_uniforms",
                 buffer: &self.uniforms,
+                tlas: None,
                 kind: ResourceKind::Uniform { dynamic: true },
                 element_size: std::mem::size_of::<FrameUniforms>() as u32,
             },
@@ -233,6 +235,7 @@ impl Frame {
             Res::PassUniforms(k) => Resource {
                 label: "pass_uniforms",
                 buffer: self.pass_uniforms.get(k as usize)?,
+                tlas: None,
                 kind: ResourceKind::Uniform { dynamic: false },
                 element_size: std::mem::size_of::<PassUniforms>() as u32,
             },

@@ -88,6 +88,7 @@ impl KernelHost {
                 return Some(Resource {
                     label,
                     buffer,
+                    tlas: None,
                     kind: ResourceKind::Storage,
                     element_size,
                 });

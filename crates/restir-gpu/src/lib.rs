@@ -2,6 +2,7 @@
 //! passes as data (descriptors, reflected layouts, a schedule built from the settings) and the
 //! frame loop that records them. docs/DESIGN.md, "Architecture", has the picture.
 
+pub mod accel;
 pub mod constants;
 pub mod context;
 pub mod contract;

@@ -16,6 +16,9 @@ pub struct Resource<'a> {
     /// The buffer's name, for errors.
     pub label: &'a str,
     pub buffer: &'a wgpu::Buffer,
+    /// For [`ResourceKind::AccelerationStructure`]: the TLAS, bound instead of `buffer` (which
+    /// is then the BLAS's vertex buffer, never bound).
+    pub tlas: Option<&'a wgpu::Tlas>,
     pub kind: ResourceKind,
     /// Bytes per element (storage arrays) or of the whole binding (uniforms, single structs).
     pub element_size: u32,
@@ -28,13 +31,26 @@ pub enum ResourceKind {
         dynamic: bool,
     },
     Storage,
+    /// The scene's TLAS (hardware ray queries).
+    AccelerationStructure,
 }
 
-impl Resource<'_> {
+impl<'a> Resource<'a> {
     fn binding_size(&self) -> Option<wgpu::BufferSize> {
         match self.kind {
             ResourceKind::Uniform { .. } => wgpu::BufferSize::new(self.element_size as u64),
-            ResourceKind::Storage => None,
+            ResourceKind::Storage | ResourceKind::AccelerationStructure => None,
+        }
+    }
+
+    fn binding_resource(&self) -> wgpu::BindingResource<'a> {
+        match self.tlas {
+            Some(tlas) => tlas.as_binding(),
+            None => wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                buffer: self.buffer,
+                offset: 0,
+                size: self.binding_size(),
+            }),
         }
     }
 }
@@ -51,6 +67,10 @@ pub fn check_binding(
         (binding.kind, kind),
         (BindingKind::Uniform, ResourceKind::Uniform { .. })
             | (BindingKind::Storage { .. }, ResourceKind::Storage)
+            | (
+                BindingKind::AccelerationStructure,
+                ResourceKind::AccelerationStructure
+            )
     );
     if !kinds_match {
         return Err(format!(
@@ -216,11 +236,7 @@ impl Pipeline {
                 .iter()
                 .map(|(binding, r)| wgpu::BindGroupEntry {
                     binding: *binding,
-                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                        buffer: r.buffer,
-                        offset: 0,
-                        size: r.binding_size(),
-                    }),
+                    resource: r.binding_resource(),
                 })
                 .collect();
             let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -238,6 +254,16 @@ fn layout_entry(b: &Binding, dynamic: bool) -> wgpu::BindGroupLayoutEntry {
     let ty = match b.kind {
         BindingKind::Uniform => wgpu::BufferBindingType::Uniform,
         BindingKind::Storage { read_only } => wgpu::BufferBindingType::Storage { read_only },
+        BindingKind::AccelerationStructure => {
+            return wgpu::BindGroupLayoutEntry {
+                binding: b.binding,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::AccelerationStructure {
+                    vertex_return: false,
+                },
+                count: None,
+            }
+        }
     };
     wgpu::BindGroupLayoutEntry {
         binding: b.binding,

@@ -23,7 +23,11 @@ pub struct Binding {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BindingKind {
     Uniform,
-    Storage { read_only: bool },
+    Storage {
+        read_only: bool,
+    },
+    /// A ray-query `acceleration_structure` (a TLAS; element size 0).
+    AccelerationStructure,
 }
 
 /// An entry point's interface.
@@ -50,7 +54,7 @@ impl EntryPoint {
 pub enum ReflectError {
     #[error("shader `{shader}` has no entry point `{entry}`")]
     NoEntryPoint { shader: String, entry: String },
-    #[error("shader `{shader}`: binding `{name}` is not a uniform or storage buffer")]
+    #[error("shader `{shader}`: binding `{name}` is not a uniform or storage buffer or an acceleration structure")]
     Unsupported { shader: String, name: String },
 }
 
@@ -78,6 +82,19 @@ pub fn reflect(
             continue;
         }
         let name = var.name.clone().unwrap_or_default();
+        let ty = &module.types[var.ty];
+        if let TypeInner::AccelerationStructure { .. } = ty.inner {
+            bindings.push(Binding {
+                group: rb.group,
+                binding: rb.binding,
+                name,
+                kind: BindingKind::AccelerationStructure,
+                type_name: None,
+                element_size: 0,
+                runtime_array: false,
+            });
+            continue;
+        }
         let kind = match var.space {
             AddressSpace::Uniform => BindingKind::Uniform,
             AddressSpace::Storage { access } => BindingKind::Storage {
@@ -90,7 +107,6 @@ pub fn reflect(
                 })
             }
         };
-        let ty = &module.types[var.ty];
         let (element, runtime_array) = match ty.inner {
             TypeInner::Array {
                 base,

@@ -44,6 +44,8 @@ pub struct SceneBuffers {
     lights: Vec<layout::Light>,
     /// Whether the light BVH's buffers hold the tree (else one zero entry each).
     has_light_bvh: bool,
+    /// The hardware ray queries' BLAS and TLAS (BvhLayout::Hw only).
+    pub accel: Option<crate::accel::SceneAccel>,
 }
 
 /// Host-side arrays, ready to upload. Separate from the upload so it can be tested on the CPU.
@@ -447,20 +449,45 @@ impl SceneBuffers {
                 limit: arrays.bvh.stack_size(),
             });
         }
-        let nodes = match layout {
-            BvhLayout::Bvh2 => (Res::BvhNodes, upload(ctx, "bvh_nodes", &arrays.bvh.nodes)?),
+        if layout.is_hardware() && !ctx.ray_queries {
+            // Before the other uploads: the error is the adapter's, whatever the scene.
+            return Err(GpuError::NoRayQuery {
+                adapter: ctx.adapter_info.name.clone(),
+            });
+        }
+        let gpu_triangles: Vec<[Vec3; 3]> = arrays
+            .bvh
+            .order
+            .iter()
+            .map(|&o| scene.triangles[o as usize].positions)
+            .collect();
+        let (nodes, accel) = match layout {
+            BvhLayout::Bvh2 => (
+                Some((Res::BvhNodes, upload(ctx, "bvh_nodes", &arrays.bvh.nodes)?)),
+                None,
+            ),
             BvhLayout::Cwbvh => (
-                Res::CwbvhNodes,
-                upload(ctx, "cwbvh_nodes", &arrays.bvh.cwbvh_nodes)?,
+                Some((
+                    Res::CwbvhNodes,
+                    upload(ctx, "cwbvh_nodes", &arrays.bvh.cwbvh_nodes)?,
+                )),
+                None,
+            ),
+            BvhLayout::Hw => (
+                None,
+                Some(crate::accel::build(
+                    ctx,
+                    &gpu_triangles,
+                    arrays.features & constants::SCENE_ALPHA_TEST != 0,
+                )?),
             ),
         };
-        let buffers = vec![
+        let mut buffers = vec![
             (Res::Triangles, upload(ctx, "triangles", &arrays.triangles)?),
             (
                 Res::TriangleAttributes,
                 upload(ctx, "triangle_attributes", &arrays.attributes)?,
             ),
-            nodes,
             (Res::Materials, upload(ctx, "materials", &arrays.materials)?),
             (Res::Lights, upload(ctx, "lights", &arrays.lights)?),
             (Res::AliasTable, upload(ctx, "alias_table", &arrays.alias)?),
@@ -491,12 +518,7 @@ impl SceneBuffers {
                 upload::<[u32; 2]>(ctx, "light_bvh_lights", &[])?,
             ),
         ];
-        let gpu_triangles = arrays
-            .bvh
-            .order
-            .iter()
-            .map(|&o| scene.triangles[o as usize].positions)
-            .collect();
+        buffers.extend(nodes);
         Ok(Self {
             buffers,
             triangle_count: arrays.triangles.len() as u32,
@@ -513,6 +535,7 @@ impl SceneBuffers {
             environment_light: arrays.environment_light,
             lights: arrays.lights,
             has_light_bvh: false,
+            accel,
         })
     }
 
@@ -549,12 +572,22 @@ impl SceneBuffers {
 impl SceneBuffers {
     /// The scene's buffer for `res` (None for the frame's).
     pub fn resource(&self, res: Res) -> Option<Resource<'_>> {
+        if res == Res::SceneTlas {
+            return self.accel.as_ref().map(|a| Resource {
+                label: "scene_tlas",
+                buffer: &a.vertices,
+                tlas: Some(&a.tlas),
+                kind: ResourceKind::AccelerationStructure,
+                element_size: 0,
+            });
+        }
         self.buffers
             .iter()
             .find(|(r, _)| *r == res)
             .map(|(_, u)| Resource {
                 label: u.label,
                 buffer: &u.buffer,
+                tlas: None,
                 kind: ResourceKind::Storage,
                 element_size: u.element_size,
             })

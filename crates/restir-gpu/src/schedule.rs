@@ -27,6 +27,8 @@ pub enum Res {
     TriangleAttributes,
     BvhNodes,
     CwbvhNodes,
+    /// The hardware ray queries' TLAS (BvhLayout::Hw).
+    SceneTlas,
     Materials,
     Lights,
     AliasTable,
@@ -72,6 +74,7 @@ impl Res {
             }
             Res::BvhNodes => (ResourceKind::Storage, size(size_of::<BvhNode>())),
             Res::CwbvhNodes => (ResourceKind::Storage, size(size_of::<CwbvhNode>())),
+            Res::SceneTlas => (ResourceKind::AccelerationStructure, 0),
             Res::Materials => (ResourceKind::Storage, size(size_of::<Material>())),
             Res::Lights => (ResourceKind::Storage, size(size_of::<Light>())),
             Res::AliasTable => (ResourceKind::Storage, size(size_of::<AliasEntry>())),
@@ -115,6 +118,7 @@ impl Res {
                 | Res::TriangleAttributes
                 | Res::BvhNodes
                 | Res::CwbvhNodes
+                | Res::SceneTlas
                 | Res::Materials
                 | Res::Lights
                 | Res::AliasTable
@@ -143,6 +147,7 @@ pub fn default_resource(name: &str) -> Option<Res> {
         "triangle_attributes" => Res::TriangleAttributes,
         "bvh_nodes" => Res::BvhNodes,
         "cwbvh_nodes" => Res::CwbvhNodes,
+        "scene_tlas" => Res::SceneTlas,
         "materials" => Res::Materials,
         "lights" => Res::Lights,
         "alias_table" => Res::AliasTable,

@@ -22,7 +22,7 @@ macro_rules! wgsl_table {
 /// Shared modules, `shaders/lib/*.wgsl`.
 pub const LIBRARY: &[(&str, &str)] = wgsl_table!("lib":
     "types", "math", "rng", "bindings_scene", "bindings_frame", "bindings_reservoirs", "ray",
-    "bvh2", "cwbvh", "bvh",
+    "bvh2", "cwbvh", "hw", "bvh",
     "texture", "material", "brdf", "light_bvh", "light_sampler", "lights", "shading", "bsdf_sampling", "camera", "reservoir", "mis", "resampling",
     "hit_surface", "bindings_path", "path", "environment",
 );
@@ -85,7 +85,12 @@ pub fn compose_specialized(
     source: &str,
     spec: &Specialization,
 ) -> Result<String, ShaderError> {
-    let mut out = crate::constants::prelude();
+    // WGSL wants its `enable` directives before every declaration.
+    let mut out = String::new();
+    if spec.bvh.is_hardware() {
+        out.push_str("enable wgpu_ray_query;\n");
+    }
+    out.push_str(&crate::constants::prelude());
     out.push_str(&spec.prelude());
     let mut included = HashSet::new();
     append(name, source, spec, &mut included, &mut out)?;
@@ -180,6 +185,11 @@ mod tests {
             (
                 restir_bvh::BvhLayout::Cwbvh,
                 "cwbvh_nodes[",
+                "bvh_nodes[current",
+            ),
+            (
+                restir_bvh::BvhLayout::Hw,
+                "rayQueryProceed",
                 "bvh_nodes[current",
             ),
         ] {
