@@ -44,9 +44,15 @@ struct Stats<'a> {
 #[derive(Serialize)]
 struct BvhStats {
     layout: restir_gpu::constants::BvhLayout,
+    /// Nodes and depth of obvhs' tree (for hw, of the BVH2 that orders the triangles, kept on
+    /// the host).
     nodes: usize,
     depth: usize,
     build_seconds: f64,
+    /// hw: seconds of the device's acceleration-structure build (null for the others).
+    acceleration_structure_seconds: Option<f64>,
+    /// Whether the device has hardware ray queries (`--bvh hw` can run).
+    ray_queries: bool,
 }
 
 #[derive(Serialize)]
@@ -280,6 +286,12 @@ pub fn run(args: RenderArgs) -> Result<()> {
                     nodes: b.nodes.len() + b.cwbvh_nodes.len(),
                     depth: b.max_depth,
                     build_seconds: b.build_seconds,
+                    acceleration_structure_seconds: renderer
+                        .scene
+                        .accel
+                        .as_ref()
+                        .map(|a| a.build_seconds),
+                    ray_queries: ctx.ray_queries,
                 }
             },
             adapter: ctx.adapter_description(),

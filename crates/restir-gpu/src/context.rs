@@ -71,6 +71,16 @@ pub enum GpuError {
     Validation { context: String, message: String },
 }
 
+/// The environment variable that, set to `off` (or `0`), keeps hardware ray queries off even
+/// where the adapter has them: `--bvh hw` then fails as on an adapter without them (what the
+/// tests of that error use).
+pub const RAY_QUERY_VARIABLE: &str = "RESTIR_RAY_QUERIES";
+
+/// Whether [`RAY_QUERY_VARIABLE`] turns ray queries off.
+fn ray_queries_turned_off() -> bool {
+    std::env::var(RAY_QUERY_VARIABLE).is_ok_and(|v| matches!(v.trim(), "off" | "0"))
+}
+
 /// The environment variable that picks the Vulkan adapter (on a node with several GPUs): its
 /// index in the list of adapters, or a part of its name, case-insensitive. Unset, the first
 /// discrete GPU is taken, else the first adapter.
@@ -160,7 +170,8 @@ impl GpuContext {
         // Mesa >= 24.1's lavapipe, recent GPU drivers). They are experimental in wgpu 30.
         let ray_queries = adapter
             .features()
-            .contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
+            .contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY)
+            && !ray_queries_turned_off();
         if ray_queries {
             wanted |= wgpu::Features::EXPERIMENTAL_RAY_QUERY;
         }
