@@ -7,10 +7,13 @@
 //! - incoherent: from each primary hit in a uniformly random direction of the hemisphere the
 //!   camera sees (closest hit).
 //!
-//! Rows: the WGSL BVH2 and CWBVH traversals (at each measured workgroup shape), and obvhs'
-//! CPU traversal of the same two trees over the same rays on all cores, the anchor on a
+//! Rows: the WGSL BVH2 and CWBVH traversals (at each measured workgroup shape), the hardware
+//! ray queries (`hw`, where the device has them: the same kernel with hw.wgsl's traverse), and
+//! obvhs' CPU traversal of the two trees over the same rays on all cores, the anchor on a
 //! machine whose GPU is a CPU rasteriser. Every GPU answer is checked against the CPU answer
-//! for the same tree: a disagreement is reported in the table.
+//! for the same tree (for hw, the BVH2 whose leaf order its BLAS is fed in): a disagreement is
+//! reported in the table. hw's closest hits on another triangle at the CPU's hit point (a
+//! shared edge) are counted as ties, not mismatches.
 
 use std::{path::PathBuf, sync::Arc, time::Instant};
 
@@ -260,6 +263,9 @@ pub struct Row {
     pub mrays_per_s: [f64; 3],
     /// Answers that differ from obvhs' CPU traversal of the same tree (GPU rows).
     pub mismatches: Option<usize>,
+    /// hw rows: closest hits on another triangle that holds the CPU's hit point.
+    pub ties: Option<usize>,
+    /// obvhs' build; for hw, plus the device's acceleration-structure build.
     pub build_seconds: f64,
 }
 
@@ -273,6 +279,8 @@ pub struct Report {
     pub rows: Vec<Row>,
     /// (layout, preset, build seconds, GPU shadow Mrays/s), with --build-presets.
     pub build_presets: Vec<(BvhLayout, &'static str, f64, f64)>,
+    /// Why a traversal has no rows (hw on a device without ray queries).
+    pub notes: Vec<String>,
 }
 
 /// The workgroup shapes measured: the passes' own first.
@@ -305,7 +313,23 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
         &SHAPES[..1]
     };
 
-    let mut tracers = BvhLayout::ALL
+    let mut notes = Vec::new();
+    let layouts: Vec<BvhLayout> = BvhLayout::ALL
+        .into_iter()
+        .filter(|l| {
+            let runs = !l.is_hardware() || ctx.ray_queries;
+            if !runs {
+                notes.push(format!(
+                    "no hw rows: {}",
+                    restir_gpu::GpuError::NoRayQuery {
+                        adapter: ctx.adapter_info.name.clone()
+                    }
+                ));
+            }
+            runs
+        })
+        .collect();
+    let mut tracers = layouts
         .iter()
         .map(|&layout| RayTracer::new(ctx.clone(), &scene, &lights, layout))
         .collect::<Result<Vec<_>, _>>()?;
@@ -325,10 +349,16 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
     for t in 0..tracers.len() {
         plan.extend(shapes.iter().map(|&s| (t, Some(s))));
     }
-    plan.extend((0..tracers.len()).map(|t| (t, None)));
+    // obvhs' CPU rows, one per tree (hw's CPU twin is the BVH2's).
+    plan.extend(
+        (0..tracers.len())
+            .filter(|&t| !layouts[t].is_hardware())
+            .map(|t| (t, None)),
+    );
     // seconds[row][set]: one entry per round.
     let mut seconds = vec![[Vec::new(), Vec::new(), Vec::new()]; plan.len()];
     let mut mismatches = vec![0usize; plan.len()];
+    let mut ties = vec![0usize; plan.len()];
     for (k, (_, rays, query)) in sets.sets().into_iter().enumerate() {
         let lists = tracers
             .iter()
@@ -361,11 +391,20 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
                     ),
                 };
                 if round == 0 && shape.is_some() {
-                    mismatches[row] += answers
-                        .iter()
-                        .zip(&cpu_answers[t])
-                        .filter(|(a, b)| a != b)
-                        .count();
+                    let scene = tracer.scene();
+                    for (i, (a, b)) in answers.iter().zip(&cpu_answers[t]).enumerate() {
+                        if a == b {
+                            continue;
+                        }
+                        if layouts[t].is_hardware()
+                            && query == Query::Closest
+                            && is_tie(&scene.bvh, &scene.gpu_triangles, &rays[i], *a)
+                        {
+                            ties[row] += 1;
+                        } else {
+                            mismatches[row] += 1;
+                        }
+                    }
                 }
                 seconds[row][k].push(s);
             }
@@ -376,6 +415,9 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
         .enumerate()
         .map(|(row, &(t, shape))| Row {
             traversal: match shape {
+                Some(s) if layouts[t].is_hardware() => {
+                    format!("WGSL ray query, {}x{}", s[0], s[1])
+                }
                 Some(s) => format!("WGSL, {}x{}", s[0], s[1]),
                 None => format!("obvhs CPU, {threads} threads"),
             },
@@ -384,13 +426,19 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
                 rays_per_set[k] as f64 / median(&seconds[row][k]) / 1e6
             }),
             mismatches: shape.map(|_| mismatches[row]),
-            build_seconds: tracers[t].scene().bvh.build_seconds,
+            ties: (shape.is_some() && layouts[t].is_hardware()).then_some(ties[row]),
+            build_seconds: tracers[t].scene().bvh.build_seconds
+                + tracers[t]
+                    .scene()
+                    .accel
+                    .as_ref()
+                    .map_or(0.0, |a| a.build_seconds),
         })
         .collect();
 
     let mut build_presets = Vec::new();
     if args.build_presets {
-        for layout in BvhLayout::ALL {
+        for layout in BvhLayout::SOFTWARE {
             for quality in BuildQuality::ALL {
                 let mut tracer =
                     RayTracer::with_quality(ctx.clone(), &scene, &lights, layout, quality)?;
@@ -414,7 +462,23 @@ pub fn measure(args: &BenchRaysArgs) -> Result<Report> {
         cpu_threads: threads,
         rows,
         build_presets,
+        notes,
     })
+}
+
+/// Whether the GPU's closest hit `gpu` on `ray` is another triangle than the CPU's that holds
+/// the CPU's hit point.
+fn is_tie(bvh: &GpuBvh, gpu_triangles: &[[Vec3; 3]], ray: &TraceRay, gpu: u32) -> bool {
+    let o = Vec3::from_slice(&ray.origin[..3]);
+    let d = Vec3::from_slice(&ray.direction[..3]);
+    let Some(tri) = gpu_triangles.get(gpu as usize) else {
+        return false;
+    };
+    bvh.closest_hit(gpu_triangles, o, d, ray.direction[3])
+        .is_some_and(|(_, t)| {
+            let p = o + d * t;
+            restir_bvh::touches(tri, p, 1e-5 * (1.0 + p.abs().max_element()))
+        })
 }
 
 fn median(values: &[f64]) -> f64 {
@@ -436,6 +500,10 @@ pub fn table(r: &Report) -> String {
     s.push_str("| traversal | BVH | primary Mrays/s | shadow Mrays/s | incoherent Mrays/s | mismatches | build s |\n");
     s.push_str("|---|---|---|---|---|---|---|\n");
     for row in &r.rows {
+        let mut mismatches = row.mismatches.map_or("-".to_string(), |m| m.to_string());
+        if let Some(t) = row.ties.filter(|&t| t > 0) {
+            mismatches.push_str(&format!(" ({t} ties)"));
+        }
         s.push_str(&format!(
             "| {} | {} | {:.2} | {:.2} | {:.2} | {} | {:.3} |\n",
             row.traversal,
@@ -443,9 +511,12 @@ pub fn table(r: &Report) -> String {
             row.mrays_per_s[0],
             row.mrays_per_s[1],
             row.mrays_per_s[2],
-            row.mismatches.map_or("-".to_string(), |m| m.to_string()),
+            mismatches,
             row.build_seconds
         ));
+    }
+    for note in &r.notes {
+        s.push_str(&format!("\n{note}\n"));
     }
     if !r.build_presets.is_empty() {
         s.push_str("\n| BVH | obvhs preset | build s | WGSL shadow Mrays/s |\n|---|---|---|---|\n");

@@ -29,8 +29,9 @@ pub enum Command {
     /// Compare the estimators against a high-spp nee reference, at equal spp and equal time:
     /// relMSE, its ratio to nee, mean-luminance ratio, wall and GPU time per pass.
     Compare(CompareArgs),
-    /// Ray throughput (Mrays/s) of the GPU traversals (BVH2, CWBVH) and obvhs' CPU
-    /// traversal on the same primary, shadow and incoherent rays.
+    /// Ray throughput (Mrays/s) of the GPU traversals (BVH2, CWBVH, hardware ray queries
+    /// where the device has them) and obvhs' CPU traversal on the same primary, shadow and
+    /// incoherent rays.
     BenchRays(crate::bench_rays::BenchRaysArgs),
     /// Equal-time relMSE of the estimators against Mitsuba 3 `direct` at 256 spp (its render
     /// time is every method's budget), per scene of a set, against a cached converged

@@ -82,25 +82,6 @@ struct Agreement {
     surface_starts: usize,
 }
 
-/// Whether `p` lies on triangle `tri` (within `eps` of its plane, barycentrics >= -1e-4).
-fn on_triangle(tri: &[Vec3; 3], p: Vec3, eps: f32) -> bool {
-    let (e1, e2) = (tri[1] - tri[0], tri[2] - tri[0]);
-    let n = e1.cross(e2);
-    if n.length_squared() == 0.0 {
-        return false;
-    }
-    let q = p - tri[0];
-    if q.dot(n).abs() > eps * n.length() {
-        return false;
-    }
-    let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
-    let (q1, q2) = (q.dot(e1), q.dot(e2));
-    let det = d11 * d22 - d12 * d12;
-    let u = (d22 * q1 - d12 * q2) / det;
-    let v = (d11 * q2 - d12 * q1) / det;
-    u >= -1e-4 && v >= -1e-4 && u + v <= 1.0 + 1e-4
-}
-
 /// Traces `rays` on the GPU through a BVH of `layout` over `tris` and compares every answer
 /// with obvhs' CPU traversal of the same tree.
 fn agreement(tris: &[[Vec3; 3]], rays: &[TestRay], layout: BvhLayout) -> Agreement {
@@ -139,7 +120,7 @@ fn agreement(tris: &[[Vec3; 3]], rays: &[TestRay], layout: BvhLayout) -> Agreeme
                     && gpu.triangle != tri
                     && gpu.triangle < gpu_tris.len() as u32
                     && t_close(t)
-                    && on_triangle(
+                    && restir_bvh::touches(
                         &gpu_tris[gpu.triangle as usize],
                         o + d * gpu.t,
                         1e-5 * (1.0 + (o + d * gpu.t).abs().max_element()),

@@ -293,6 +293,27 @@ impl GpuBvh {
     }
 }
 
+/// Whether `p` lies on triangle `tri`: within `eps` of its plane, barycentrics >= -1e-4. A
+/// hardware traversal's closest hit on another triangle than the CPU's, at the CPU's hit
+/// point, is a tie (a shared edge, an overlapping twin), not an error.
+pub fn touches(tri: &[Vec3; 3], p: Vec3, eps: f32) -> bool {
+    let (e1, e2) = (tri[1] - tri[0], tri[2] - tri[0]);
+    let n = e1.cross(e2);
+    if n.length_squared() == 0.0 {
+        return false;
+    }
+    let q = p - tri[0];
+    if q.dot(n).abs() > eps * n.length() {
+        return false;
+    }
+    let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+    let (q1, q2) = (q.dot(e1), q.dot(e2));
+    let det = d11 * d22 - d12 * d12;
+    let u = (d22 * q1 - d12 * q2) / det;
+    let v = (d11 * q2 - d12 * q1) / det;
+    u >= -1e-4 && v >= -1e-4 && u + v <= 1.0 + 1e-4
+}
+
 /// Depth of the tree below node 0 (obvhs' own `max_depth` is only a stack-size hint, at least
 /// 96).
 fn tree_depth(nodes: &[GpuBvhNode]) -> usize {

@@ -142,3 +142,43 @@ fn hw_renders_from_the_cli_and_reports_its_acceleration_structure() {
     assert_eq!(v["bvh"]["ray_queries"], true);
     assert!(v["bvh"]["acceleration_structure_seconds"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn bench_rays_reports_hw_beside_the_software_traversals() {
+    let dir = common::cli::scratch("hw-bench-rays");
+    let json = dir.join("rays.json");
+    let out = common::cli::restir()
+        .args([
+            "bench-rays",
+            "--width",
+            "24",
+            "--height",
+            "16",
+            "--rounds",
+            "1",
+            "--json",
+        ])
+        .arg(&json)
+        .output()
+        .unwrap();
+    let table = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        out.status.success(),
+        "{table}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(table.contains("| WGSL ray query, 8x8 | hw |"), "{table}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    let hw: Vec<&serde_json::Value> = v["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["layout"] == "hw")
+        .collect();
+    assert_eq!(hw.len(), 1, "one hw row (no CPU twin of its own)");
+    assert_eq!(hw[0]["mismatches"], 0, "{}", hw[0]);
+    for k in 0..3 {
+        assert!(hw[0]["mrays_per_s"][k].as_f64().unwrap() > 0.0, "{}", hw[0]);
+    }
+}
