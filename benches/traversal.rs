@@ -42,8 +42,10 @@ fn main() {
 
     for (name, scene) in &scenes {
         let lights = LightTable::build(scene);
+        // hw where the device has ray queries.
         let mut tracers: Vec<RayTracer> = BvhLayout::ALL
             .iter()
+            .filter(|l| !l.is_hardware() || ctx.ray_queries)
             .map(|&layout| RayTracer::new(ctx.clone(), scene, &lights, layout).expect("upload"))
             .collect();
         for t in &tracers {
@@ -81,6 +83,10 @@ fn main() {
                         Duration::from_secs_f64(s * n as f64)
                     })
                 });
+                if layout.is_hardware() {
+                    // Its CPU twin is the BVH2's, benchmarked already.
+                    continue;
+                }
                 let (bvh, tris) = (&tracer.scene().bvh, &tracer.scene().gpu_triangles);
                 group.bench_function(
                     BenchmarkId::new(format!("obvhs-cpu-{threads}-threads"), layout),

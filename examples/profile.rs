@@ -1,7 +1,7 @@
 //! GPU milliseconds per pass per iteration for a few configurations, each rendered once to warm
 //! the driver's shader cache and then measured: a quick look at where a frame's time goes.
-//! `cargo run --release --example profile -- [SCENE] [WxH] [SPP] [bvh2|cwbvh|both]`; with
-//! `both`, every configuration is measured with each layout in turn.
+//! `cargo run --release --example profile -- [SCENE] [WxH] [SPP] [bvh2|cwbvh|hw|both]`; with
+//! `both`, every configuration is measured with each software layout (bvh2, cwbvh) in turn.
 
 use std::{path::PathBuf, sync::Arc};
 
@@ -22,7 +22,7 @@ fn main() {
         });
     let spp: u32 = args.get(2).map_or(8, |s| s.parse().unwrap());
     let layouts: Vec<BvhLayout> = match args.get(3).map(String::as_str) {
-        Some("both") => BvhLayout::ALL.to_vec(),
+        Some("both") => BvhLayout::SOFTWARE.to_vec(),
         Some(s) => vec![s.parse().unwrap()],
         None => vec![BvhLayout::default()],
     };

@@ -685,11 +685,7 @@ fn bench_rays_prints_every_traversal_and_the_gpu_agrees_with_obvhs() {
     let v = read_json(&json);
     assert_eq!(v["rays_per_set"][0], 24 * 16);
     let rows = v["rows"].as_array().unwrap();
-    assert_eq!(
-        rows.len(),
-        5,
-        "bvh2, cwbvh and hw (ray queries: Mesa >= 24.1), 2 CPU"
-    );
+    assert_eq!(rows.len(), 5, "bvh2, cwbvh and hw, 2 CPU rows");
     for r in rows {
         for k in 0..3 {
             assert!(r["mrays_per_s"][k].as_f64().unwrap() > 0.0, "{r}");

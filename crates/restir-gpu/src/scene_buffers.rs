@@ -2,8 +2,9 @@
 //!
 //! Triangles go up in BVH order (leaves index them directly); light records refer to the GPU
 //! triangle index. Only the nodes of the scene's BVH layout go up: the pipelines of that
-//! layout bind only those. Empty lists get one zeroed element, since a storage binding cannot be empty;
-//! the counts in [`FrameUniforms`](crate::layout::FrameUniforms) keep them unread.
+//! layout bind only those (hw: no nodes, the device's BLAS and TLAS, [`crate::accel`]).
+//! Empty lists get one zeroed element, since a storage binding cannot be empty; the counts in
+//! [`FrameUniforms`](crate::layout::FrameUniforms) keep them unread.
 
 use glam::Vec3;
 use restir_bvh::{BuildQuality, BvhLayout, GpuBvh};
@@ -442,17 +443,17 @@ impl SceneBuffers {
             // A zeroed placeholder BVH node would read as an inner node: refuse instead.
             return Err(GpuError::EmptyScene);
         }
+        if layout.is_hardware() && !ctx.ray_queries {
+            // Before the BVH build: the error is the adapter's, whatever the scene.
+            return Err(GpuError::NoRayQuery {
+                adapter: ctx.adapter_info.name.clone(),
+            });
+        }
         let arrays = SceneArrays::build(scene, lights, layout, quality);
         if !arrays.bvh.fits_gpu_stack() {
             return Err(GpuError::BvhTooDeep {
                 depth: arrays.bvh.max_depth,
                 limit: arrays.bvh.stack_size(),
-            });
-        }
-        if layout.is_hardware() && !ctx.ray_queries {
-            // Before the other uploads: the error is the adapter's, whatever the scene.
-            return Err(GpuError::NoRayQuery {
-                adapter: ctx.adapter_info.name.clone(),
             });
         }
         let gpu_triangles: Vec<[Vec3; 3]> = arrays
