@@ -1,5 +1,6 @@
-//! `--bvh hw` (hardware ray queries) renders what `--bvh cwbvh` renders: nee and the default
-//! restir on the bundled Cornell box and on the sphere grid (interpolated normals: wrong
+//! `--bvh hw` (hardware ray queries) renders what `--bvh cwbvh` renders: nee, the default
+//! restir and the path tracer (max depth 3) on the bundled Cornell box, nee and restir on the
+//! sphere grid (interpolated normals: wrong
 //! barycentrics would show), at the same seed, image means within 0.1% and at least 99.9% of
 //! the pixels within 3 combined standard errors (of each render's own iterations; restir's are
 //! correlated, so its errors are underestimated and the check is the stricter). The cwbvh
@@ -29,12 +30,18 @@ fn estimate_of(scene: &restir_scene::Scene, layout: BvhLayout, s: &RenderSetting
 }
 
 fn assert_hw_matches_cwbvh(scene_name: &str, method: Method) {
+    assert_hw_matches_cwbvh_with(scene_name, method, 1);
+}
+
+/// `max_depth` > 1: the path tracer's BSDF and path rays as well.
+fn assert_hw_matches_cwbvh_with(scene_name: &str, method: Method, max_depth: u32) {
     let scene = bundled(scene_name);
     let s = RenderSettings {
         width: 48,
         height: 48,
         spp: 16,
         method,
+        max_depth,
         ..Default::default()
     };
     let cwbvh = estimate_of(&scene, BvhLayout::Cwbvh, &s);
@@ -73,6 +80,11 @@ fn nee_with_hw_matches_cwbvh_on_the_cornell_box() {
 #[test]
 fn restir_with_hw_matches_cwbvh_on_the_cornell_box() {
     assert_hw_matches_cwbvh("cornell-box", Method::Restir(RestirSettings::default()));
+}
+
+#[test]
+fn path_tracing_with_hw_matches_cwbvh_on_the_cornell_box() {
+    assert_hw_matches_cwbvh_with("cornell-box", Method::Nee, 3);
 }
 
 #[test]
