@@ -108,7 +108,7 @@ fn bad_settings_are_clear_errors() {
         (vec!["--method", "magic"], "magic"),
         (vec!["--shading", "smooth"], "expected inputs or selected"),
         (vec!["--time-budget=-1"], "--time-budget"),
-        (vec!["--bvh", "bvh4"], "expected bvh2 or cwbvh"),
+        (vec!["--bvh", "bvh4"], "expected bvh2, cwbvh or hw"),
         (vec!["--max-depth", "0"], "--max-depth"),
         (vec!["--max-depth", "65"], "--max-depth"),
         (vec!["--rr-start", "1"], "--rr-start"),
@@ -685,7 +685,7 @@ fn bench_rays_prints_every_traversal_and_the_gpu_agrees_with_obvhs() {
     let v = read_json(&json);
     assert_eq!(v["rays_per_set"][0], 24 * 16);
     let rows = v["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 4);
+    assert_eq!(rows.len(), 5, "bvh2, cwbvh and hw, 2 CPU rows");
     for r in rows {
         for k in 0..3 {
             assert!(r["mrays_per_s"][k].as_f64().unwrap() > 0.0, "{r}");

@@ -2,8 +2,9 @@
 //!
 //! Triangles go up in BVH order (leaves index them directly); light records refer to the GPU
 //! triangle index. Only the nodes of the scene's BVH layout go up: the pipelines of that
-//! layout bind only those. Empty lists get one zeroed element, since a storage binding cannot be empty;
-//! the counts in [`FrameUniforms`](crate::layout::FrameUniforms) keep them unread.
+//! layout bind only those (hw: no nodes, the device's BLAS and TLAS, [`crate::accel`]).
+//! Empty lists get one zeroed element, since a storage binding cannot be empty; the counts in
+//! [`FrameUniforms`](crate::layout::FrameUniforms) keep them unread.
 
 use glam::Vec3;
 use restir_bvh::{BuildQuality, BvhLayout, GpuBvh};
@@ -44,6 +45,8 @@ pub struct SceneBuffers {
     lights: Vec<layout::Light>,
     /// Whether the light BVH's buffers hold the tree (else one zero entry each).
     has_light_bvh: bool,
+    /// The hardware ray queries' BLAS and TLAS (BvhLayout::Hw only).
+    pub accel: Option<crate::accel::SceneAccel>,
 }
 
 /// Host-side arrays, ready to upload. Separate from the upload so it can be tested on the CPU.
@@ -440,6 +443,12 @@ impl SceneBuffers {
             // A zeroed placeholder BVH node would read as an inner node: refuse instead.
             return Err(GpuError::EmptyScene);
         }
+        if layout.is_hardware() && !ctx.ray_queries {
+            // Before the BVH build: the error is the adapter's, whatever the scene.
+            return Err(GpuError::NoRayQuery {
+                adapter: ctx.adapter_info.name.clone(),
+            });
+        }
         let arrays = SceneArrays::build(scene, lights, layout, quality);
         if !arrays.bvh.fits_gpu_stack() {
             return Err(GpuError::BvhTooDeep {
@@ -447,20 +456,39 @@ impl SceneBuffers {
                 limit: arrays.bvh.stack_size(),
             });
         }
-        let nodes = match layout {
-            BvhLayout::Bvh2 => (Res::BvhNodes, upload(ctx, "bvh_nodes", &arrays.bvh.nodes)?),
+        let gpu_triangles: Vec<[Vec3; 3]> = arrays
+            .bvh
+            .order
+            .iter()
+            .map(|&o| scene.triangles[o as usize].positions)
+            .collect();
+        let (nodes, accel) = match layout {
+            BvhLayout::Bvh2 => (
+                Some((Res::BvhNodes, upload(ctx, "bvh_nodes", &arrays.bvh.nodes)?)),
+                None,
+            ),
             BvhLayout::Cwbvh => (
-                Res::CwbvhNodes,
-                upload(ctx, "cwbvh_nodes", &arrays.bvh.cwbvh_nodes)?,
+                Some((
+                    Res::CwbvhNodes,
+                    upload(ctx, "cwbvh_nodes", &arrays.bvh.cwbvh_nodes)?,
+                )),
+                None,
+            ),
+            BvhLayout::Hw => (
+                None,
+                Some(crate::accel::build(
+                    ctx,
+                    &gpu_triangles,
+                    arrays.features & constants::SCENE_ALPHA_TEST != 0,
+                )?),
             ),
         };
-        let buffers = vec![
+        let mut buffers = vec![
             (Res::Triangles, upload(ctx, "triangles", &arrays.triangles)?),
             (
                 Res::TriangleAttributes,
                 upload(ctx, "triangle_attributes", &arrays.attributes)?,
             ),
-            nodes,
             (Res::Materials, upload(ctx, "materials", &arrays.materials)?),
             (Res::Lights, upload(ctx, "lights", &arrays.lights)?),
             (Res::AliasTable, upload(ctx, "alias_table", &arrays.alias)?),
@@ -491,12 +519,7 @@ impl SceneBuffers {
                 upload::<[u32; 2]>(ctx, "light_bvh_lights", &[])?,
             ),
         ];
-        let gpu_triangles = arrays
-            .bvh
-            .order
-            .iter()
-            .map(|&o| scene.triangles[o as usize].positions)
-            .collect();
+        buffers.extend(nodes);
         Ok(Self {
             buffers,
             triangle_count: arrays.triangles.len() as u32,
@@ -513,6 +536,7 @@ impl SceneBuffers {
             environment_light: arrays.environment_light,
             lights: arrays.lights,
             has_light_bvh: false,
+            accel,
         })
     }
 
@@ -549,12 +573,22 @@ impl SceneBuffers {
 impl SceneBuffers {
     /// The scene's buffer for `res` (None for the frame's).
     pub fn resource(&self, res: Res) -> Option<Resource<'_>> {
+        if res == Res::SceneTlas {
+            return self.accel.as_ref().map(|a| Resource {
+                label: "scene_tlas",
+                buffer: &a.vertices,
+                tlas: Some(&a.tlas),
+                kind: ResourceKind::AccelerationStructure,
+                element_size: 0,
+            });
+        }
         self.buffers
             .iter()
             .find(|(r, _)| *r == res)
             .map(|(_, u)| Resource {
                 label: u.label,
                 buffer: &u.buffer,
+                tlas: None,
                 kind: ResourceKind::Storage,
                 element_size: u.element_size,
             })
