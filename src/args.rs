@@ -380,10 +380,22 @@ pub struct RenderArgs {
 #[derive(Args, Debug, Clone, Copy)]
 pub struct BvhArgs {
     /// BVH layout the GPU traverses: cwbvh (compressed 8-wide: faster on lavapipe, see
-    /// `restir bench-rays`), bvh2 (binary) or hw (the device's hardware ray queries,
-    /// VK_KHR_ray_query: a GPU driver that has them, or Mesa >= 24.1's lavapipe).
-    #[arg(long = "bvh", default_value_t = BvhLayout::default())]
-    pub layout: BvhLayout,
+    /// `restir bench-rays`), bvh2 (binary), hw (the device's hardware ray queries,
+    /// VK_KHR_ray_query: a GPU driver that has them, or Mesa >= 24.1's lavapipe) or auto (hw
+    /// on a GPU that has ray queries, else cwbvh; the choice and why are printed and in
+    /// --stats-json).
+    #[arg(long = "bvh", default_value = "auto")]
+    pub layout: OrAuto<BvhLayout>,
+}
+
+impl BvhArgs {
+    /// The layout on `ctx`, and why it was chosen.
+    pub fn resolve(&self, ctx: &restir_gpu::GpuContext) -> (BvhLayout, &'static str) {
+        match self.layout {
+            OrAuto::Value(layout) => (layout, "given (--bvh)"),
+            OrAuto::Auto => ctx.auto_bvh_layout(),
+        }
+    }
 }
 
 impl RenderArgs {

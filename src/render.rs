@@ -44,6 +44,9 @@ struct Stats<'a> {
 #[derive(Serialize)]
 struct BvhStats {
     layout: restir_gpu::constants::BvhLayout,
+    /// What `--bvh` asked for (auto, or a layout), and why `layout` was the choice.
+    requested: String,
+    why: &'static str,
     /// Nodes and depth of obvhs' tree (for hw, of the BVH2 that orders the triangles, kept on
     /// the host).
     nodes: usize,
@@ -139,7 +142,7 @@ fn part_settings(
             "scale": args.transport.env_scale,
             "rotation": args.transport.env_rotation,
         },
-        "bvh": args.bvh.layout,
+        "bvh": renderer.scene.bvh.layout,
         "default_light": format!("{:?}", args.default_light).to_lowercase(),
         "version": env!("CARGO_PKG_VERSION"),
     }))?)
@@ -201,8 +204,10 @@ pub fn run(args: RenderArgs) -> Result<()> {
     );
 
     let ctx = Arc::new(GpuContext::new()?);
+    let (layout, why) = args.bvh.resolve(&ctx);
+    eprintln!("traversal: {layout} ({why})");
     let t1 = Instant::now();
-    let mut renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, args.bvh.layout)?;
+    let mut renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, layout)?;
     let setup_s = t1.elapsed().as_secs_f64();
 
     let plan = renderer.tile_plan(&settings);
@@ -283,6 +288,11 @@ pub fn run(args: RenderArgs) -> Result<()> {
                 let b = &renderer.scene.bvh;
                 BvhStats {
                     layout: b.layout,
+                    requested: match args.bvh.layout {
+                        crate::args::OrAuto::Auto => "auto".to_string(),
+                        crate::args::OrAuto::Value(l) => l.to_string(),
+                    },
+                    why,
                     nodes: b.nodes.len() + b.cwbvh_nodes.len(),
                     depth: b.max_depth,
                     build_seconds: b.build_seconds,

@@ -287,9 +287,11 @@ fn stats_json_reports_every_pass_and_the_settings() {
     assert_eq!(v["bvh"]["layout"], "cwbvh");
     assert!(v["bvh"]["nodes"].as_u64().unwrap() > 0 && v["bvh"]["depth"].as_u64().unwrap() > 0);
     assert!(v["bvh"]["build_seconds"].as_f64().unwrap() >= 0.0);
-    // Rays counted on the GPU: one camera ray per pixel, one shadow ray at most.
+    // Rays counted on the GPU: one camera ray per pixel and the BSDF candidate's ray where it
+    // hits a surface, one shadow ray at most.
     let per_pixel = &v["rays_per_pixel_iteration"];
-    assert_eq!(per_pixel["closest"], 1.0);
+    let closest = per_pixel["closest"].as_f64().unwrap();
+    assert!(closest > 1.5 && closest <= 2.0, "closest rays {closest}");
     let shadow = per_pixel["shadow"].as_f64().unwrap();
     assert!(
         shadow > 0.3 && shadow <= 1.0,
@@ -438,6 +440,7 @@ fn stats_json_settings_follow_the_flags() {
         let v = read_json(&stats);
         let expected = RenderSettings {
             method,
+            light_sampler: restir_gpu::LightSampler::best_for(&method),
             ..base.clone()
         };
         assert_eq!(
@@ -634,7 +637,11 @@ fn compare_prints_a_table_and_writes_json() {
         (&selected["shading"], &selected["reuse_iterations"]),
         (&"selected".into(), &false.into())
     );
-    let ris = serde_json::to_value(Method::ris()).unwrap();
+    // compare's configurations share one M: with --candidates auto, restir's default.
+    let ris = serde_json::to_value(Method::Ris {
+        candidates: restir_gpu::settings::DEFAULT_RESTIR_CANDIDATES,
+    })
+    .unwrap();
     assert_eq!(
         rows[1]["settings"]["method"], ris,
         "ris with the default candidates"

@@ -155,6 +155,40 @@ fn hw_renders_from_the_cli_and_reports_its_acceleration_structure() {
     assert!(v["bvh"]["acceleration_structure_seconds"].as_f64().unwrap() > 0.0);
 }
 
+/// `--bvh auto` (the default) picks hw on a GPU with ray queries, else cwbvh (lavapipe, a CPU
+/// adapter, among them), and says so on stderr and in --stats-json.
+#[test]
+fn auto_picks_the_traversal_by_the_adapter() {
+    let dir = common::cli::scratch("bvh-auto");
+    let (mut command, stats) = common::cli::tiny_render(&dir);
+    let out = command.output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(stats).unwrap()).unwrap();
+    let adapter = v["adapter"].as_str().unwrap();
+    let gpu = adapter.contains("DiscreteGpu") || adapter.contains("IntegratedGpu");
+    let expected = if gpu && v["bvh"]["ray_queries"] == true {
+        "hw"
+    } else {
+        "cwbvh"
+    };
+    assert_eq!(v["bvh"]["requested"], "auto");
+    assert_eq!(v["bvh"]["layout"], expected, "on {adapter}");
+    let why = v["bvh"]["why"].as_str().unwrap();
+    assert!(
+        stderr.contains(&format!("traversal: {expected} ({why})")),
+        "{stderr}"
+    );
+    // A layout given is kept, whatever the adapter.
+    let (mut command, stats) = common::cli::tiny_render(&dir);
+    assert!(command.args(["--bvh", "bvh2"]).status().unwrap().success());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(stats).unwrap()).unwrap();
+    assert_eq!(v["bvh"]["layout"], "bvh2");
+    assert_eq!(v["bvh"]["requested"], "bvh2");
+}
+
 #[test]
 fn bench_rays_reports_hw_beside_the_software_traversals() {
     let dir = common::cli::scratch("hw-bench-rays");

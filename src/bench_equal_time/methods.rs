@@ -9,7 +9,7 @@ use restir_gpu::constants::BvhLayout;
 use restir_gpu::{GpuContext, RenderOutput, RenderSettings, Renderer};
 use restir_scene::{lights::LightTable, Scene};
 
-use crate::args::{RenderArgs, RenderCommand};
+use crate::args::{BvhArgs, RenderArgs, RenderCommand};
 
 /// One method: a name (a row of the table) and the `restir render` arguments that select it.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -72,7 +72,8 @@ pub fn default_methods() -> Vec<MethodArg> {
 pub struct Prepared {
     pub method: MethodArg,
     pub settings: RenderSettings,
-    pub layout: BvhLayout,
+    /// `--bvh`, resolved on the bench's device.
+    pub bvh: BvhArgs,
 }
 
 /// What the bench fixes for every method.
@@ -134,7 +135,7 @@ impl Prepared {
         Ok(Self {
             method: method.clone(),
             settings,
-            layout: args.bvh.layout,
+            bvh: args.bvh,
         })
     }
 }
@@ -189,7 +190,8 @@ impl SceneRenderers {
                 time_budget: None,
                 ..m.settings.clone()
             };
-            self.renderer(m.layout)?
+            let layout = m.bvh.resolve(&self.ctx).0;
+            self.renderer(layout)?
                 .render(&settings, &mut |_| {})
                 .with_context(|| format!("warming up {}", m.method.name))?;
         }
@@ -198,7 +200,8 @@ impl SceneRenderers {
 
     /// The method's timed render.
     pub fn render(&mut self, m: &Prepared) -> Result<RenderOutput> {
-        self.renderer(m.layout)?
+        let layout = m.bvh.resolve(&self.ctx).0;
+        self.renderer(layout)?
             .render(&m.settings, &mut |_| {})
             .with_context(|| format!("rendering {}", m.method.name))
     }

@@ -257,7 +257,9 @@ pub fn run(args: CompareArgs) -> Result<()> {
     scene.environment = args.transport.environment()?;
     let lights = LightTable::build(&scene);
     let ctx = Arc::new(GpuContext::new()?);
-    let mut renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, args.bvh.layout)?;
+    let (layout, why) = args.bvh.resolve(&ctx);
+    eprintln!("traversal: {layout} ({why})");
+    let mut renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, layout)?;
 
     let reference = match &args.reference {
         Some(path) => {

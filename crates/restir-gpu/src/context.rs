@@ -214,6 +214,26 @@ impl GpuContext {
         })
     }
 
+    /// The traversal `--bvh auto` picks on this device, and why: the hardware ray queries on a
+    /// GPU (discrete or integrated) that has them, else the compressed wide BVH in WGSL (on
+    /// lavapipe too: its ray queries are 4-17x slower than cwbvh, docs/MEASUREMENTS.md, "Ray
+    /// traversal").
+    pub fn auto_bvh_layout(&self) -> (restir_bvh::BvhLayout, &'static str) {
+        use wgpu::DeviceType::{DiscreteGpu, IntegratedGpu};
+        let gpu = matches!(self.adapter_info.device_type, DiscreteGpu | IntegratedGpu);
+        match (gpu, self.ray_queries) {
+            (true, true) => (restir_bvh::BvhLayout::Hw, "a GPU with hardware ray queries"),
+            (true, false) => (
+                restir_bvh::BvhLayout::Cwbvh,
+                "a GPU without ray queries (VK_KHR_ray_query)",
+            ),
+            (false, _) => (
+                restir_bvh::BvhLayout::Cwbvh,
+                "not a GPU (a software rasteriser such as lavapipe): the WGSL traversal is faster",
+            ),
+        }
+    }
+
     /// "name (backend, device type, driver)" for reports.
     pub fn adapter_description(&self) -> String {
         let i = &self.adapter_info;
