@@ -14,6 +14,8 @@ use restir_gpu::{
     Visibility,
 };
 
+pub use crate::or_auto::OrAuto;
+
 /// Every restir default.
 fn restir_defaults() -> RestirSettings {
     RestirSettings::default()
@@ -112,40 +114,6 @@ impl TransportArgs {
             max_depth: self.max_depth,
             rr_start: self.rr_start,
             ..base
-        }
-    }
-}
-
-/// An option's value, or `auto`: the method's default, chosen by equal-time measurement
-/// (`--light-sampler`, `--candidates`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum OrAuto<T> {
-    Auto,
-    Value(T),
-}
-
-impl<T> OrAuto<T> {
-    /// The value given, else `auto`.
-    pub fn or(self, auto: T) -> T {
-        match self {
-            OrAuto::Auto => auto,
-            OrAuto::Value(v) => v,
-        }
-    }
-}
-
-impl<T: std::str::FromStr> std::str::FromStr for OrAuto<T>
-where
-    T::Err: std::fmt::Display,
-{
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "auto" => Ok(OrAuto::Auto),
-            _ => s
-                .parse::<T>()
-                .map(OrAuto::Value)
-                .map_err(|e| format!("{e}, or auto")),
         }
     }
 }

@@ -15,6 +15,7 @@ pub mod cli;
 pub mod compare;
 pub mod experiments;
 pub mod merge;
+pub mod or_auto;
 pub mod output;
 pub mod plots;
 pub mod render;

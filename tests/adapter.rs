@@ -3,11 +3,7 @@
 
 mod common;
 
-use common::cli::{scratch, tiny_render};
-
-fn read_json(path: &std::path::Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
+use common::cli::{read_json, scratch, tiny_render};
 
 /// RESTIR_ADAPTER picks the Vulkan adapter by index or by a part of its name; one it does not
 /// name is an error that lists the adapters and leaves no file.

@@ -7,7 +7,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::cli::{files_in, restir, scratch};
+use common::cli::{files_in, read_json, restir, scratch};
 use glam::Vec3;
 use restir_gpu::{schedule::schedule, BiasMode, Method, RenderSettings, RestirSettings, Shading};
 use restir_scene::generate::{GltfBuilder, MaterialDesc};
@@ -242,10 +242,6 @@ fn render_writes_a_readable_exr_with_aovs_and_is_deterministic() {
         !files_in(&dir2).iter().any(|f| f.contains(".tmp")),
         "no temporary files left"
     );
-}
-
-fn read_json(path: &Path) -> Value {
-    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
 }
 
 /// The passes a render of `settings` records, by the schedule.
@@ -637,11 +633,9 @@ fn compare_prints_a_table_and_writes_json() {
         (&selected["shading"], &selected["reuse_iterations"]),
         (&"selected".into(), &false.into())
     );
-    // compare's configurations share one M: with --candidates auto, restir's default.
-    let ris = serde_json::to_value(Method::Ris {
-        candidates: restir_gpu::settings::DEFAULT_RESTIR_CANDIDATES,
-    })
-    .unwrap();
+    // compare's configurations share one M: restir's with --candidates auto.
+    let candidates = restir_gpu::settings::DEFAULT_RESTIR_CANDIDATES;
+    let ris = serde_json::to_value(Method::Ris { candidates }).unwrap();
     assert_eq!(
         rows[1]["settings"]["method"], ris,
         "ris with the default candidates"

@@ -148,8 +148,7 @@ fn hw_renders_from_the_cli_and_reports_its_acceleration_structure() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(stats).unwrap()).unwrap();
+    let v = common::cli::read_json(&stats);
     assert_eq!(v["bvh"]["layout"], "hw");
     assert_eq!(v["bvh"]["ray_queries"], true);
     assert!(v["bvh"]["acceleration_structure_seconds"].as_f64().unwrap() > 0.0);
@@ -164,8 +163,7 @@ fn auto_picks_the_traversal_by_the_adapter() {
     let out = command.output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(stats).unwrap()).unwrap();
+    let v = common::cli::read_json(&stats);
     let adapter = v["adapter"].as_str().unwrap();
     let gpu = adapter.contains("DiscreteGpu") || adapter.contains("IntegratedGpu");
     let expected = if gpu && v["bvh"]["ray_queries"] == true {
@@ -183,8 +181,7 @@ fn auto_picks_the_traversal_by_the_adapter() {
     // A layout given is kept, whatever the adapter.
     let (mut command, stats) = common::cli::tiny_render(&dir);
     assert!(command.args(["--bvh", "bvh2"]).status().unwrap().success());
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(stats).unwrap()).unwrap();
+    let v = common::cli::read_json(&stats);
     assert_eq!(v["bvh"]["layout"], "bvh2");
     assert_eq!(v["bvh"]["requested"], "bvh2");
 }

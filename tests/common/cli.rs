@@ -36,6 +36,11 @@ pub fn tiny_render(dir: &Path) -> (Command, PathBuf) {
     (command, stats)
 }
 
+/// The JSON file at `path` (a --stats-json or --json output).
+pub fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+}
+
 /// A fresh, empty folder for one test.
 pub fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("restir-test-{}-{name}", std::process::id()));
