@@ -17,8 +17,9 @@ pub const MAX_SPATIAL_PASSES: u32 = 32;
 /// RIS candidates per pixel (M) of `ris` unless set; restir's default is
 /// [`DEFAULT_RESTIR_CANDIDATES`] (both chosen by equal-time measurement, docs/MEASUREMENTS.md).
 pub const DEFAULT_CANDIDATES: u32 = 8;
-/// restir's light candidates per pixel unless set: with one BSDF candidate beside them, 1.2-1.5x
-/// lower relMSE at equal time than 8 without on the cities of the tuning set, equal on the stage.
+/// restir's light candidates per pixel unless set: with one BSDF candidate beside them, 1.06x
+/// and 1.33x lower relMSE at equal time than 8 without on the tuning cities, 1.19x higher on
+/// the stage (docs/MEASUREMENTS.md, "Equal time against Mitsuba 3").
 pub const DEFAULT_RESTIR_CANDIDATES: u32 = 16;
 
 /// The estimator and its parameters (docs/ESTIMATORS.md, "Estimators").
