@@ -679,6 +679,7 @@ fn bench_rays_prints_every_traversal_and_the_gpu_agrees_with_obvhs() {
     for row in [
         "| WGSL, 8x8 | bvh2 |",
         "| WGSL, 8x8 | cwbvh |",
+        "| WGSL ray query, 8x8 | hw |",
         "| obvhs CPU,",
     ] {
         assert!(table.contains(row), "no row {row}:\n{table}");
