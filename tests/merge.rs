@@ -58,6 +58,8 @@ fn synthetic(width: u32, height: u32, iterations: u32) -> RenderOutput {
         compile_seconds: 0.0,
         tiles: None,
         pixel_iterations: 0,
+        motion: Vec::new(),
+        history_inputs: Vec::new(),
     }
 }
 

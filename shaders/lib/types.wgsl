@@ -115,8 +115,13 @@ struct FrameUniforms {
     image: vec4<u32>,
     environment_light: u32,         // light-table index of the environment, NO_LIGHT for none
     rr_start: u32,                  // first path vertex Russian roulette may end a path at
-    _pad2: u32,
+    temporal: u32,                  // 1: temporal_reuse back-projects into the previous camera
     _pad3: u32,
+    // The previous frame's camera, as camera_* above.
+    previous_camera_position: vec4<f32>,
+    previous_camera_right: vec4<f32>,
+    previous_camera_up: vec4<f32>,
+    previous_camera_forward: vec4<f32>,
 }
 
 // Each pipeline is compiled for one bias-correction mode SPEC_BIAS_MODE (a BIAS_* code) and

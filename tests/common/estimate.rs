@@ -81,17 +81,30 @@ pub fn runs(
     runs: u32,
     spp_per_run: u32,
 ) -> Estimate {
-    let pixels = (base.width * base.height) as usize;
-    let mut sum = vec![[0.0f64; 3]; pixels];
-    let mut sum2 = vec![[0.0f64; 3]; pixels];
-    let mut images = Vec::new();
-    for run in 0..runs {
+    runs_with(base.width, base.height, runs, |run| {
         let s = RenderSettings {
             spp: spp_per_run,
             seed: 17 + run,
             ..base.clone()
         };
-        let out = renderer.render(&s, &mut |_| {}).unwrap();
+        renderer.render(&s, &mut |_| {}).unwrap()
+    })
+}
+
+/// The mean of the `runs` images that `render(run)` gives (independent runs), with standard
+/// errors from their spread.
+pub fn runs_with(
+    width: u32,
+    height: u32,
+    runs: u32,
+    mut render: impl FnMut(u32) -> restir_gpu::RenderOutput,
+) -> Estimate {
+    let pixels = (width * height) as usize;
+    let mut sum = vec![[0.0f64; 3]; pixels];
+    let mut sum2 = vec![[0.0f64; 3]; pixels];
+    let mut images = Vec::new();
+    for run in 0..runs {
+        let out = render(run);
         images.push(out.mean.iter().map(|p| pixel_luminance(p)).collect());
         for (i, p) in out.mean.iter().enumerate() {
             for c in 0..3 {
@@ -113,8 +126,8 @@ pub fn runs(
         })
         .collect();
     Estimate {
-        width: base.width,
-        height: base.height,
+        width,
+        height,
         mean,
         se,
         runs: images,

@@ -110,6 +110,12 @@ pub const FLAG_PLANT_SHORT_SHADOW_RAYS: u32 = 2048;
 /// `LightSampler::Bvh`: lights are sampled from the light BVH for the shading point
 /// (shaders/lib/light_bvh.wgsl) instead of the power alias table.
 pub const FLAG_LIGHT_BVH: u32 = 4096;
+/// Test only: temporal_reuse admits the history without the depth and normal test.
+pub const FLAG_PLANT_NO_TEMPORAL_REJECTION: u32 = 8192;
+/// Test only: temporal_reuse back-projects with this frame's camera.
+pub const FLAG_PLANT_STATIC_REPROJECTION: u32 = 16384;
+/// Test only: the history's MIS weights on this frame's surfaces at the back-projected pixels.
+pub const FLAG_PLANT_TEMPORAL_CURRENT_SURFACES: u32 = 32768;
 /// A light BVH child reference with this bit set is a light (the rest its index), else an
 /// interior node's index.
 pub const LIGHT_BVH_LEAF: u32 = 1 << 31;
@@ -205,6 +211,18 @@ pub fn shared() -> Vec<(String, Value)> {
         ("FLAG_NEE_BSDF_ONLY", FLAG_NEE_BSDF_ONLY),
         ("FLAG_PLANT_SHORT_SHADOW_RAYS", FLAG_PLANT_SHORT_SHADOW_RAYS),
         ("FLAG_LIGHT_BVH", FLAG_LIGHT_BVH),
+        (
+            "FLAG_PLANT_NO_TEMPORAL_REJECTION",
+            FLAG_PLANT_NO_TEMPORAL_REJECTION,
+        ),
+        (
+            "FLAG_PLANT_STATIC_REPROJECTION",
+            FLAG_PLANT_STATIC_REPROJECTION,
+        ),
+        (
+            "FLAG_PLANT_TEMPORAL_CURRENT_SURFACES",
+            FLAG_PLANT_TEMPORAL_CURRENT_SURFACES,
+        ),
         ("LIGHT_BVH_LEAF", LIGHT_BVH_LEAF),
         ("LIGHT_BVH_NONE", LIGHT_BVH_NONE),
         ("LIGHT_TILE_COUNT", LIGHT_TILE_COUNT),

@@ -38,6 +38,8 @@ pub enum GpuError {
         limit: u64,
         adapter: String,
     },
+    #[error("reuse across frames (--temporal) keeps the whole image's history in one tile, but this image needs {0} tiles on this device: render a smaller image, raise --max-tile-pixels, or use --no-temporal")]
+    TemporalTiles(usize),
     #[error("GPU work failed: {0}")]
     Poll(#[from] wgpu::PollError),
     #[error("reading back a GPU buffer failed: {0}")]

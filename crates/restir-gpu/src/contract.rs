@@ -111,6 +111,12 @@ pub fn covering_settings() -> Vec<RenderSettings> {
             ..Default::default()
         }),
     )
+    // Reuse across frames, with and without reuse across iterations.
+    .chain([true, false].map(|reuse_iterations| RenderSettings {
+        method: restir(reuse_iterations, 1),
+        temporal: true,
+        ..Default::default()
+    }))
     .collect()
 }
 
@@ -203,9 +209,11 @@ mod tests {
         // Every pass appears in some schedule.
         for pass in passes::ALL {
             let used = covering_settings().iter().any(|s| {
-                schedule::schedule(s, 1)
-                    .iter()
-                    .any(|st| st.pass().is_some_and(|p| p.name == pass.name))
+                [0, 1].into_iter().any(|iteration| {
+                    schedule::schedule(s, iteration)
+                        .iter()
+                        .any(|st| st.pass().is_some_and(|p| p.name == pass.name))
+                })
             });
             assert!(used, "{} is in no schedule", pass.name);
         }

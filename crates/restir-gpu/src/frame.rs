@@ -2,7 +2,8 @@
 //! submission, at dynamic offsets), the two G-buffers that swap roles every iteration
 //! (`surfaces_even`/`surfaces_odd`), radiance, accumulators, the status counters, and the
 //! reservoirs: `reservoirs_a` and `reservoirs_b` ping-pong through the reuse passes,
-//! `reservoirs_history` keeps the previous iteration's final reservoirs.
+//! `reservoirs_history` keeps the previous iteration's (or frame's) final reservoirs, and
+//! `temporal_out` temporal_reuse's motion vectors.
 
 use wgpu::util::DeviceExt;
 
@@ -50,6 +51,7 @@ pub struct Frame {
     accumulators: Named,
     status: Named,
     reservoirs: [Named; 3],
+    temporal_out: Named,
     light_tiles: Named,
     paths: [Named; 2],
     shadow_rays: Named,
@@ -129,6 +131,7 @@ impl Frame {
             storage("reservoirs_b", reservoir)?,
             storage("reservoirs_history", reservoir)?,
         ];
+        let temporal_out = storage("temporal_out", 16)?;
         let tile_bytes = (crate::constants::LIGHT_TILE_COUNT * crate::constants::LIGHT_TILE_SIZE)
             as u64
             * std::mem::size_of::<LightTileSample>() as u64;
@@ -198,6 +201,7 @@ impl Frame {
             accumulators,
             status,
             reservoirs,
+            temporal_out,
             light_tiles,
             paths,
             shadow_rays,
@@ -226,6 +230,7 @@ impl Frame {
             Res::ReservoirsA => self.reservoirs[0].storage(),
             Res::ReservoirsB => self.reservoirs[1].storage(),
             Res::ReservoirsHistory => self.reservoirs[2].storage(),
+            Res::TemporalOut => self.temporal_out.storage(),
             Res::LightTiles => self.light_tiles.storage(),
             Res::PathsA => self.paths[0].storage(),
             Res::PathsB => self.paths[1].storage(),
@@ -253,5 +258,9 @@ impl Frame {
 
     pub fn accumulators(&self) -> &wgpu::Buffer {
         &self.accumulators.buffer
+    }
+
+    pub fn temporal_out(&self) -> &wgpu::Buffer {
+        &self.temporal_out.buffer
     }
 }

@@ -130,10 +130,16 @@ pub struct FrameUniforms {
     pub environment_light: u32,
     /// The first path vertex at which Russian roulette may end a path.
     pub rr_start: u32,
-    pub _pad2: u32,
+    /// 1 where the frame reuses the previous frame's reservoirs (temporal_reuse runs).
+    pub temporal: u32,
     pub _pad3: u32,
+    /// The previous frame's camera, as `camera_*` (temporal_reuse back-projects into it).
+    pub previous_camera_position: [f32; 4],
+    pub previous_camera_right: [f32; 4],
+    pub previous_camera_up: [f32; 4],
+    pub previous_camera_forward: [f32; 4],
 }
-assert_size!(FrameUniforms, 144);
+assert_size!(FrameUniforms, 208);
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -330,7 +336,11 @@ mod tests {
             "bsdf_candidates" => bsdf_candidates, "radius" => radius, "m_cap" => m_cap,
             "max_depth" => max_depth, "scene_scale" => scene_scale, "image" => image,
             "environment_light" => environment_light, "rr_start" => rr_start,
-            "_pad2" => _pad2, "_pad3" => _pad3]);
+            "temporal" => temporal, "_pad3" => _pad3,
+            "previous_camera_position" => previous_camera_position,
+            "previous_camera_right" => previous_camera_right,
+            "previous_camera_up" => previous_camera_up,
+            "previous_camera_forward" => previous_camera_forward]);
         check_layout!(m, "PackedSurface", PackedSurface, [
             "position_x" => position_x, "position_y" => position_y, "position_z" => position_z,
             "material" => material, "normal" => normal, "geometric_normal" => geometric_normal,

@@ -10,6 +10,7 @@ pub mod frame;
 pub mod kernel;
 pub mod layout;
 pub mod light_bvh;
+pub mod output;
 pub mod passes;
 pub mod pipeline;
 pub mod pipeline_cache;
@@ -21,6 +22,7 @@ pub mod scene_buffers;
 pub mod schedule;
 pub mod settings;
 pub mod shaders;
+pub mod temporal;
 #[cfg(feature = "testing")]
 pub mod testing;
 pub mod tiles;

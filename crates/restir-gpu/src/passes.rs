@@ -67,6 +67,11 @@ pass!(
     "generalised RIS with the previous iteration's final reservoirs"
 );
 pass!(
+    TEMPORAL_REUSE,
+    "temporal_reuse",
+    "generalised RIS with the previous frame's final reservoirs, back-projected"
+);
+pass!(
     SPATIAL_REUSE,
     "spatial_reuse",
     "generalised RIS with K random neighbours in a disk"
@@ -125,6 +130,7 @@ pub const ALL: &[&Pass] = &[
     &LIGHT_TILES,
     &INITIAL_RIS,
     &VISIBILITY,
+    &TEMPORAL_REUSE,
     &ITERATION_REUSE,
     &SPATIAL_REUSE,
     &SHADE,

@@ -2,9 +2,11 @@
 //! ([`crate::schedule`]) with their bind groups, records one or more iterations per submission
 //! and reads the accumulated image back.
 
-use std::{collections::BTreeMap, sync::Arc, time::Instant};
+use std::{sync::Arc, time::Instant};
 
 use restir_scene::{lights::LightTable, Camera, Scene};
+
+pub use crate::output::{RayCounts, RenderOutput};
 
 use crate::{
     constants::{self, bias_code, BvhLayout, Specialization},
@@ -17,97 +19,10 @@ use crate::{
     scene_buffers::SceneBuffers,
     schedule::{self, Res, Step},
     settings::{LightSampler, Method, NeeStrategy, RenderSettings, Shading, Visibility},
+    temporal::{self, History},
     tiles::{Region, Tile, TilePlan},
     timing::GpuTimer,
 };
-
-/// Rays traced by a render, counted on the GPU.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
-pub struct RayCounts {
-    /// Closest-hit rays (camera rays).
-    pub closest: u64,
-    /// Any-hit shadow rays.
-    pub shadow: u64,
-}
-
-/// What a render returns.
-#[derive(Clone, Debug)]
-pub struct RenderOutput {
-    /// The rendered region's size (the whole image unless a region was asked for).
-    pub width: u32,
-    pub height: u32,
-    /// The full image the region is part of, and the region's top-left pixel in it.
-    pub full_width: u32,
-    pub full_height: u32,
-    pub origin: [u32; 2],
-    pub iterations: u32,
-    /// Mean radiance per pixel (RGB, A = 1), row-major from the top-left.
-    pub mean: Vec<[f32; 4]>,
-    /// Per-pixel sample variance of the iterations' estimates (RGB), Welford's m2 / (n - 1).
-    pub variance: Vec<[f32; 3]>,
-    pub albedo: Vec<[f32; 3]>,
-    pub normal: Vec<[f32; 3]>,
-    pub depth: Vec<f32>,
-    /// Rays traced, counted on the GPU over all iterations.
-    pub rays: RayCounts,
-    /// GPU milliseconds per pass, summed over iterations (empty without timestamp queries).
-    pub gpu_ms: BTreeMap<String, f64>,
-    pub render_seconds: f64,
-    /// Wall seconds of creating (and having the driver compile) the pipelines this render
-    /// needs and its bind groups, before `render_seconds` and the time budget start: small
-    /// where an earlier render of the renderer, or the driver's cache, had them.
-    pub compile_seconds: f64,
-    /// How the region was cut into tiles (None before rendering).
-    pub tiles: Option<TilePlan>,
-    /// Pixels traced times iterations, over all tiles with their aprons: what the ray counts
-    /// are per.
-    pub pixel_iterations: u64,
-}
-
-impl RenderOutput {
-    /// An empty image of `region` of the settings' image, to be filled tile by tile.
-    fn new(s: &RenderSettings, region: Region) -> Self {
-        let n = region.pixels() as usize;
-        Self {
-            width: region.width(),
-            height: region.height(),
-            full_width: s.width,
-            full_height: s.height,
-            origin: [region.x0, region.y0],
-            iterations: 0,
-            mean: vec![[0.0; 4]; n],
-            variance: vec![[0.0; 3]; n],
-            albedo: vec![[0.0; 3]; n],
-            normal: vec![[0.0; 3]; n],
-            depth: vec![0.0; n],
-            rays: RayCounts::default(),
-            gpu_ms: BTreeMap::new(),
-            render_seconds: 0.0,
-            compile_seconds: 0.0,
-            tiles: None,
-            pixel_iterations: 0,
-        }
-    }
-
-    /// Copies the pixels of `tile` that it writes out from its accumulators (the tile with
-    /// its apron, row-major), after `iterations` iterations.
-    fn store_tile(&mut self, tile: &Tile, acc: &[Accumulator], iterations: u32) {
-        let n = iterations.max(1) as f32;
-        let denom = (n - 1.0).max(1.0);
-        let (inner, outer) = (tile.inner, tile.outer);
-        for y in inner.y0..inner.y1 {
-            for x in inner.x0..inner.x1 {
-                let a = &acc[((y - outer.y0) * outer.width() + x - outer.x0) as usize];
-                let i = ((y - self.origin[1]) * self.width + x - self.origin[0]) as usize;
-                self.mean[i] = [a.mean[0], a.mean[1], a.mean[2], 1.0];
-                self.variance[i] = [a.m2[0] / denom, a.m2[1] / denom, a.m2[2] / denom];
-                self.albedo[i] = [a.albedo_depth[0], a.albedo_depth[1], a.albedo_depth[2]];
-                self.normal[i] = [a.normal[0], a.normal[1], a.normal[2]];
-                self.depth[i] = a.albedo_depth[3];
-            }
-        }
-    }
-}
 
 /// How far a render has got, for progress reports.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -143,6 +58,10 @@ pub struct Renderer {
     pipelines: Pipelines,
     camera: Camera,
     frame: Option<Frame>,
+    /// What the last render kept for reuse across frames.
+    history: History,
+    /// Whether the render under way reuses `history` (its frame uniforms' `temporal`).
+    reusing_history: bool,
 }
 
 impl Renderer {
@@ -165,7 +84,18 @@ impl Renderer {
             pipelines: Pipelines::default(),
             camera: scene.camera,
             frame: None,
+            history: History::default(),
+            reusing_history: false,
         })
+    }
+
+    /// The camera of the next renders (the scene's until set): a frame of an animation.
+    pub fn set_camera(&mut self, camera: Camera) {
+        self.camera = camera;
+    }
+
+    pub fn camera(&self) -> Camera {
+        self.camera
     }
 
     /// Whether iteration `iteration`'s reuse passes write the selection-averaged estimate
@@ -175,7 +105,9 @@ impl Renderer {
         let Method::Restir(r) = &s.method else {
             return false;
         };
-        let reuses = r.spatial_passes > 0 || (r.reuse_iterations && iteration > 0);
+        let reuses = r.spatial_passes > 0
+            || (r.reuse_iterations && iteration > 0)
+            || (s.temporal && iteration == 0);
         reuses && r.shading == Shading::Inputs && r.shades_inputs()
     }
 
@@ -194,6 +126,15 @@ impl Renderer {
             }
             if restir.planted.canonical_visible {
                 flags |= constants::FLAG_PLANT_CANONICAL_VISIBLE;
+            }
+            if restir.planted.no_temporal_rejection {
+                flags |= constants::FLAG_PLANT_NO_TEMPORAL_REJECTION;
+            }
+            if restir.planted.static_reprojection {
+                flags |= constants::FLAG_PLANT_STATIC_REPROJECTION;
+            }
+            if restir.planted.temporal_current_surfaces {
+                flags |= constants::FLAG_PLANT_TEMPORAL_CURRENT_SURFACES;
             }
         }
         if s.pixel_centers {
@@ -239,18 +180,30 @@ impl Renderer {
 
     /// The uniforms of iteration `iteration` of the tile whose buffers hold `outer`.
     fn frame_uniforms(&self, s: &RenderSettings, outer: Region, iteration: u32) -> FrameUniforms {
-        let c = &self.camera;
-        let v4 = |v: glam::Vec3, w: f32| [v.x, v.y, v.z, w];
+        let aspect = s.width as f32 / s.height as f32;
+        let [camera_position, camera_right, camera_up, camera_forward] =
+            temporal::camera_vectors(&self.camera, aspect);
+        let previous = match self.history.camera {
+            Some(c) if self.reusing_history => c,
+            _ => self.camera,
+        };
+        let [previous_camera_position, previous_camera_right, previous_camera_up, previous_camera_forward] =
+            temporal::camera_vectors(&previous, aspect);
         let restir = s.method.restir_settings().copied().unwrap_or_default();
         FrameUniforms {
-            camera_position: v4(c.position(), (0.5 * c.yfov).tan()),
-            camera_right: v4(c.right(), s.width as f32 / s.height as f32),
-            camera_up: v4(c.up(), 0.0),
-            camera_forward: v4(c.forward(), 0.0),
+            camera_position,
+            camera_right,
+            camera_up,
+            camera_forward,
+            previous_camera_position,
+            previous_camera_right,
+            previous_camera_up,
+            previous_camera_forward,
+            temporal: self.reusing_history as u32,
             width: outer.width(),
             height: outer.height(),
             iteration,
-            seed: s.seed,
+            seed: temporal::frame_seed(s.seed, s.frame),
             light_count: self.scene.light_count,
             candidates: s.method.candidates().unwrap_or(restir.candidates),
             neighbors: restir.neighbors,
@@ -280,8 +233,11 @@ impl Renderer {
         let steps = schedule::schedule(s, iteration);
         // Only the last reuse pass writes the estimate that Shading::Inputs shades.
         let is_reuse = |st: &Step| {
-            st.pass()
-                .is_some_and(|p| p == &passes::SPATIAL_REUSE || p == &passes::ITERATION_REUSE)
+            st.pass().is_some_and(|p| {
+                p == &passes::SPATIAL_REUSE
+                    || p == &passes::ITERATION_REUSE
+                    || p == &passes::TEMPORAL_REUSE
+            })
         };
         let last_reuse = steps.iter().rposition(is_reuse);
         steps
@@ -369,11 +325,10 @@ impl Renderer {
         timer: &mut GpuTimer,
         steps: &[Recorded],
         [width, height]: [u32; 2],
-        iteration: u32,
+        parity: usize,
         uniform_offset: u32,
     ) {
         let frame = self.frame.as_ref().expect("frame built first");
-        let parity = (iteration % 2) as usize;
         for step in steps {
             match step {
                 Recorded::Dispatch {
@@ -462,6 +417,18 @@ impl Renderer {
             }
             None => true,
         };
+        if s.temporal && plan.count > 1 {
+            return Err(GpuError::TemporalTiles(plan.count));
+        }
+        // The previous render's history is this one's where both reuse across frames and
+        // the buffers are the same.
+        self.reusing_history = s.temporal && !rebuild && self.history.camera.is_some();
+        let parity = if self.reusing_history {
+            self.history.parity
+        } else {
+            0
+        };
+        self.history = History::default();
         if rebuild {
             // Drop the old buffers before making the new ones.
             self.frame = None;
@@ -505,6 +472,7 @@ impl Renderer {
             let done = self.render_tile(
                 s,
                 tile,
+                parity,
                 iterations,
                 budget,
                 &first,
@@ -524,6 +492,7 @@ impl Renderer {
             out.pixel_iterations += tile.outer.pixels() * done as u64;
         }
         out.iterations = iterations;
+        self.history = History::after(s.temporal, self.camera, parity, iterations);
         out.render_seconds = start.elapsed().as_secs_f64();
         out.compile_seconds = compile_seconds;
         out.gpu_ms = timer
@@ -536,12 +505,14 @@ impl Renderer {
     }
 
     /// Renders `iterations` iterations of `tile` (fewer if `budget` is spent first, at least
-    /// one), stores its pixels in `out` and returns the iterations done.
+    /// one), the first at G-buffer parity `parity`, stores its pixels in `out` and returns
+    /// the iterations done.
     #[allow(clippy::too_many_arguments)]
     fn render_tile(
         &self,
         s: &RenderSettings,
         tile: &Tile,
+        parity: usize,
         iterations: u32,
         budget: Option<std::time::Duration>,
         first: &[Recorded],
@@ -588,7 +559,8 @@ impl Renderer {
                 );
                 let steps = if it == 0 { first } else { later };
                 let size = [outer.width(), outer.height()];
-                self.record_iteration(&mut enc, timer, steps, size, it, offset);
+                let parity = (parity + it as usize) % 2;
+                self.record_iteration(&mut enc, timer, steps, size, parity, offset);
             }
             timer.resolve(&mut enc);
             ctx.queue.submit([enc.finish()]);
@@ -608,6 +580,11 @@ impl Renderer {
         let acc: Vec<Accumulator> =
             ctx.read_buffer_prefix(frame.accumulators(), outer.pixels() as usize)?;
         out.store_tile(tile, &acc, done);
+        if s.temporal {
+            let t: Vec<[f32; 4]> =
+                ctx.read_buffer_prefix(frame.temporal_out(), outer.pixels() as usize)?;
+            out.store_temporal(tile, &t);
+        }
         Ok(done)
     }
 }

@@ -5,10 +5,11 @@
 //!
 //! - `nee`:    primary_rays -> nee -> accumulate
 //! - `ris`:    primary_rays -> initial_ris -> visibility -> shade -> accumulate
-//! - `restir`: primary_rays -> initial_ris -> visibility -> [iteration_reuse] ->
-//!   spatial_reuse x N -> shade -> accumulate, then the final reservoirs are copied to the
+//! - `restir`: primary_rays -> initial_ris -> visibility -> [temporal_reuse | iteration_reuse]
+//!   -> spatial_reuse x N -> shade -> accumulate, then the final reservoirs are copied to the
 //!   history. iteration_reuse runs from the second iteration on (the first has no history),
-//!   so the first iteration's schedule differs from the others'.
+//!   so the first iteration's schedule differs from the others'; with reuse across frames
+//!   (`temporal`), temporal_reuse runs in the first iteration of every frame.
 //! - with `max_depth` N >= 2, before accumulate: path_start, then per bounce path_args ->
 //!   [path_shadow of the bounce before] -> path_extend -> path_shade ([`path_steps`]).
 
@@ -49,6 +50,8 @@ pub enum Res {
     ReservoirsA,
     ReservoirsB,
     ReservoirsHistory,
+    /// temporal_reuse's per-pixel output: motion x, y, history admitted, surface flag.
+    TemporalOut,
     LightTiles,
     /// The path tracer's queues of paths (ping-pong between bounces) and of shadow rays, and
     /// their counters.
@@ -99,6 +102,7 @@ impl Res {
             Res::ReservoirsA | Res::ReservoirsB | Res::ReservoirsHistory => {
                 (ResourceKind::Storage, size(size_of::<Reservoir>()))
             }
+            Res::TemporalOut => (ResourceKind::Storage, 16),
             Res::LightTiles => (ResourceKind::Storage, size(size_of::<LightTileSample>())),
             Res::PathsA | Res::PathsB => (ResourceKind::Storage, size(size_of::<PathState>())),
             Res::ShadowRays => (ResourceKind::Storage, size(size_of::<ShadowRay>())),
@@ -135,6 +139,7 @@ impl Res {
                 | Res::Accumulators
                 | Res::Status
                 | Res::ReservoirsHistory
+                | Res::TemporalOut
                 | Res::PassUniforms(_)
         )
     }
@@ -166,6 +171,7 @@ pub fn default_resource(name: &str) -> Option<Res> {
         "accumulators" => Res::Accumulators,
         "status" => Res::Status,
         "light_tiles" => Res::LightTiles,
+        "temporal_out" => Res::TemporalOut,
         "shadow_rays" => Res::ShadowRays,
         "path_counts" => Res::PathCounts,
         "path_dispatch" => Res::PathDispatch,
@@ -258,6 +264,17 @@ pub fn schedule(s: &RenderSettings, iteration: u32) -> Vec<Step> {
                 }
             };
             if let Method::Restir(r) = &s.method {
+                if s.temporal && iteration == 0 {
+                    steps.push(Step::dispatch(
+                        &passes::TEMPORAL_REUSE,
+                        &[
+                            ("reservoirs_out", ReservoirsB),
+                            ("reservoirs_canonical", ReservoirsA),
+                            ("reservoirs_neighbors", ReservoirsHistory),
+                        ],
+                    ));
+                    current = ReservoirsB;
+                }
                 if r.reuse_iterations && iteration > 0 {
                     steps.push(Step::dispatch(
                         &passes::ITERATION_REUSE,
@@ -286,7 +303,7 @@ pub fn schedule(s: &RenderSettings, iteration: u32) -> Vec<Step> {
                 &passes::SHADE,
                 &[("reservoirs_canonical", current)],
             ));
-            if matches!(&s.method, Method::Restir(r) if r.reuse_iterations) {
+            if matches!(&s.method, Method::Restir(r) if r.reuse_iterations || s.temporal) {
                 steps.push(Step::Copy {
                     from: current,
                     to: ReservoirsHistory,

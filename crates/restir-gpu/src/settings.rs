@@ -244,6 +244,15 @@ pub struct PlantedBias {
     /// Tiles without an apron: the spatial reuse of a pixel at a tile border loses the
     /// neighbours across it.
     pub no_apron: bool,
+    /// Temporal reuse without the depth and normal test: a disoccluded pixel reuses the
+    /// history of the surface that hid it.
+    pub no_temporal_rejection: bool,
+    /// Temporal reuse that back-projects with this frame's camera instead of the previous
+    /// frame's (a wrong matrix).
+    pub static_reprojection: bool,
+    /// The history's MIS weights evaluated on this frame's surfaces at the back-projected
+    /// pixels instead of the previous frame's.
+    pub temporal_current_surfaces: bool,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -279,6 +288,14 @@ pub struct RenderSettings {
     /// the point (nee's light sample, RIS and ReSTIR candidates, the path tracer's NEE, and
     /// the light pdf in the MIS weights of BSDF samples).
     pub light_sampler: LightSampler,
+    /// The animation frame this render is (0 for a still image): mixed into every random
+    /// sequence, so that the frames of a sequence are independent.
+    pub frame: u32,
+    /// Reuse across frames (restir): the first iteration reuses the previous `render`
+    /// call's final reservoirs, back-projected into this render's camera, with the previous
+    /// frame's surfaces in their MIS weights (docs/ESTIMATORS.md, "Reuse across frames").
+    /// The first render of a renderer, or one after a change of size, has no history.
+    pub temporal: bool,
     /// Test only: Russian roulette without dividing by the survival probability.
     #[cfg(feature = "testing")]
     #[serde(skip)]
@@ -400,6 +417,8 @@ impl Default for RenderSettings {
             rr_start: DEFAULT_RR_START,
             nee_strategy: NeeStrategy::Mis,
             light_sampler: LightSampler::default(),
+            frame: 0,
+            temporal: false,
             #[cfg(feature = "testing")]
             planted_rr_bias: false,
             #[cfg(feature = "testing")]
@@ -436,6 +455,10 @@ pub enum SettingsError {
     BadRrStart(u32),
     #[error("the tile size must be at least 1 pixel")]
     NoTilePixels,
+    #[error("reuse across frames (--temporal) is restir's: use --method restir, or --no-temporal")]
+    TemporalNeedsRestir,
+    #[error("reuse across frames (--temporal) renders the whole image: drop --region/--tile, or use --no-temporal")]
+    TemporalRegion,
 }
 
 impl RenderSettings {
@@ -466,6 +489,16 @@ impl RenderSettings {
         }
         if self.method.candidates() == Some(0) {
             return Err(SettingsError::NoCandidates);
+        }
+        if self.temporal && self.method.restir_settings().is_none() {
+            return Err(SettingsError::TemporalNeedsRestir);
+        }
+        if self.temporal
+            && self
+                .region
+                .is_some_and(|r| r != Region::full(self.width, self.height))
+        {
+            return Err(SettingsError::TemporalRegion);
         }
         if let Some(r) = self.method.restir_settings() {
             if r.spatial_passes > MAX_SPATIAL_PASSES {
