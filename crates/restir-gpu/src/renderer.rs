@@ -60,8 +60,9 @@ pub struct Renderer {
     frame: Option<Frame>,
     /// What the last render kept for reuse across frames.
     history: History,
-    /// Whether the render under way reuses `history` (its frame uniforms' `temporal`).
-    reusing_history: bool,
+    /// The previous frame's camera where the render under way reuses its history (its frame
+    /// uniforms' `temporal`).
+    reusing: Option<Camera>,
 }
 
 impl Renderer {
@@ -85,7 +86,7 @@ impl Renderer {
             camera: scene.camera,
             frame: None,
             history: History::default(),
-            reusing_history: false,
+            reusing: None,
         })
     }
 
@@ -183,10 +184,7 @@ impl Renderer {
         let aspect = s.width as f32 / s.height as f32;
         let [camera_position, camera_right, camera_up, camera_forward] =
             temporal::camera_vectors(&self.camera, aspect);
-        let previous = match self.history.camera {
-            Some(c) if self.reusing_history => c,
-            _ => self.camera,
-        };
+        let previous = self.reusing.unwrap_or(self.camera);
         let [previous_camera_position, previous_camera_right, previous_camera_up, previous_camera_forward] =
             temporal::camera_vectors(&previous, aspect);
         let restir = s.method.restir_settings().copied().unwrap_or_default();
@@ -199,7 +197,7 @@ impl Renderer {
             previous_camera_right,
             previous_camera_up,
             previous_camera_forward,
-            temporal: self.reusing_history as u32,
+            temporal: self.reusing.is_some() as u32,
             width: outer.width(),
             height: outer.height(),
             iteration,
@@ -422,8 +420,8 @@ impl Renderer {
         }
         // The previous render's history is this one's where both reuse across frames and
         // the buffers are the same.
-        self.reusing_history = s.temporal && !rebuild && self.history.camera.is_some();
-        let parity = if self.reusing_history {
+        self.reusing = self.history.camera.filter(|_| s.temporal && !rebuild);
+        let parity = if self.reusing.is_some() {
             self.history.parity
         } else {
             0
