@@ -37,6 +37,9 @@ pub enum Command {
     /// time is every method's budget), per scene of a set, against a cached converged
     /// Mitsuba reference.
     BenchEqualTime(crate::bench_equal_time::BenchEqualTimeArgs),
+    /// Per-frame relMSE of the estimators on a camera move at equal time per frame, against
+    /// cached per-frame nee references: reuse across frames against ris and nee.
+    BenchAnimation(crate::bench_animation::BenchAnimationArgs),
     /// Merge region EXRs (`render --region` / `--tile`) into the full image, losslessly,
     /// after checking that they are parts of one render that together cover it exactly.
     Merge(crate::merge::MergeArgs),
@@ -75,6 +78,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Experiments(args) => crate::experiments::run(args),
         Command::BenchRays(args) => crate::bench_rays::run(args),
         Command::BenchEqualTime(args) => crate::bench_equal_time::run(args),
+        Command::BenchAnimation(args) => crate::bench_animation::run(args),
         Command::Merge(args) => crate::merge::run(args),
         Command::GenerateAssets { dir } => {
             std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;

@@ -4,11 +4,12 @@
 //! - [`cli`]: the parser and the dispatch; [`args`]: the arguments of `render` and
 //!   `experiments`, and the resampling arguments `compare` shares;
 //! - one module per subcommand: [`render`], [`compare`], [`experiments`], [`bench_rays`],
-//!   [`bench_equal_time`], [`merge`];
+//!   [`bench_equal_time`], [`bench_animation`], [`merge`];
 //! - [`scene`]: loading the scene; [`output`]: EXR, PNG and JSON files; [`plots`]: the
 //!   experiments' histograms.
 
 pub mod args;
+pub mod bench_animation;
 pub mod bench_equal_time;
 pub mod bench_rays;
 pub mod cli;

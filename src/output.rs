@@ -72,7 +72,8 @@ fn text_attribute(value: &str) -> AttributeValue {
 
 /// The linear radiance as RGBA f32 EXR; with `aovs`, the same part also holds the channels
 /// `albedo.{R,G,B}`, `normal.{X,Y,Z}` and `depth.Z` (distance from the camera, 0 where the ray
-/// escaped): the single-part layer naming every EXR viewer understands.
+/// escaped), and `motion.{X,Y}` where the render reused the previous frame's (temporal): the
+/// single-part layer naming every EXR viewer understands.
 ///
 /// The display window is the full image, (0, 0) to (`full_width` - 1, `full_height` - 1); the
 /// data window is the rendered region (at `origin`, `width` x `height`), so a full-image render
@@ -93,6 +94,13 @@ pub fn write_exr(path: &Path, image: &RenderOutput, aovs: bool, settings_json: &
             channels.push(channel(name, image.normal.iter().map(|p| p[c]).collect()));
         }
         channels.push(channel("depth.Z", image.depth.clone()));
+        // With reuse across frames: the motion vectors (previous film position minus this
+        // one, pixels, x right, y down).
+        if !image.motion.is_empty() {
+            for (c, name) in ["motion.X", "motion.Y"].iter().enumerate() {
+                channels.push(channel(name, image.motion.iter().map(|m| m[c]).collect()));
+            }
+        }
     }
     if u64::from(image.origin[0]) + u64::from(image.width) > u64::from(image.full_width)
         || u64::from(image.origin[1]) + u64::from(image.height) > u64::from(image.full_height)

@@ -167,6 +167,16 @@ impl SceneRenderers {
         })
     }
 
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The renderer of the method's BVH layout.
+    pub fn renderer_for(&mut self, m: &Prepared) -> Result<&mut Renderer> {
+        let layout = m.bvh.resolve(&self.ctx).0;
+        self.renderer(layout)
+    }
+
     fn renderer(&mut self, layout: BvhLayout) -> Result<&mut Renderer> {
         let i = match self.renderers.iter().position(|(l, _)| *l == layout) {
             Some(i) => i,
@@ -200,8 +210,7 @@ impl SceneRenderers {
 
     /// The method's timed render.
     pub fn render(&mut self, m: &Prepared) -> Result<RenderOutput> {
-        let layout = m.bvh.resolve(&self.ctx).0;
-        self.renderer(layout)?
+        self.renderer_for(m)?
             .render(&m.settings, &mut |_| {})
             .with_context(|| format!("rendering {}", m.method.name))
     }

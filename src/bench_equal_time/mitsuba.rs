@@ -167,16 +167,25 @@ impl MitsubaImage {
 /// The cache file name of a reference: the scene's file stem, a hash of its contents, and
 /// the settings.
 fn reference_key(scene: &Path, s: MitsubaSettings) -> Result<String> {
+    Ok(format!(
+        "{}-{}x{}-{}spp-{}passes-seed{}",
+        scene_key(scene)?,
+        s.width,
+        s.height,
+        s.spp,
+        s.passes,
+        s.seed
+    ))
+}
+
+/// A scene file's name in a cache: its file stem and a hash (FNV-1a, 64 bits) of its contents.
+pub(crate) fn scene_key(scene: &Path) -> Result<String> {
     let bytes = std::fs::read(scene).with_context(|| format!("reading {}", scene.display()))?;
-    // FNV-1a, 64 bits.
     let hash = bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
         (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
     });
     let stem = scene
         .file_stem()
         .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
-    Ok(format!(
-        "{stem}-{hash:016x}-{}x{}-{}spp-{}passes-seed{}",
-        s.width, s.height, s.spp, s.passes, s.seed
-    ))
+    Ok(format!("{stem}-{hash:016x}"))
 }

@@ -19,8 +19,8 @@
 //!
 //! relMSE is `compare::rel_mse`, the mean over pixels and RGB of (a - b)^2 / (b^2 + 0.01).
 
-mod methods;
-mod mitsuba;
+pub(crate) mod methods;
+pub(crate) mod mitsuba;
 mod report;
 
 use std::{path::PathBuf, sync::Arc, time::Duration};

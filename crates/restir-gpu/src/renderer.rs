@@ -99,6 +99,12 @@ impl Renderer {
         self.camera
     }
 
+    /// Forgets the last render's history: the next render with `temporal` starts a new
+    /// sequence.
+    pub fn clear_history(&mut self) {
+        self.history = History::default();
+    }
+
     /// Whether iteration `iteration`'s reuse passes write the selection-averaged estimate
     /// that `shade` then uses ([`Shading::Inputs`]): only when a reuse pass runs and the
     /// resampling target includes visibility.

@@ -1,0 +1,384 @@
+//! `restir bench-animation`: the estimators on a camera move, at equal time per frame.
+//!
+//! For each scene, the camera orbits `--degrees` (30) about the vertical axis through the
+//! centre of the scene's bounds over `--frames` (61) frames, frame 0 at the scene's camera.
+//! Every method (`restir render` arguments, `--method NAME='ARGS'`) renders every frame in
+//! order with `--frame-seconds` (0.15 s) of wall time per frame, after a warm-up that
+//! compiles its pipelines; a method with reuse across frames (`--temporal`) carries its
+//! history from each frame to the next, the others render each frame afresh. Frames
+//! `--first-scored` (10), then every `--score-every` (10) to the last, are scored: relMSE
+//! (`compare::rel_mse`) against that frame's reference, nee with the light BVH at
+//! `--reference-spp` (1024), cached under `--cache`, less the reference's own noise floor.
+//! The table gives each method's mean over the scored frames.
+
+use std::{
+    fmt::Write as _,
+    path::{Path, PathBuf},
+    sync::Arc,
+    time::Duration,
+};
+
+use anyhow::{Context, Result};
+use clap::Args;
+use glam::{Mat4, Vec3};
+use restir_gpu::{GpuContext, RenderSettings};
+use restir_scene::Camera;
+use serde::Serialize;
+
+use crate::{
+    bench_equal_time::{
+        methods::{Common, Prepared, SceneRenderers},
+        mitsuba::scene_key,
+        MethodArg,
+    },
+    compare::metrics::{read_rgba_exr, reference_noise_floor, rel_mse},
+};
+
+#[derive(Args, Debug)]
+pub struct BenchAnimationArgs {
+    /// The scenes (repeatable; default: the bundled street city and 400-light stage).
+    #[arg(long = "scene", value_name = "FILE")]
+    pub scenes: Vec<PathBuf>,
+    #[arg(long, default_value_t = 256)]
+    pub width: u32,
+    #[arg(long, default_value_t = 256)]
+    pub height: u32,
+    /// Frames of the camera move (0 to N - 1).
+    #[arg(long, default_value_t = 61)]
+    pub frames: u32,
+    /// The orbit of the camera over the whole move, in degrees about the vertical axis
+    /// through the centre of the scene's bounds.
+    #[arg(long, default_value_t = 30.0)]
+    pub degrees: f32,
+    /// Wall seconds each method renders each frame for.
+    #[arg(long, default_value_t = 0.15)]
+    pub frame_seconds: f64,
+    /// The first frame scored: the frames before it let the history build up.
+    #[arg(long, default_value_t = 10)]
+    pub first_scored: u32,
+    /// Score every this many frames from --first-scored (each needs a reference).
+    #[arg(long, default_value_t = 10)]
+    pub score_every: u32,
+    /// Samples per pixel of each scored frame's nee reference.
+    #[arg(long, default_value_t = 1024)]
+    pub reference_spp: u32,
+    /// Where the references are kept between runs.
+    #[arg(long, default_value = "target/bench-animation")]
+    pub cache: PathBuf,
+    /// A method, NAME='RESTIR RENDER ARGS' (repeatable; replaces the default list: nee, ris,
+    /// restir without and with reuse across frames). The bench gives the size, seed and
+    /// time budget.
+    #[arg(long = "method", value_name = "NAME=ARGS")]
+    pub methods: Vec<MethodArg>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u32,
+    /// Only render (and cache) the references, then stop.
+    #[arg(long)]
+    pub references_only: bool,
+    /// Also write the figures (every scored frame's) as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// The default methods.
+pub fn default_methods() -> Vec<MethodArg> {
+    [
+        "nee=--method nee",
+        "ris=--method ris",
+        "restir=--method restir --no-temporal",
+        "restir-temporal=--method restir --temporal",
+    ]
+    .into_iter()
+    .map(|m| m.parse().expect("a valid default method"))
+    .collect()
+}
+
+/// The camera of frame `f`: `base` turned about the vertical axis through `center` by
+/// `degrees` x f / (frames - 1).
+pub fn orbit_frame(base: &Camera, center: Vec3, degrees: f32, f: u32, frames: u32) -> Camera {
+    let t = f as f32 / (frames.max(2) - 1) as f32;
+    let turn = Mat4::from_translation(center)
+        * Mat4::from_rotation_y((degrees * t).to_radians())
+        * Mat4::from_translation(-center);
+    Camera {
+        world_from_camera: turn * base.world_from_camera,
+        yfov: base.yfov,
+    }
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct AnimationReport {
+    pub width: u32,
+    pub height: u32,
+    pub frames: u32,
+    pub frame_seconds: f64,
+    pub scored_frames: Vec<u32>,
+    pub adapter: String,
+    pub scenes: Vec<AnimationScene>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct AnimationScene {
+    pub name: String,
+    pub methods: Vec<AnimationMethod>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct AnimationMethod {
+    pub name: String,
+    pub args: String,
+    /// Mean iterations per frame, over all frames.
+    pub iterations_per_frame: f64,
+    /// relMSE less the reference's noise floor, per scored frame, and their mean.
+    pub rel_mse: Vec<f64>,
+    pub mean_rel_mse: f64,
+}
+
+struct Reference {
+    mean: Vec<[f32; 4]>,
+    noise_floor: f64,
+}
+
+impl BenchAnimationArgs {
+    fn scene_paths(&self) -> Vec<PathBuf> {
+        if !self.scenes.is_empty() {
+            return self.scenes.clone();
+        }
+        let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
+        vec![assets.join("city.gltf"), assets.join("many-lights.gltf")]
+    }
+
+    fn scored(&self) -> Vec<u32> {
+        (self.first_scored..self.frames)
+            .step_by(self.score_every.max(1) as usize)
+            .collect()
+    }
+}
+
+/// A method's settings: `restir render`'s for its arguments, where `--temporal` (reuse
+/// across frames, restir only) and `--no-temporal` (the default) are the bench's own.
+fn prepare(m: &MethodArg, common: Common, budget: Duration) -> Result<Prepared> {
+    let temporal = m
+        .args
+        .iter()
+        .rev()
+        .find(|a| *a == "--temporal" || *a == "--no-temporal");
+    let temporal = temporal.is_some_and(|a| a == "--temporal");
+    let own = MethodArg {
+        name: m.name.clone(),
+        args: m
+            .args
+            .iter()
+            .filter(|a| *a != "--temporal" && *a != "--no-temporal")
+            .cloned()
+            .collect(),
+    };
+    let mut p = Prepared::new(&own, common, budget)?;
+    p.method = m.clone();
+    p.settings.temporal = temporal;
+    p.settings
+        .validate()
+        .with_context(|| format!("method {}", m.name))?;
+    Ok(p)
+}
+
+/// The reference of frame `f` (rendered, or read back from the cache).
+fn reference(
+    args: &BenchAnimationArgs,
+    renderers: &mut SceneRenderers,
+    path: &Path,
+    camera: Camera,
+    f: u32,
+) -> Result<Reference> {
+    let key = format!(
+        "{}-{}x{}-{}spp-seed{}-{}frames-{}deg-frame{f}",
+        scene_key(path)?,
+        args.width,
+        args.height,
+        args.reference_spp,
+        args.seed + 1000,
+        args.frames,
+        args.degrees
+    );
+    let exr = args.cache.join(format!("{key}.exr"));
+    let json = args.cache.join(format!("{key}.json"));
+    if let (Ok((_, _, mean)), Ok(text)) = (read_rgba_exr(&exr), std::fs::read_to_string(&json)) {
+        let floor: f64 = serde_json::from_str::<serde_json::Value>(&text)?["noise_floor"]
+            .as_f64()
+            .context("a cached reference without its noise floor")?;
+        return Ok(Reference {
+            mean,
+            noise_floor: floor,
+        });
+    }
+    let m: MethodArg = "reference=--method nee --light-sampler bvh"
+        .parse()
+        .expect("valid");
+    let common = Common {
+        width: args.width,
+        height: args.height,
+        seed: args.seed + 1000 + f,
+        max_spp: args.reference_spp,
+    };
+    let mut p = Prepared::new(&m, common, Duration::from_secs(1))?;
+    p.settings.time_budget = None;
+    let r = renderers.renderer_for(&p)?;
+    r.set_camera(camera);
+    let out = r.render(&p.settings, &mut |_| {})?;
+    let noise_floor = reference_noise_floor(&out.mean, &out.variance, out.iterations);
+    std::fs::create_dir_all(&args.cache)?;
+    crate::output::write_exr(&exr, &out, false, "{}")?;
+    crate::output::write_json(&json, &serde_json::json!({ "noise_floor": noise_floor }))?;
+    eprintln!(
+        "  reference of frame {f}: {} spp, noise floor {noise_floor:.3e}",
+        out.iterations
+    );
+    Ok(Reference {
+        mean: out.mean,
+        noise_floor,
+    })
+}
+
+pub fn bench(args: &BenchAnimationArgs) -> Result<AnimationReport> {
+    anyhow::ensure!(args.frames >= 2, "--frames must be at least 2");
+    let scored = args.scored();
+    anyhow::ensure!(
+        !scored.is_empty(),
+        "no frame is scored: --first-scored must be below --frames"
+    );
+    let methods = if args.methods.is_empty() {
+        default_methods()
+    } else {
+        args.methods.clone()
+    };
+    let common = Common {
+        width: args.width,
+        height: args.height,
+        seed: args.seed,
+        max_spp: 1 << 20,
+    };
+    let budget = Duration::from_secs_f64(args.frame_seconds);
+    let prepared: Vec<Prepared> = methods
+        .iter()
+        .map(|m| prepare(m, common, budget))
+        .collect::<Result<_>>()?;
+    let ctx = Arc::new(GpuContext::new()?);
+    let mut scenes = Vec::new();
+    for path in args.scene_paths() {
+        let name = crate::scene::scene_name(Some(&path));
+        eprintln!("{name}: {}", path.display());
+        let mut renderers = SceneRenderers::load(ctx.clone(), &path)?;
+        let base = renderers.scene().camera;
+        let (center, _) = renderers.scene().bounds().bounding_sphere();
+        let camera = |f| orbit_frame(&base, center, args.degrees, f, args.frames);
+        let references: Vec<Reference> = scored
+            .iter()
+            .map(|&f| reference(args, &mut renderers, &path, camera(f), f))
+            .collect::<Result<_>>()?;
+        if args.references_only {
+            continue;
+        }
+        renderers.warm_up(&prepared)?;
+        let mut rows = Vec::new();
+        for p in &prepared {
+            let r = renderers.renderer_for(p)?;
+            r.clear_history();
+            let (mut iterations, mut errors) = (0u64, Vec::new());
+            for f in 0..args.frames {
+                r.set_camera(camera(f));
+                let s = RenderSettings {
+                    frame: f,
+                    ..p.settings.clone()
+                };
+                let out = r
+                    .render(&s, &mut |_| {})
+                    .with_context(|| format!("{name}: {} frame {f}", p.method.name))?;
+                iterations += out.iterations as u64;
+                if let Some(i) = scored.iter().position(|&g| g == f) {
+                    let reference = &references[i];
+                    errors.push(rel_mse(&out.mean, &reference.mean) - reference.noise_floor);
+                }
+            }
+            r.clear_history();
+            let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+            eprintln!(
+                "  {}: {:.1} iterations per frame, mean relMSE {mean:.4e}",
+                p.method.name,
+                iterations as f64 / args.frames as f64
+            );
+            rows.push(AnimationMethod {
+                name: p.method.name.clone(),
+                args: p.method.args.join(" "),
+                iterations_per_frame: iterations as f64 / args.frames as f64,
+                rel_mse: errors,
+                mean_rel_mse: mean,
+            });
+        }
+        renderers.renderer_for(&prepared[0])?.set_camera(base);
+        scenes.push(AnimationScene {
+            name,
+            methods: rows,
+        });
+    }
+    Ok(AnimationReport {
+        width: args.width,
+        height: args.height,
+        frames: args.frames,
+        frame_seconds: args.frame_seconds,
+        scored_frames: scored,
+        adapter: ctx.adapter_description(),
+        scenes,
+    })
+}
+
+impl AnimationReport {
+    pub fn markdown(&self) -> String {
+        let mut t = String::new();
+        let frames = self
+            .scored_frames
+            .iter()
+            .map(u32::to_string)
+            .collect::<Vec<_>>();
+        let _ = writeln!(
+            t,
+            "Mean relMSE of frames {} of a {}-frame camera move, {} x {}, {:.3} s per frame, on {}\n",
+            frames.join(", "),
+            self.frames,
+            self.width,
+            self.height,
+            self.frame_seconds,
+            self.adapter
+        );
+        let names: Vec<&str> = self.scenes.iter().map(|s| s.name.as_str()).collect();
+        let _ = writeln!(t, "| method | {} |", names.join(" | "));
+        let _ = writeln!(t, "|---|{}", "---|".repeat(names.len()));
+        let Some(first) = self.scenes.first() else {
+            return t;
+        };
+        for (i, m) in first.methods.iter().enumerate() {
+            let cells: Vec<String> = self
+                .scenes
+                .iter()
+                .map(|s| {
+                    let m = &s.methods[i];
+                    format!("{:.3e} ({:.1} spp)", m.mean_rel_mse, m.iterations_per_frame)
+                })
+                .collect();
+            let _ = writeln!(t, "| {} | {} |", m.name, cells.join(" | "));
+        }
+        t
+    }
+}
+
+/// The subcommand: the table on stdout, and the JSON.
+pub fn run(args: BenchAnimationArgs) -> Result<()> {
+    let report = bench(&args)?;
+    if args.references_only {
+        return Ok(());
+    }
+    print!("{}", report.markdown());
+    if let Some(path) = &args.json {
+        crate::output::write_json(path, &report)?;
+    }
+    Ok(())
+}
