@@ -1,7 +1,9 @@
 //! `restir bench-animation`: the estimators on a camera move, at equal time per frame.
 //!
-//! For each scene, the camera orbits `--degrees` (30) about the vertical axis through the
-//! centre of the scene's bounds over `--frames` (61) frames, frame 0 at the scene's camera.
+//! For each scene, the camera moves from the scene's camera over `--frames` (61) frames:
+//! forward along its view by `--dolly` (0.15) of the scene's bounding radius, turning
+//! `--degrees` (10) about its own vertical axis (for the street city a walk down the street,
+//! for the stage a dolly towards it).
 //! Every method (`restir render` arguments, `--method NAME='ARGS'`) renders every frame in
 //! order with `--frame-seconds` (0.15 s) of wall time per frame, after a warm-up that
 //! compiles its pipelines; a method with reuse across frames (`--temporal`) carries its
@@ -20,7 +22,7 @@ use std::{
 
 use anyhow::{Context, Result};
 use clap::Args;
-use glam::{Mat4, Vec3};
+use glam::Mat4;
 use restir_gpu::{GpuContext, RenderSettings};
 use restir_scene::Camera;
 use serde::Serialize;
@@ -46,10 +48,12 @@ pub struct BenchAnimationArgs {
     /// Frames of the camera move (0 to N - 1).
     #[arg(long, default_value_t = 61)]
     pub frames: u32,
-    /// The orbit of the camera over the whole move, in degrees about the vertical axis
-    /// through the centre of the scene's bounds.
-    #[arg(long, default_value_t = 30.0)]
+    /// The camera's turn over the whole move, in degrees about its own vertical axis.
+    #[arg(long, default_value_t = 10.0)]
     pub degrees: f32,
+    /// How far the camera moves forward over the whole move, in scene bounding radii.
+    #[arg(long, default_value_t = 0.15)]
+    pub dolly: f32,
     /// Wall seconds each method renders each frame for.
     #[arg(long, default_value_t = 0.15)]
     pub frame_seconds: f64,
@@ -93,15 +97,13 @@ pub fn default_methods() -> Vec<MethodArg> {
     .collect()
 }
 
-/// The camera of frame `f`: `base` turned about the vertical axis through `center` by
-/// `degrees` x f / (frames - 1).
-pub fn orbit_frame(base: &Camera, center: Vec3, degrees: f32, f: u32, frames: u32) -> Camera {
+/// The camera of frame `f` of `frames`: `base` moved forward by `distance` x t and turned
+/// by `degrees` x t about its own up axis, t = f / (frames - 1).
+pub fn move_frame(base: &Camera, distance: f32, degrees: f32, f: u32, frames: u32) -> Camera {
     let t = f as f32 / (frames.max(2) - 1) as f32;
-    let turn = Mat4::from_translation(center)
-        * Mat4::from_rotation_y((degrees * t).to_radians())
-        * Mat4::from_translation(-center);
+    let moved = Mat4::from_translation(base.forward() * distance * t) * base.world_from_camera;
     Camera {
-        world_from_camera: turn * base.world_from_camera,
+        world_from_camera: moved * Mat4::from_rotation_y((degrees * t).to_radians()),
         yfov: base.yfov,
     }
 }
@@ -191,14 +193,15 @@ fn reference(
     f: u32,
 ) -> Result<Reference> {
     let key = format!(
-        "{}-{}x{}-{}spp-seed{}-{}frames-{}deg-frame{f}",
+        "{}-{}x{}-{}spp-seed{}-{}frames-{}deg-{}dolly-frame{f}",
         scene_key(path)?,
         args.width,
         args.height,
         args.reference_spp,
         args.seed + 1000,
         args.frames,
-        args.degrees
+        args.degrees,
+        args.dolly
     );
     let exr = args.cache.join(format!("{key}.exr"));
     let json = args.cache.join(format!("{key}.json"));
@@ -265,12 +268,15 @@ pub fn bench(args: &BenchAnimationArgs) -> Result<AnimationReport> {
     let ctx = Arc::new(GpuContext::new()?);
     let mut scenes = Vec::new();
     for path in args.scene_paths() {
-        let name = crate::scene::scene_name(Some(&path));
+        let name = path
+            .file_stem()
+            .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
         eprintln!("{name}: {}", path.display());
         let mut renderers = SceneRenderers::load(ctx.clone(), &path)?;
         let base = renderers.scene().camera;
-        let (center, _) = renderers.scene().bounds().bounding_sphere();
-        let camera = |f| orbit_frame(&base, center, args.degrees, f, args.frames);
+        let (_, radius) = renderers.scene().bounds().bounding_sphere();
+        let distance = args.dolly * radius;
+        let camera = |f| move_frame(&base, distance, args.degrees, f, args.frames);
         let references: Vec<Reference> = scored
             .iter()
             .map(|&f| reference(args, &mut renderers, &path, camera(f), f))
