@@ -113,7 +113,7 @@ impl Renderer {
             return false;
         };
         let reuses = r.spatial_passes > 0
-            || (r.reuse_iterations && iteration > 0)
+            || (s.reuses_iterations() && iteration > 0)
             || (s.temporal && iteration == 0);
         reuses && r.shading == Shading::Inputs && r.shades_inputs()
     }

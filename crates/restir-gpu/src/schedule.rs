@@ -9,7 +9,8 @@
 //!   -> spatial_reuse x N -> shade -> accumulate, then the final reservoirs are copied to the
 //!   history. iteration_reuse runs from the second iteration on (the first has no history),
 //!   so the first iteration's schedule differs from the others'; with reuse across frames
-//!   (`temporal`), temporal_reuse runs in the first iteration of every frame.
+//!   (`temporal`), temporal_reuse runs in the first iteration of every frame and
+//!   iteration_reuse in the others (the history's chain runs through every iteration).
 //! - with `max_depth` N >= 2, before accumulate: path_start, then per bounce path_args ->
 //!   [path_shadow of the bounce before] -> path_extend -> path_shade ([`path_steps`]).
 
@@ -275,7 +276,7 @@ pub fn schedule(s: &RenderSettings, iteration: u32) -> Vec<Step> {
                     ));
                     current = ReservoirsB;
                 }
-                if r.reuse_iterations && iteration > 0 {
+                if s.reuses_iterations() && iteration > 0 {
                     steps.push(Step::dispatch(
                         &passes::ITERATION_REUSE,
                         &[
@@ -303,7 +304,7 @@ pub fn schedule(s: &RenderSettings, iteration: u32) -> Vec<Step> {
                 &passes::SHADE,
                 &[("reservoirs_canonical", current)],
             ));
-            if matches!(&s.method, Method::Restir(r) if r.reuse_iterations || s.temporal) {
+            if s.reuses_iterations() {
                 steps.push(Step::Copy {
                     from: current,
                     to: ReservoirsHistory,

@@ -293,7 +293,8 @@ pub struct RenderSettings {
     pub frame: u32,
     /// Reuse across frames (restir): the first iteration reuses the previous `render`
     /// call's final reservoirs, back-projected into this render's camera, with the previous
-    /// frame's surfaces in their MIS weights (docs/ESTIMATORS.md, "Reuse across frames").
+    /// frame's surfaces in their MIS weights (docs/ESTIMATORS.md, "Reuse across frames"); the
+    /// later iterations reuse across iterations.
     /// The first render of a renderer, or one after a change of size, has no history.
     pub temporal: bool,
     /// Test only: Russian roulette without dividing by the survival probability.
@@ -540,6 +541,15 @@ impl RenderSettings {
     pub fn uses_light_tiles(&self) -> bool {
         self.light_sampler == LightSampler::Power
             && self.method.restir_settings().is_some_and(|r| r.light_tiles)
+    }
+
+    /// Whether restir's iterations after the first reuse the previous one's final reservoirs:
+    /// asked for, or implied by reuse across frames (whose history then chains through every
+    /// iteration of every frame, not only through each frame's first).
+    pub fn reuses_iterations(&self) -> bool {
+        self.method
+            .restir_settings()
+            .is_some_and(|r| r.reuse_iterations || self.temporal)
     }
 
     /// The restir parameters, mutably (None for nee and ris).
