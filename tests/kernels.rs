@@ -87,6 +87,7 @@ fn many_lights_scene() -> Scene {
             yfov: Camera::DEFAULT_YFOV,
         },
         camera_is_default: false,
+        camera_animation: None,
         warnings: vec![],
     }
 }

@@ -97,6 +97,7 @@ fn scene() -> Scene {
             yfov: Camera::DEFAULT_YFOV,
         },
         camera_is_default: false,
+        camera_animation: None,
         warnings: vec![],
     }
 }

@@ -61,6 +61,7 @@ pub fn scene_from_triangles(triangles: &[[Vec3; 3]]) -> Scene {
             yfov: 1.0,
         },
         camera_is_default: true,
+        camera_animation: None,
         warnings: vec![],
     }
 }

@@ -108,6 +108,17 @@ pub enum SceneError {
     NodeGraph { node: usize },
 
     #[error(
+        "animation {animation}, {what}: {reason}. The animation moves the camera; re-export \
+         it, or remove it from the file to render the camera where the file puts it"
+    )]
+    Animation {
+        animation: usize,
+        /// Which part: `channel 2 (node 5 rotation)`, say.
+        what: String,
+        reason: String,
+    },
+
+    #[error(
         "the scene has no triangles to render ({detail}). Add a mesh with TRIANGLES \
          primitives to the default scene"
     )]

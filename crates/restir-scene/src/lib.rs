@@ -3,6 +3,7 @@
 //! plus the power-proportional light table, the equirectangular environment light and the
 //! generator of the bundled assets.
 
+pub mod animation;
 pub mod color;
 pub mod environment;
 pub mod error;

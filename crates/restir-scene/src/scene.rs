@@ -352,6 +352,9 @@ pub struct Scene {
     /// scene's bounds when the file has none (`camera_is_default` then says so).
     pub camera: Camera,
     pub camera_is_default: bool,
+    /// The file's first animation that moves `camera` (its node or an ancestor), if any;
+    /// `camera` is the rest pose, and sampling a time where nothing moves gives it back.
+    pub camera_animation: Option<crate::animation::CameraAnimation>,
     /// What the loader skipped or approximated, one sentence each (non-triangle primitives,
     /// unsupported extensions, ...). The CLI prints them.
     pub warnings: Vec<String>,

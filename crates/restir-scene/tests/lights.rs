@@ -37,6 +37,7 @@ fn scene(triangles: Vec<Triangle>, materials: Vec<Material>) -> Scene {
         punctual_lights: vec![],
         camera: Camera::looking_at(Bounds::EMPTY),
         camera_is_default: true,
+        camera_animation: None,
         warnings: vec![],
     }
 }

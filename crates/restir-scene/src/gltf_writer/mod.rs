@@ -4,6 +4,7 @@
 //! normals for flat geometry (the loader uses the geometric normal), one bufferView per kind
 //! of data, identical index lists shared, numbers printed in their shortest f32 form.
 
+mod animation;
 mod desc;
 mod nodes;
 mod output;
@@ -13,6 +14,7 @@ use std::collections::HashMap;
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use serde_json::{json, Map, Value};
 
+pub use animation::{AnimatedProperty, ChannelDesc};
 pub use desc::{MaterialDesc, PrimitiveDesc, PrimitiveMode};
 
 use crate::scene::AlphaMode;
@@ -26,14 +28,17 @@ enum Section {
     IndicesU16,
     IndicesU32,
     Images,
+    /// Animation samplers' keyframe times and values (no byteStride, no target).
+    Animation,
 }
-const SECTIONS: [Section; 6] = [
+const SECTIONS: [Section; 7] = [
     Section::Vec3F32,
     Section::Vec2F32,
     Section::Vec4F32,
     Section::IndicesU16,
     Section::IndicesU32,
     Section::Images,
+    Section::Animation,
 ];
 
 struct AccessorRecord {
@@ -50,6 +55,9 @@ struct NodeRecord {
     camera: Option<u32>,
     light: Option<u32>,
     matrix: Mat4,
+    /// Translation, rotation, scale: written instead of `matrix` when set (an animated node
+    /// must have them).
+    trs: Option<(Vec3, glam::Quat, Vec3)>,
     children: Vec<u32>,
 }
 
@@ -67,6 +75,7 @@ pub struct GltfBuilder {
     nodes: Vec<NodeRecord>,
     lights: Vec<Value>,
     cameras: Vec<Value>,
+    animations: Vec<Value>,
     has_parent: Vec<bool>,
     /// The unit-cube mesh of each material, shared by every [`GltfBuilder::cuboid`].
     cube_meshes: HashMap<u32, u32>,

@@ -28,6 +28,7 @@ impl GltfBuilder {
                 Section::Vec2F32 => (34962, Some(8)),
                 Section::Vec4F32 => (34962, Some(16)),
                 Section::IndicesU16 | Section::IndicesU32 => (34963, None),
+                Section::Animation => (0, None),
                 Section::Images => {
                     // Images get one bufferView each, below.
                     images_start = bin.len();
@@ -37,7 +38,10 @@ impl GltfBuilder {
             };
             view_of.insert(section, views.len());
             let mut view = json!({"buffer": 0, "byteOffset": bin.len(),
-                                  "byteLength": data.len(), "target": target});
+                                  "byteLength": data.len()});
+            if target != 0 {
+                view["target"] = json!(target);
+            }
             if let Some(stride) = stride {
                 view["byteStride"] = json!(stride);
             }
@@ -81,7 +85,11 @@ impl GltfBuilder {
                 if let Some(l) = n.light {
                     json["extensions"] = json!({"KHR_lights_punctual": {"light": l}});
                 }
-                if n.matrix != Mat4::IDENTITY {
+                if let Some((t, r, s)) = n.trs {
+                    json["translation"] = nums(&t.to_array());
+                    json["rotation"] = nums(&r.to_array());
+                    json["scale"] = nums(&s.to_array());
+                } else if n.matrix != Mat4::IDENTITY {
                     json["matrix"] = nums(&n.matrix.to_cols_array());
                 }
                 if !n.children.is_empty() {
@@ -121,6 +129,7 @@ impl GltfBuilder {
         set("images", images);
         set("textures", textures);
         set("cameras", self.cameras.clone());
+        set("animations", self.animations.clone());
         let mut used = Vec::new();
         if !self.lights.is_empty() {
             used.push("KHR_lights_punctual");

@@ -10,7 +10,8 @@
 //!   MikkTSpace), metallic-roughness materials with KHR_materials_emissive_strength and
 //!   KHR_materials_specular, alpha modes, base-colour, metallic-roughness, normal and
 //!   emissive textures decoded to RGBA8 with KHR_texture_transform, KHR_lights_punctual
-//!   lights, the first perspective camera.
+//!   lights, the first perspective camera and the first animation that moves it
+//!   (animations.rs).
 //!
 //! The gltf crate parses the JSON; this module checks what the default scene uses (usage.rs:
 //! an invalid object the scene does not use is a warning, not an error, as in glTF viewers),
@@ -23,6 +24,7 @@
 //! or image.
 
 mod accessors;
+mod animations;
 mod container;
 mod materials;
 mod nodes;
@@ -38,6 +40,7 @@ use std::time::Instant;
 use gltf::json;
 
 use container::{check_extensions, load_buffers, parse_glb};
+pub(crate) use nodes::rigid;
 use usage::Usage;
 
 use crate::error::SceneError;
@@ -162,10 +165,15 @@ pub fn load_slice_timed(
         no_tangent_frame: 0,
         skipped_primitives: 0,
         mesh_instances: 0,
+        camera_node: None,
     };
     loader.load_materials()?;
     lap(&mut times.images);
     let camera = loader.walk_scene()?;
+    let camera_animation = match &camera {
+        Some(camera) => loader.camera_animation(camera)?,
+        None => None,
+    };
     warnings.append(&mut loader.warnings);
     if loader.degenerate > 0 {
         warnings.push(format!(
@@ -198,6 +206,7 @@ pub fn load_slice_timed(
         punctual_lights: loader.punctual_lights,
         camera: Camera::looking_at(crate::scene::Bounds::EMPTY),
         camera_is_default: true,
+        camera_animation,
         warnings,
     };
     match camera {
@@ -244,4 +253,6 @@ struct Loader<'a> {
     no_tangent_frame: usize,
     skipped_primitives: usize,
     mesh_instances: usize,
+    /// The node of the camera `walk_scene` found.
+    camera_node: Option<usize>,
 }

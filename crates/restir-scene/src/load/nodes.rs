@@ -11,7 +11,7 @@ use crate::scene::{Camera, PunctualKind, PunctualLight};
 /// The rigid part of a camera node's world transform: -Z (forward) is kept, +Y is made
 /// orthogonal to it, X = Y x Z. Scale and shear are removed; a mirroring transform loses its
 /// mirror (the camera stays right-handed). None when the axes are degenerate or non-finite.
-fn rigid(world: Mat4) -> Option<Mat4> {
+pub(crate) fn rigid(world: Mat4) -> Option<Mat4> {
     let z = world.z_axis.truncate().normalize_or_zero();
     let y0 = world.y_axis.truncate();
     let y = (y0 - z * y0.dot(z)).normalize_or_zero();
@@ -59,6 +59,9 @@ impl Loader<'_> {
             let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
             if camera.is_none() {
                 camera = self.camera(&node, world);
+                if camera.is_some() {
+                    self.camera_node = Some(node.index());
+                }
             }
             if let Some(light) = node.light() {
                 self.light(&node, &light, world);

@@ -26,9 +26,11 @@ use crate::error::SceneError;
 /// the meshes' materials and the POSITION, NORMAL, TEXCOORD_0, TEXCOORD_1 and index
 /// accessors, and TANGENT where the primitive's material has a normal texture; the
 /// base-colour, metallic-roughness, normal and emissive textures of those materials and their
-/// images; the buffer views and buffers all of these read. Not used: animations, skins,
-/// samplers' objects (restir always wraps with REPEAT), other attributes, morph targets,
-/// occlusion textures.
+/// images; the animations that move a camera's node or one of its ancestors (by
+/// translation, rotation or scale) and the input and output accessors of those channels'
+/// samplers; the buffer views and buffers all of these read. Not used: other animations,
+/// skins, samplers' objects (restir always wraps with REPEAT), other attributes, morph
+/// targets, occlusion textures.
 #[derive(Debug)]
 pub(super) struct Usage {
     /// The nodes the walk starts from, in order.
@@ -46,6 +48,9 @@ pub(super) struct Usage {
     images: Vec<bool>,
     cameras: Vec<bool>,
     lights: Vec<bool>,
+    animations: Vec<bool>,
+    /// Each node's parent in the scene walk (the first node found to list it as a child).
+    parents: Vec<Option<usize>>,
     /// Materials that failed validation (necessarily unused ones).
     invalid_materials: Vec<bool>,
 }
@@ -127,6 +132,8 @@ impl Usage {
             images: vec![false; root.images.len()],
             cameras: vec![false; root.cameras.len()],
             lights: vec![false; lights(root).len()],
+            animations: vec![false; root.animations.len()],
+            parents: vec![None; root.nodes.len()],
             invalid_materials: vec![false; root.materials.len()],
             roots: Vec::new(),
             no_scene,
@@ -157,8 +164,14 @@ impl Usage {
             {
                 mark(&mut u.lights, light.light.value());
             }
-            stack.extend(node.children.iter().flatten().map(|c| c.value()));
+            for child in node.children.iter().flatten().map(|c| c.value()) {
+                if let Some(parent) = u.parents.get_mut(child) {
+                    parent.get_or_insert(n);
+                }
+                stack.push(child);
+            }
         }
+        u.mark_camera_animations(root);
         for (mesh, _) in root.meshes.iter().zip(&u.meshes).filter(|(_, &used)| used) {
             for primitive in &mesh.primitives {
                 if let Some(material) = primitive.material {
@@ -235,6 +248,46 @@ impl Usage {
         u
     }
 
+    /// Marks the animations with a translation, rotation or scale channel on a node that is,
+    /// or is an ancestor of, a used node with a camera, and the accessors of those channels'
+    /// samplers.
+    fn mark_camera_animations(&mut self, root: &json::Root) {
+        let mut chain = vec![false; root.nodes.len()];
+        for (n, node) in root.nodes.iter().enumerate() {
+            if !(self.nodes[n] && node.camera.is_some()) {
+                continue;
+            }
+            let mut at = Some(n);
+            while let Some(i) = at {
+                if std::mem::replace(&mut chain[i], true) {
+                    break;
+                }
+                at = self.parents[i];
+            }
+        }
+        for (a, animation) in root.animations.iter().enumerate() {
+            for channel in &animation.channels {
+                if !camera_channel(channel, &chain) {
+                    continue;
+                }
+                self.animations[a] = true;
+                if let Some(sampler) = animation.samplers.get(channel.sampler.value()) {
+                    mark(&mut self.accessors, sampler.input.value());
+                    mark(&mut self.accessors, sampler.output.value());
+                }
+            }
+        }
+    }
+
+    /// The parent of `node` in the scene walk (None for a root or a node outside the scene).
+    pub fn parent(&self, node: usize) -> Option<usize> {
+        self.parents.get(node).copied().flatten()
+    }
+
+    pub fn animation(&self, index: usize) -> bool {
+        self.animations.get(index).copied().unwrap_or(false)
+    }
+
     pub fn buffer(&self, index: usize) -> bool {
         self.buffers.get(index).copied().unwrap_or(false)
     }
@@ -261,7 +314,7 @@ impl Usage {
         v.one(&root.asset, Path::new().field("asset"), true);
         v.one(&root.scene, Path::new().field("scene"), true);
         v.all(&root.accessors, "accessors", &self.accessors);
-        v.all(&root.animations, "animations", &[]);
+        v.all(&root.animations, "animations", &self.animations);
         v.all(&root.buffers, "buffers", &self.buffers);
         v.all(&root.buffer_views, "bufferViews", &self.buffer_views);
         v.all(&root.cameras, "cameras", &self.cameras);
@@ -306,6 +359,17 @@ impl Usage {
             Err(validation_message(gltf::Error::Validation(v.errors)))
         }
     }
+}
+
+/// Whether `channel` moves a node of `chain` (true at the nodes that are, or are ancestors
+/// of, a camera's node) by translation, rotation or scale.
+pub(super) fn camera_channel(channel: &json::animation::Channel, chain: &[bool]) -> bool {
+    use json::animation::Property;
+    let moves = matches!(
+        channel.target.path,
+        Checked::Valid(Property::Translation | Property::Rotation | Property::Scale)
+    );
+    moves && chain.get(channel.target.node.value()).copied().unwrap_or(false)
 }
 
 /// At most this many unused invalid objects are warned about one by one; the rest are
