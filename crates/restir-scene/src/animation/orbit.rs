@@ -6,7 +6,8 @@ use super::CameraTrack;
 use crate::scene::{Bounds, Camera};
 
 /// The scene's camera turned rigidly about the vertical axis (+Y) through the centre of the
-/// scene's bounds, one full turn counter-clockwise seen from above (+Y) every `seconds`. The
+/// scene's bounds, one full turn every `seconds`, the positive way about +Y (from +Z towards
+/// +X: a camera on the +Z side moves to the +X side after a quarter turn). The
 /// camera keeps its distance from the axis, its height and its pitch, and its view turns with
 /// it: at time 0 (and every whole turn) it is exactly the scene's camera, so frame 0 of an
 /// orbit is the still image. A camera on the axis turns on the spot.

@@ -37,7 +37,8 @@ pub struct Track {
     pub values: Vec<Vec4>,
     pub interpolation: Interpolation,
     /// A rotation: slerp for [`Interpolation::Linear`], normalised after
-    /// [`Interpolation::CubicSpline`].
+    /// [`Interpolation::CubicSpline`]. Keyframe values are returned as given (the rest pose
+    /// of the loader is not normalised either), also on a keyframe's time.
     pub rotation: bool,
 }
 
@@ -119,6 +120,10 @@ impl Track {
             let (t0, t1) = (self.times[k], self.times[k + 1]);
             let dt = t1 - t0;
             let s = (t - t0) / dt;
+            if s <= 0.0 {
+                // On a keyframe: its value as the file gives it, bit for bit.
+                return self.value(k);
+            }
             match self.interpolation {
                 Interpolation::Step => self.value(k),
                 Interpolation::Linear if self.rotation => slerp(self.value(k), self.value(k + 1), s),
@@ -132,9 +137,8 @@ impl Track {
                 }
             }
         };
-        if self.rotation {
-            // Rotations are unit quaternions; a cubic spline or integer-encoded keyframes
-            // need the normalisation the spec asks for.
+        if self.rotation && self.interpolation == Interpolation::CubicSpline {
+            // A spline of unit quaternions leaves the unit sphere: the spec normalises it.
             v.normalize_or(Vec4::W)
         } else {
             v
