@@ -342,6 +342,8 @@ pub struct RenderArgs {
     pub stats_json: Option<PathBuf>,
     #[command(flatten)]
     pub bvh: BvhArgs,
+    #[command(flatten)]
+    pub animation: crate::animation_args::AnimationArgs,
 }
 
 /// The scene's acceleration structure.

@@ -3,17 +3,20 @@
 //!
 //! - [`cli`]: the parser and the dispatch; [`args`]: the arguments of `render` and
 //!   `experiments`, and the resampling arguments `compare` shares;
-//! - one module per subcommand: [`render`], [`compare`], [`experiments`], [`bench_rays`],
-//!   [`bench_equal_time`], [`merge`];
+//! - one module per subcommand: [`render`] (with [`frames`] and [`animation_args`] for
+//!   `--frames`), [`compare`], [`experiments`], [`bench_rays`], [`bench_equal_time`],
+//!   [`merge`];
 //! - [`scene`]: loading the scene; [`output`]: EXR, PNG and JSON files; [`plots`]: the
 //!   experiments' histograms.
 
+pub mod animation_args;
 pub mod args;
 pub mod bench_equal_time;
 pub mod bench_rays;
 pub mod cli;
 pub mod compare;
 pub mod experiments;
+pub mod frames;
 pub mod merge;
 pub mod or_auto;
 pub mod output;

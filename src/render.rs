@@ -1,10 +1,10 @@
 //! `restir render`: one scene to a linear EXR, with an optional PNG preview and statistics.
 
-use std::{collections::BTreeMap, io::IsTerminal, sync::Arc, time::Instant};
+use std::{collections::BTreeMap, io::IsTerminal, path::Path, sync::Arc, time::Instant};
 
 use anyhow::Result;
 use glam::Vec3;
-use restir_gpu::{GpuContext, Region, RenderSettings, Renderer, TilePlan};
+use restir_gpu::{GpuContext, Region, RenderOutput, RenderSettings, Renderer, TilePlan};
 use restir_scene::{lights::LightTable, PunctualKind, PunctualLight};
 use serde::Serialize;
 
@@ -13,9 +13,9 @@ use crate::{
     output, scene,
 };
 
-/// What `--stats-json` writes.
+/// What `--stats-json` writes (for `--frames`, one per frame: [`crate::frames`]).
 #[derive(Serialize)]
-struct Stats<'a> {
+pub(crate) struct Stats<'a> {
     iterations: u32,
     seconds: Seconds,
     /// The parts of `seconds.load`.
@@ -79,7 +79,7 @@ struct Seconds {
 
 /// Wall seconds of the stages of loading, in the order they run; disjoint parts of
 /// `seconds.load`, which also counts printing the warnings.
-#[derive(Serialize)]
+#[derive(Clone, Copy, Serialize)]
 struct LoadParts {
     /// Reading the scene file (0 for the bundled box, which is in the binary).
     read: f64,
@@ -97,12 +97,17 @@ struct LoadParts {
 
 /// A progress bar of `len` iterations on stderr, where it is a terminal.
 fn progress_bar(len: u32) -> Option<indicatif::ProgressBar> {
+    progress_bar_of(len, "iterations")
+}
+
+/// A progress bar of `len` `what`s on stderr, where it is a terminal.
+pub(crate) fn progress_bar_of(len: u32, what: &str) -> Option<indicatif::ProgressBar> {
     std::io::stderr().is_terminal().then(|| {
         let bar = indicatif::ProgressBar::new(len as u64);
         bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:40}] {pos}/{len} iterations {msg}",
-            )
+            indicatif::ProgressStyle::with_template(&format!(
+                "{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {what} {{msg}}"
+            ))
             .expect("valid template")
             .progress_chars("=> "),
         );
@@ -117,7 +122,7 @@ const DEFAULT_LIGHT_IRRADIANCE: f32 = 3.0;
 /// `restir.settings`): every setting but the region and the tile size, the scene (by file
 /// name, and its triangle and light counts: parts rendered on machines that see the file at
 /// different paths still merge), the BVH layout and the default light.
-fn part_settings(
+pub(crate) fn part_settings(
     settings: &RenderSettings,
     args: &RenderArgs,
     renderer: &Renderer,
@@ -148,10 +153,22 @@ fn part_settings(
     }))?)
 }
 
-/// The `render` subcommand.
-pub fn run(args: RenderArgs) -> Result<()> {
-    let settings = args.settings()?;
+/// What a render needs before its first image: the scene, its lights and the renderer, with
+/// the times they took (shared by a still and the frames of `--frames`).
+pub(crate) struct Prepared {
+    pub scene: restir_scene::Scene,
+    pub ctx: Arc<GpuContext>,
+    pub renderer: Renderer,
+    load_parts: LoadParts,
+    load_s: f64,
+    setup_s: f64,
+    /// Why `--bvh` resolved to the layout it did.
+    why: &'static str,
+}
 
+/// Loads the scene (with the environment and the default light the arguments ask for) and
+/// sets up the GPU renderer.
+pub(crate) fn prepare(args: &RenderArgs) -> Result<Prepared> {
     let t0 = Instant::now();
     let (mut scene, times) = scene::load_scene_timed(args.scene.as_deref())?;
     scene.environment = args.transport.environment()?;
@@ -207,10 +224,27 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let (layout, why) = args.bvh.resolve(&ctx);
     eprintln!("traversal: {layout} ({why})");
     let t1 = Instant::now();
-    let mut renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, layout)?;
+    let renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, layout)?;
     let setup_s = t1.elapsed().as_secs_f64();
+    Ok(Prepared {
+        scene,
+        ctx,
+        renderer,
+        load_parts,
+        load_s,
+        setup_s,
+        why,
+    })
+}
 
-    let plan = renderer.tile_plan(&settings);
+/// Renders one image with `settings`, reporting its iterations to `progress` (and saying when
+/// it takes several tiles).
+pub(crate) fn render_image(
+    renderer: &mut Renderer,
+    settings: &RenderSettings,
+    progress: &mut dyn FnMut(restir_gpu::renderer::Progress),
+) -> Result<RenderOutput> {
+    let plan = renderer.tile_plan(settings);
     if plan.count > 1 {
         eprintln!(
             "rendering {} tiles of {} x {} (with an apron of {} pixels) to stay within the \
@@ -218,8 +252,110 @@ pub fn run(args: RenderArgs) -> Result<()> {
             plan.count, plan.tile_width, plan.tile_height, plan.apron
         );
     }
+    Ok(renderer.render(settings, progress)?)
+}
+
+/// Writes the EXR (and the PNG preview) of `out`; returns the seconds it took.
+pub(crate) fn write_image(
+    args: &RenderArgs,
+    renderer: &Renderer,
+    settings: &RenderSettings,
+    out: &RenderOutput,
+    exr: &Path,
+    png: Option<&Path>,
+) -> Result<f64> {
+    let t = Instant::now();
+    output::write_exr(
+        exr,
+        out,
+        args.aovs,
+        &part_settings(settings, args, renderer)?,
+    )?;
+    if let Some(png) = png {
+        output::write_png(png, out)?;
+    }
+    Ok(t.elapsed().as_secs_f64())
+}
+
+/// The `--stats-json` report of the image `out` written to `exr`.
+pub(crate) fn stats<'a>(
+    p: &Prepared,
+    args: &RenderArgs,
+    settings: &'a RenderSettings,
+    out: &'a RenderOutput,
+    write_s: f64,
+    exr: &Path,
+) -> Stats<'a> {
+    let renderer = &p.renderer;
+    Stats {
+        iterations: out.iterations,
+        seconds: Seconds {
+            load: p.load_s,
+            bvh_build: renderer.scene.bvh.build_seconds,
+            gpu_setup: p.setup_s,
+            compile: out.compile_seconds,
+            render: out.render_seconds,
+            write: write_s,
+        },
+        load_parts: p.load_parts,
+        gpu_ms_per_pass: &out.gpu_ms,
+        region: settings.region(),
+        tiles: &out.tiles,
+        rays: out.rays,
+        rays_per_pixel_iteration: {
+            // Per pixel traced: a tile's apron is traced too.
+            let n = (out.pixel_iterations as f64).max(1.0);
+            RaysPerPixel {
+                closest: out.rays.closest as f64 / n,
+                shadow: out.rays.shadow as f64 / n,
+            }
+        },
+        bvh: {
+            let b = &renderer.scene.bvh;
+            BvhStats {
+                layout: b.layout,
+                requested: match args.bvh.layout {
+                    crate::args::OrAuto::Auto => "auto".to_string(),
+                    crate::args::OrAuto::Value(l) => l.to_string(),
+                },
+                why: p.why,
+                nodes: b.nodes.len() + b.cwbvh_nodes.len(),
+                depth: b.max_depth,
+                build_seconds: b.build_seconds,
+                acceleration_structure_seconds: renderer
+                    .scene
+                    .accel
+                    .as_ref()
+                    .map(|a| a.build_seconds),
+                ray_queries: p.ctx.ray_queries,
+            }
+        },
+        adapter: p.ctx.adapter_description(),
+        pipeline_cache: p.ctx.pipeline_cache.as_ref().map(|c| c.report()),
+        triangles: renderer.scene.triangle_count,
+        lights: renderer.scene.light_count,
+        non_finite_pixels: out
+            .mean
+            .iter()
+            .filter(|p| !p.iter().all(|c| c.is_finite()))
+            .count(),
+        scene: scene::scene_name(args.scene.as_deref()),
+        output: exr.display().to_string(),
+        settings,
+    }
+}
+
+/// The `render` subcommand: a still, or with `--frames` an animation ([`crate::frames`]).
+pub fn run(args: RenderArgs) -> Result<()> {
+    if let Some(frames) = args.animation.frames {
+        return crate::frames::run(&args, frames);
+    }
+    let settings = args.settings()?;
+    let mut p = prepare(&args)?;
+
+    let plan = p.renderer.tile_plan(&settings);
     let bar = progress_bar(settings.spp * plan.count as u32);
-    let out = renderer.render(&settings, &mut |p| {
+    let out = render_image(&mut p.renderer, &settings, &mut |p| {
         if let Some(b) = &bar {
             let per_tile = p.iterations_per_tile as u64;
             b.set_length(per_tile * p.tiles as u64);
@@ -233,17 +369,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
         b.finish_and_clear();
     }
 
-    let t2 = Instant::now();
-    output::write_exr(
-        &args.output,
+    let write_s = write_image(
+        &args,
+        &p.renderer,
+        &settings,
         &out,
-        args.aovs,
-        &part_settings(&settings, &args, &renderer)?,
+        &args.output,
+        args.png.as_deref(),
     )?;
-    if let Some(png) = &args.png {
-        output::write_png(png, &out)?;
-    }
-    let write_s = t2.elapsed().as_secs_f64();
     let region = match settings.region {
         Some(r) => format!(" (region {r} of {}x{})", settings.width, settings.height),
         None => String::new(),
@@ -257,67 +390,11 @@ pub fn run(args: RenderArgs) -> Result<()> {
         settings.method.name(),
         out.render_seconds,
         out.compile_seconds,
-        ctx.adapter_info.name,
+        p.ctx.adapter_info.name,
         args.output.display()
     );
     if let Some(path) = &args.stats_json {
-        let stats = Stats {
-            iterations: out.iterations,
-            seconds: Seconds {
-                load: load_s,
-                bvh_build: renderer.scene.bvh.build_seconds,
-                gpu_setup: setup_s,
-                compile: out.compile_seconds,
-                render: out.render_seconds,
-                write: write_s,
-            },
-            load_parts,
-            gpu_ms_per_pass: &out.gpu_ms,
-            region: settings.region(),
-            tiles: &out.tiles,
-            rays: out.rays,
-            rays_per_pixel_iteration: {
-                // Per pixel traced: a tile's apron is traced too.
-                let n = (out.pixel_iterations as f64).max(1.0);
-                RaysPerPixel {
-                    closest: out.rays.closest as f64 / n,
-                    shadow: out.rays.shadow as f64 / n,
-                }
-            },
-            bvh: {
-                let b = &renderer.scene.bvh;
-                BvhStats {
-                    layout: b.layout,
-                    requested: match args.bvh.layout {
-                        crate::args::OrAuto::Auto => "auto".to_string(),
-                        crate::args::OrAuto::Value(l) => l.to_string(),
-                    },
-                    why,
-                    nodes: b.nodes.len() + b.cwbvh_nodes.len(),
-                    depth: b.max_depth,
-                    build_seconds: b.build_seconds,
-                    acceleration_structure_seconds: renderer
-                        .scene
-                        .accel
-                        .as_ref()
-                        .map(|a| a.build_seconds),
-                    ray_queries: ctx.ray_queries,
-                }
-            },
-            adapter: ctx.adapter_description(),
-            pipeline_cache: ctx.pipeline_cache.as_ref().map(|c| c.report()),
-            triangles: renderer.scene.triangle_count,
-            lights: renderer.scene.light_count,
-            non_finite_pixels: out
-                .mean
-                .iter()
-                .filter(|p| !p.iter().all(|c| c.is_finite()))
-                .count(),
-            scene: scene::scene_name(args.scene.as_deref()),
-            output: args.output.display().to_string(),
-            settings: &settings,
-        };
-        output::write_json(path, &stats)?;
+        output::write_json(path, &stats(&p, &args, &settings, &out, write_s, &args.output))?;
     }
     Ok(())
 }
