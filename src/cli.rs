@@ -70,7 +70,10 @@ pub enum Command {
 
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Render(args) => crate::render::run(args),
+        Command::Render(args) => match args.animation.frames {
+            Some(frames) => crate::frames::run(&args, frames),
+            None => crate::render::run(args),
+        },
         Command::Compare(args) => crate::compare::run(args),
         Command::Experiments(args) => crate::experiments::run(args),
         Command::BenchRays(args) => crate::bench_rays::run(args),

@@ -345,11 +345,8 @@ pub(crate) fn stats<'a>(
     }
 }
 
-/// The `render` subcommand: a still, or with `--frames` an animation ([`crate::frames`]).
+/// The `render` subcommand without `--frames` (a still; `--frames` is [`crate::frames`]).
 pub fn run(args: RenderArgs) -> Result<()> {
-    if let Some(frames) = args.animation.frames {
-        return crate::frames::run(&args, frames);
-    }
     let settings = args.settings()?;
     let mut p = prepare(&args)?;
 

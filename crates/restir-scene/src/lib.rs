@@ -9,6 +9,7 @@ pub mod environment;
 pub mod error;
 pub mod generate;
 pub mod gltf_writer;
+pub mod keyframes;
 pub mod light_bvh;
 pub mod lights;
 pub mod load;

@@ -354,7 +354,7 @@ pub struct Scene {
     pub camera_is_default: bool,
     /// The file's first animation that moves `camera` (its node or an ancestor), if any;
     /// `camera` is the rest pose, and sampling a time where nothing moves gives it back.
-    pub camera_animation: Option<crate::animation::CameraAnimation>,
+    pub camera_animation: Option<crate::keyframes::CameraAnimation>,
     /// What the loader skipped or approximated, one sentence each (non-triangle primitives,
     /// unsupported extensions, ...). The CLI prints them.
     pub warnings: Vec<String>,

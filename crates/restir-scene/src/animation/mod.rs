@@ -17,14 +17,12 @@
 mod gltf;
 mod orbit;
 mod path;
-mod sampler;
 
 use glam::{Mat4, Vec3};
 
-pub use self::gltf::{CameraAnimation, ChainNode};
+pub use crate::keyframes::{hermite, slerp, CameraAnimation, ChainNode, Interpolation, Track};
 pub use orbit::Orbit;
 pub use path::{CameraPath, CameraPathError, PathInterpolation, PathKeyframe};
-pub use sampler::{hermite, slerp, Interpolation, Track};
 
 use crate::scene::Camera;
 

@@ -15,8 +15,8 @@ use std::path::Path;
 use glam::{Vec3, Vec4};
 use serde_json::Value;
 
-use super::sampler::hermite;
 use super::{look_at, CameraTrack};
+use crate::keyframes::hermite;
 use crate::scene::Camera;
 
 /// How a camera path goes between its keyframes.

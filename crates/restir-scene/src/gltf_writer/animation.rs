@@ -4,7 +4,7 @@ use glam::{Quat, Vec3};
 use serde_json::{json, Value};
 
 use super::{nums, GltfBuilder, Section};
-use crate::animation::Interpolation;
+use crate::keyframes::Interpolation;
 
 /// What a channel animates.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

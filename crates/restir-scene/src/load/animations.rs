@@ -12,7 +12,7 @@ use gltf::json::validation::Checked;
 
 use super::usage::camera_channel;
 use super::Loader;
-use crate::animation::{CameraAnimation, ChainNode, Interpolation, Track};
+use crate::keyframes::{CameraAnimation, ChainNode, Interpolation, Track};
 use crate::error::SceneError;
 use crate::scene::Camera;
 
