@@ -57,7 +57,12 @@ pub struct AnimationArgs {
     pub fps: f64,
     /// Move the camera along the keyframes of this JSON file (docs/USAGE.md, "Animation"),
     /// instead of the scene's animation.
-    #[arg(long, value_name = "FILE.json", requires = "frames", conflicts_with = "orbit")]
+    #[arg(
+        long,
+        value_name = "FILE.json",
+        requires = "frames",
+        conflicts_with = "orbit"
+    )]
     pub camera_path: Option<PathBuf>,
     /// Carry the scene's camera once round the centre of the scene's bounds, about the
     /// vertical axis (+Y), in this many seconds, instead of the scene's animation.
@@ -151,8 +156,12 @@ impl FramePattern {
 
 /// `out.exr` -> `out.%04d.exr`.
 fn example(path: &Path) -> String {
-    let stem = path.file_stem().map_or("out".into(), |s| s.to_string_lossy());
-    let ext = path.extension().map_or("exr".into(), |s| s.to_string_lossy());
+    let stem = path
+        .file_stem()
+        .map_or("out".into(), |s| s.to_string_lossy());
+    let ext = path
+        .extension()
+        .map_or("exr".into(), |s| s.to_string_lossy());
     path.with_file_name(format!("{stem}.%04d.{ext}"))
         .display()
         .to_string()
@@ -238,11 +247,21 @@ mod tests {
         assert_eq!(p.frame(12), PathBuf::from("f12-100%.png"));
         let e = FramePattern::new(Path::new("dir/out.exr"), "-o", frames).unwrap_err();
         let e = e.to_string();
-        assert!(e.contains("renders 10 frames") && e.contains("dir/out.%04d.exr"), "{e}");
+        assert!(
+            e.contains("renders 10 frames") && e.contains("dir/out.%04d.exr"),
+            "{e}"
+        );
         let one = FrameRange { first: 4, last: 4 };
         let p = FramePattern::new(Path::new("still.exr"), "-o", one).unwrap();
         assert_eq!(p.frame(4), PathBuf::from("still.exr"));
-        for bad in ["a%d%d.exr", "%d/a.exr", "a%s.exr", "a%4d.exr", "a%010d.exr", "a%"] {
+        for bad in [
+            "a%d%d.exr",
+            "%d/a.exr",
+            "a%s.exr",
+            "a%4d.exr",
+            "a%010d.exr",
+            "a%",
+        ] {
             assert!(
                 FramePattern::new(Path::new(bad), "-o", frames).is_err(),
                 "{bad}"

@@ -13,8 +13,7 @@ use serde_json::json;
 use crate::{
     animation_args::{FramePattern, FrameRange},
     args::RenderArgs,
-    output,
-    render,
+    output, render,
 };
 
 /// What moves the camera: `--camera-path`, else `--orbit`, else the scene's animation, else

@@ -391,7 +391,10 @@ pub fn run(args: RenderArgs) -> Result<()> {
         args.output.display()
     );
     if let Some(path) = &args.stats_json {
-        output::write_json(path, &stats(&p, &args, &settings, &out, write_s, &args.output))?;
+        output::write_json(
+            path,
+            &stats(&p, &args, &settings, &out, write_s, &args.output),
+        )?;
     }
     Ok(())
 }

@@ -24,11 +24,26 @@ fn room() -> GltfBuilder {
     let quad = |b: &mut GltfBuilder, name, c: [[f32; 3]; 4], m| {
         b.quad(name, c.map(Vec3::from), m);
     };
-    let floor = [[-2.0, 0.0, 2.0], [2.0, 0.0, 2.0], [2.0, 0.0, -1.0], [-2.0, 0.0, -1.0]];
+    let floor = [
+        [-2.0, 0.0, 2.0],
+        [2.0, 0.0, 2.0],
+        [2.0, 0.0, -1.0],
+        [-2.0, 0.0, -1.0],
+    ];
     quad(&mut b, "floor", floor, white);
-    let wall = [[-2.0, 0.0, -1.0], [2.0, 0.0, -1.0], [2.0, 2.0, -1.0], [-2.0, 2.0, -1.0]];
+    let wall = [
+        [-2.0, 0.0, -1.0],
+        [2.0, 0.0, -1.0],
+        [2.0, 2.0, -1.0],
+        [-2.0, 2.0, -1.0],
+    ];
     quad(&mut b, "wall", wall, white);
-    let lamp = [[-0.3, 1.5, -0.3], [0.3, 1.5, -0.3], [0.3, 1.5, 0.3], [-0.3, 1.5, 0.3]];
+    let lamp = [
+        [-0.3, 1.5, -0.3],
+        [0.3, 1.5, -0.3],
+        [0.3, 1.5, 0.3],
+        [-0.3, 1.5, 0.3],
+    ];
     quad(&mut b, "light", lamp, light);
     b
 }
@@ -79,31 +94,27 @@ fn animated_file(dir: &Path) -> PathBuf {
 /// A small restir render (restir is the default method).
 const SMALL: [&str; 6] = ["--width", "16", "--height", "12", "--spp", "2"];
 
-/// Runs `restir render scene` with [`SMALL`] and `args`; panics with stderr on failure.
-fn render(scene: &Path, args: &[&str]) {
+/// Runs `restir render scene` with [`SMALL`] and `args`.
+fn run(scene: &Path, args: &[&str]) -> std::process::Output {
     let out = restir()
         .arg("render")
         .arg(scene)
         .args(SMALL)
         .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+        .output();
+    out.unwrap()
 }
 
-/// Runs `restir render scene` with [`SMALL`] and `args`, expecting failure; returns stderr.
+/// [`run`], which must succeed (else it panics with stderr).
+fn render(scene: &Path, args: &[&str]) {
+    let out = run(scene, args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{args:?}: {stderr}");
+}
+
+/// [`run`], which must fail; returns stderr.
 fn refused(scene: &Path, args: &[&str]) -> String {
-    let out = restir()
-        .arg("render")
-        .arg(scene)
-        .args(SMALL)
-        .args(args)
-        .output()
-        .unwrap();
+    let out = run(scene, args);
     assert!(!out.status.success(), "{args:?} must fail");
     String::from_utf8(out.stderr).unwrap()
 }
@@ -127,8 +138,17 @@ fn frames_write_their_files_and_a_frame_is_the_still_of_its_pose() {
     render(
         &animated,
         &[
-            "--frames", "1..3", "--fps", "4", "--no-temporal", "-o", s(&exr), "--png", s(&png),
-            "--stats-json", s(&stats),
+            "--frames",
+            "1..3",
+            "--fps",
+            "4",
+            "--no-temporal",
+            "-o",
+            s(&exr),
+            "--png",
+            s(&png),
+            "--stats-json",
+            s(&stats),
         ],
     );
     let mut expected = vec!["animated.gltf".to_string(), "frames.json".to_string()];
@@ -137,7 +157,11 @@ fn frames_write_their_files_and_a_frame_is_the_still_of_its_pose() {
         expected.push(format!("a.{f:03}.png"));
     }
     expected.sort();
-    assert_eq!(files_in(&dir), expected, "exactly the frames' files, no temporaries");
+    assert_eq!(
+        files_in(&dir),
+        expected,
+        "exactly the frames' files, no temporaries"
+    );
 
     // The report: one entry per frame, its time, camera and settings.
     let report = read_json(&stats);
@@ -151,14 +175,31 @@ fn frames_write_their_files_and_a_frame_is_the_still_of_its_pose() {
         let output = entry["stats"]["output"].as_str().unwrap();
         assert!(output.ends_with(&format!("a.{f:03}.exr")), "{output}");
     }
-    assert_eq!(frames[1]["camera"]["position"], serde_json::json!([0.5, 0.5, 4.0]));
-    assert_eq!(frames[0]["camera"]["position"], serde_json::json!([0.25, 0.5, 3.0]));
+    assert_eq!(
+        frames[1]["camera"]["position"],
+        serde_json::json!([0.5, 0.5, 4.0])
+    );
+    assert_eq!(
+        frames[0]["camera"]["position"],
+        serde_json::json!([0.25, 0.5, 3.0])
+    );
 
     // Frame 2 is a still of a file whose camera stands at frame 2's pose, rendered as frame
     // 2 (the same random sequences): bit for bit.
     let still = still_file(&dir, Vec3::new(0.5, 0.5, 4.0));
     let one = dir.join("still-2.exr");
-    render(&still, &["--frames", "2", "--fps", "4", "--no-temporal", "-o", s(&one)]);
+    render(
+        &still,
+        &[
+            "--frames",
+            "2",
+            "--fps",
+            "4",
+            "--no-temporal",
+            "-o",
+            s(&one),
+        ],
+    );
     let frame2 = pixels(&dir.join("a.002.exr"));
     assert_eq!(pixels(&one), frame2, "frame 2 is the still of its pose");
     // The other frames see the room from elsewhere; the same pose as another frame number
@@ -166,14 +207,32 @@ fn frames_write_their_files_and_a_frame_is_the_still_of_its_pose() {
     assert_ne!(pixels(&dir.join("a.001.exr")), frame2);
     assert_ne!(pixels(&dir.join("a.003.exr")), frame2);
     let other = dir.join("still-3.exr");
-    render(&still, &["--frames", "3", "--fps", "4", "--no-temporal", "-o", s(&other)]);
-    assert_ne!(pixels(&other), frame2, "the frame number enters the samples");
+    render(
+        &still,
+        &[
+            "--frames",
+            "3",
+            "--fps",
+            "4",
+            "--no-temporal",
+            "-o",
+            s(&other),
+        ],
+    );
+    assert_ne!(
+        pixels(&other),
+        frame2,
+        "the frame number enters the samples"
+    );
 
     // Frame 0 of a camera that never moves is the still render without --frames.
     let plain = dir.join("plain.exr");
     render(&still, &["-o", s(&plain)]);
     let zero = dir.join("zero.exr");
-    render(&still, &["--frames", "0..0", "--no-temporal", "-o", s(&zero)]);
+    render(
+        &still,
+        &["--frames", "0..0", "--no-temporal", "-o", s(&zero)],
+    );
     assert_eq!(pixels(&plain), pixels(&zero), "frame 0 is the still");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -188,11 +247,24 @@ fn orbits_and_camera_paths_move_the_camera() {
     let exr = dir.join("o.%d.exr");
     render(
         &still,
-        &["--frames", "0..1", "--fps", "1", "--orbit", "4", "-o", s(&exr), "--stats-json",
-          s(&stats)],
+        &[
+            "--frames",
+            "0..1",
+            "--fps",
+            "1",
+            "--orbit",
+            "4",
+            "-o",
+            s(&exr),
+            "--stats-json",
+            s(&stats),
+        ],
     );
     let report = read_json(&stats);
-    assert_eq!(report["temporal"], true, "on by default for restir with --frames");
+    assert_eq!(
+        report["temporal"], true,
+        "on by default for restir with --frames"
+    );
     let position = |entry: &serde_json::Value| -> Vec3 {
         let p: Vec<f32> = entry["camera"]["position"]
             .as_array()
@@ -205,15 +277,30 @@ fn orbits_and_camera_paths_move_the_camera() {
     let frames = report["frames"].as_array().unwrap();
     assert_eq!(position(&frames[0]), Vec3::new(0.0, 0.5, 3.0));
     let p1 = position(&frames[1]);
-    assert!((p1 - Vec3::new(2.5, 0.5, 0.5)).abs().max_element() < 1e-5, "{p1}");
+    assert!(
+        (p1 - Vec3::new(2.5, 0.5, 0.5)).abs().max_element() < 1e-5,
+        "{p1}"
+    );
     let plain = dir.join("plain.exr");
     render(&still, &["-o", s(&plain), "--no-temporal"]);
     let first = dir.join("first.exr");
     render(
         &still,
-        &["--frames", "0", "--orbit", "4", "--no-temporal", "-o", s(&first)],
+        &[
+            "--frames",
+            "0",
+            "--orbit",
+            "4",
+            "--no-temporal",
+            "-o",
+            s(&first),
+        ],
     );
-    assert_eq!(pixels(&first), pixels(&plain), "an orbit starts at the still");
+    assert_eq!(
+        pixels(&first),
+        pixels(&plain),
+        "an orbit starts at the still"
+    );
 
     // A camera path: linear from (0, 0.5, 3) to (1, 0.5, 3) in one second, looking along -Z.
     let path = dir.join("path.json");
@@ -227,8 +314,20 @@ fn orbits_and_camera_paths_move_the_camera() {
     let stats = dir.join("path-stats.json");
     render(
         &still,
-        &["--frames", "2", "--fps", "4", "--camera-path", s(&path), "--method", "nee", "-o",
-          s(&dir.join("p.exr")), "--stats-json", s(&stats)],
+        &[
+            "--frames",
+            "2",
+            "--fps",
+            "4",
+            "--camera-path",
+            s(&path),
+            "--method",
+            "nee",
+            "-o",
+            s(&dir.join("p.exr")),
+            "--stats-json",
+            s(&stats),
+        ],
     );
     let report = read_json(&stats);
     assert_eq!(report["temporal"], false, "off for nee");
@@ -246,8 +345,16 @@ fn frames_refuse_what_they_cannot_do_with_clear_errors() {
     let out = dir.join("out.exr");
     let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
         (
-            vec!["--frames".into(), "0..2".into(), "-o".into(), s(&out).into()],
-            vec!["names one file, but --frames 0..2 renders 3 frames", "out.%04d.exr"],
+            vec![
+                "--frames".into(),
+                "0..2".into(),
+                "-o".into(),
+                s(&out).into(),
+            ],
+            vec![
+                "names one file, but --frames 0..2 renders 3 frames",
+                "out.%04d.exr",
+            ],
         ),
         (
             vec![
@@ -261,17 +368,34 @@ fn frames_refuse_what_they_cannot_do_with_clear_errors() {
             vec!["--png", "o.%04d.png"],
         ),
         (
-            vec!["--frames".into(), "0".into(), "--method".into(), "nee".into(), "--temporal".into()],
+            vec![
+                "--frames".into(),
+                "0".into(),
+                "--method".into(),
+                "nee".into(),
+                "--temporal".into(),
+            ],
             vec!["--temporal", "--method restir"],
         ),
-        (vec!["--frames".into(), "5..2".into()], vec!["comes before the first"]),
-        (vec!["--frames".into(), "0".into(), "--fps".into(), "0".into()], vec!["--fps"]),
+        (
+            vec!["--frames".into(), "5..2".into()],
+            vec!["comes before the first"],
+        ),
+        (
+            vec!["--frames".into(), "0".into(), "--fps".into(), "0".into()],
+            vec!["--fps"],
+        ),
         (
             vec!["--frames".into(), "0".into(), "--orbit".into(), "0".into()],
             vec!["positive number of seconds"],
         ),
         (
-            vec!["--frames".into(), "0".into(), "--camera-path".into(), s(&dir.join("no.json")).into()],
+            vec![
+                "--frames".into(),
+                "0".into(),
+                "--camera-path".into(),
+                s(&dir.join("no.json")).into(),
+            ],
             vec!["no.json", "does not exist"],
         ),
         (vec!["--orbit".into(), "4".into()], vec!["--frames"]),

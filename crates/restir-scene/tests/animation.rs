@@ -41,9 +41,7 @@ fn load(text: &str) -> Scene {
 }
 
 fn animation(text: &str) -> CameraAnimation {
-    load(text)
-        .camera_animation
-        .expect("the camera is animated")
+    load(text).camera_animation.expect("the camera is animated")
 }
 
 fn channel<'a>(
@@ -62,6 +60,19 @@ fn channel<'a>(
     }
 }
 
+/// The animation of [`file`] with one channel on the camera.
+fn on_camera(
+    property: AnimatedProperty,
+    interpolation: Interpolation,
+    times: &[f32],
+    values: &[f32],
+) -> CameraAnimation {
+    animation(&file(|b, _, cam| {
+        let ch = channel(cam, property, interpolation, times, values);
+        b.animation(Some("dolly"), &[ch]);
+    }))
+}
+
 fn position(a: &CameraAnimation, t: f32) -> Vec3 {
     a.camera_at(t).position()
 }
@@ -72,17 +83,12 @@ fn close(a: Vec3, b: Vec3, tol: f32) -> bool {
 
 #[test]
 fn linear_translation_at_hand_computed_times_clamped_outside() {
-    let text = file(|b, _, cam| {
-        let ch = channel(
-            cam,
-            AnimatedProperty::Translation,
-            Interpolation::Linear,
-            &[1.0, 3.0],
-            &[0.0, 1.0, 5.0, 4.0, 1.0, 1.0],
-        );
-        b.animation(Some("dolly"), &[ch]);
-    });
-    let a = animation(&text);
+    let a = on_camera(
+        AnimatedProperty::Translation,
+        Interpolation::Linear,
+        &[1.0, 3.0],
+        &[0.0, 1.0, 5.0, 4.0, 1.0, 1.0],
+    );
     assert_eq!((a.start, a.end), (1.0, 3.0));
     assert_eq!(a.name.as_deref(), Some("dolly"));
     // Halfway, a quarter of the way; before and after the keyframes: the end values.
@@ -101,20 +107,24 @@ fn linear_translation_at_hand_computed_times_clamped_outside() {
 
 #[test]
 fn step_holds_each_keyframe_until_the_next() {
-    let text = file(|b, _, cam| {
-        let ch = channel(
-            cam,
-            AnimatedProperty::Translation,
-            Interpolation::Step,
-            &[0.0, 1.0, 2.0],
-            &[0.0, 1.0, 5.0, 1.0, 1.0, 5.0, 5.0, 1.0, 5.0],
-        );
-        b.animation(None, &[ch]);
-    });
-    let a = animation(&text);
+    let a = on_camera(
+        AnimatedProperty::Translation,
+        Interpolation::Step,
+        &[0.0, 1.0, 2.0],
+        &[0.0, 1.0, 5.0, 1.0, 1.0, 5.0, 5.0, 1.0, 5.0],
+    );
     let x = |t: f32| position(&a, t).x;
     assert_eq!(
-        [x(-1.0), x(0.0), x(0.5), x(0.999), x(1.0), x(1.999), x(2.0), x(3.0)],
+        [
+            x(-1.0),
+            x(0.0),
+            x(0.5),
+            x(0.999),
+            x(1.0),
+            x(1.999),
+            x(2.0),
+            x(3.0)
+        ],
         [0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 5.0, 5.0]
     );
 }
@@ -126,22 +136,17 @@ fn cubic_spline_uses_out_tangent_then_in_tangent_scaled_by_the_interval() {
     // 0.125 * 2 + 0.5 * 4 - 0.125 * 6 = 1.5; at s = 1/4: 0.140625 * 2 + 0.15625 * 4
     // - 0.046875 * 6 = 0.625. The first in-tangent and the last out-tangent (77, 99) are
     // never used; outside the range the values are 0 and 4.
-    let text = file(|b, _, cam| {
-        #[rustfmt::skip]
-        let values = [
-            77.0, 1.0, 5.0,  0.0, 1.0, 5.0,  1.0, 0.0, 0.0,
-            3.0, 0.0, 0.0,   4.0, 1.0, 5.0,  99.0, 0.0, 0.0,
-        ];
-        let ch = channel(
-            cam,
-            AnimatedProperty::Translation,
-            Interpolation::CubicSpline,
-            &[0.0, 2.0],
-            &values,
-        );
-        b.animation(None, &[ch]);
-    });
-    let a = animation(&text);
+    #[rustfmt::skip]
+    let values = [
+        77.0, 1.0, 5.0,  0.0, 1.0, 5.0,  1.0, 0.0, 0.0,
+        3.0, 0.0, 0.0,   4.0, 1.0, 5.0,  99.0, 0.0, 0.0,
+    ];
+    let a = on_camera(
+        AnimatedProperty::Translation,
+        Interpolation::CubicSpline,
+        &[0.0, 2.0],
+        &values,
+    );
     let p = |t: f32| position(&a, t);
     assert_eq!(p(1.0), Vec3::new(1.5, 1.0, 5.0));
     assert_eq!(p(0.5), Vec3::new(0.625, 1.0, 5.0));
@@ -164,20 +169,25 @@ fn linear_rotation_is_slerp_the_short_way_round() {
     let minus = q90.map(|c| -c);
     for end in [q90, minus] {
         let values: Vec<f32> = [0.0, 0.0, 0.0, 1.0].into_iter().chain(end).collect();
-        let text = file(|b, _, cam| {
-            let ch = channel(
-                cam,
-                AnimatedProperty::Rotation,
-                Interpolation::Linear,
-                &[0.0, 1.0],
-                &values,
-            );
-            b.animation(None, &[ch]);
-        });
-        let a = animation(&text);
-        for (t, degrees) in [(0.25, 22.5), (0.5, 45.0), (0.75, 67.5), (1.0, 90.0), (4.0, 90.0)] {
+        let a = on_camera(
+            AnimatedProperty::Rotation,
+            Interpolation::Linear,
+            &[0.0, 1.0],
+            &values,
+        );
+        for (t, degrees) in [
+            (0.25, 22.5),
+            (0.5, 45.0),
+            (0.75, 67.5),
+            (1.0, 90.0),
+            (4.0, 90.0),
+        ] {
             let f = a.camera_at(t).forward();
-            assert!(close(f, turned(degrees), 2e-6), "t {t}: {f} != {}", turned(degrees));
+            assert!(
+                close(f, turned(degrees), 2e-6),
+                "t {t}: {f} != {}",
+                turned(degrees)
+            );
             // Rotating in place: the camera's position stays.
             assert!(close(a.camera_at(t).position(), REST, 1e-6));
         }
@@ -196,22 +206,20 @@ fn cubic_spline_rotation_is_normalised() {
     let q90 = Quat::from_rotation_y(90f32.to_radians()).to_array();
     let zero = [0.0f32; 4];
     let values: Vec<f32> = [zero, [0.0, 0.0, 0.0, 1.0], zero, zero, q90, zero].concat();
-    let text = file(|b, _, cam| {
-        let ch = channel(
-            cam,
-            AnimatedProperty::Rotation,
-            Interpolation::CubicSpline,
-            &[0.0, 2.0],
-            &values,
-        );
-        b.animation(None, &[ch]);
-    });
-    let a = animation(&text);
+    let a = on_camera(
+        AnimatedProperty::Rotation,
+        Interpolation::CubicSpline,
+        &[0.0, 2.0],
+        &values,
+    );
     let track = a.chain[1].rotation_track.as_ref().expect("rotation track");
     let q = track.sample(1.0);
     assert!((q.length() - 1.0).abs() < 1e-6, "|q| = {}", q.length());
     let expected = Vec4::from(Quat::from_rotation_y(45f32.to_radians()).to_array());
-    assert!((q - expected).abs().max_element() < 1e-6, "{q} != {expected}");
+    assert!(
+        (q - expected).abs().max_element() < 1e-6,
+        "{q} != {expected}"
+    );
     assert!(close(a.camera_at(1.0).forward(), turned(45.0), 2e-6));
 }
 
@@ -258,7 +266,11 @@ fn an_animated_parent_carries_the_camera() {
         b.animation(None, &[turn]);
     });
     let c = animation(&text).camera_at(0.0);
-    assert!(close(c.position(), Vec3::new(5.0, 1.0, 0.0), 1e-5), "{}", c.position());
+    assert!(
+        close(c.position(), Vec3::new(5.0, 1.0, 0.0), 1e-5),
+        "{}",
+        c.position()
+    );
     assert!(close(c.forward(), Vec3::NEG_X, 1e-6), "{}", c.forward());
 
     // A parent's scale moves the child but the camera stays rigid (scale removed).
@@ -330,7 +342,11 @@ fn what_is_not_the_camera_stays_still_with_a_warning() {
     let all = scene.warnings.join("\n");
     assert!(all.contains("animations 2 also move the camera"), "{all}");
     assert!(all.contains("only the camera is animated"), "{all}");
-    assert!(a.describe().contains("glTF animation 1 \"both\""), "{}", a.describe());
+    assert!(
+        a.describe().contains("glTF animation 1 \"both\""),
+        "{}",
+        a.describe()
+    );
 }
 
 /// The file of [`file`] with one LINEAR translation channel on the camera, edited by `edit`.
@@ -382,12 +398,18 @@ fn set_accessor(json: &mut Value, index: usize, bytes: &[f32]) {
 
 #[test]
 fn malformed_camera_animations_are_errors_that_say_what_is_wrong() {
-    assert!(load(&edited(|_| {})).camera_animation.is_some(), "the unedited file");
+    assert!(
+        load(&edited(|_| {})).camera_animation.is_some(),
+        "the unedited file"
+    );
     let cases: Vec<(&str, String, &[&str])> = vec![
         (
             "times not increasing",
             edited(|j| set_accessor(j, 2, &[0.0, 1.0, 1.0])),
-            &["animation 0, channel 0 (node 2 translation)", "increase strictly"],
+            &[
+                "animation 0, channel 0 (node 2 translation)",
+                "increase strictly",
+            ],
         ),
         (
             "too few values for LINEAR",
@@ -429,7 +451,10 @@ fn malformed_camera_animations_are_errors_that_say_what_is_wrong() {
             edited(|j| {
                 let mut second = j["animations"][0]["channels"][0].clone();
                 second["target"]["node"] = json!(17);
-                j["animations"][0]["channels"].as_array_mut().unwrap().push(second);
+                j["animations"][0]["channels"]
+                    .as_array_mut()
+                    .unwrap()
+                    .push(second);
             }),
             &["channel 1", "target node 17 does not exist"],
         ),
@@ -437,9 +462,15 @@ fn malformed_camera_animations_are_errors_that_say_what_is_wrong() {
             "two channels on the camera's translation",
             edited(|j| {
                 let second = j["animations"][0]["channels"][0].clone();
-                j["animations"][0]["channels"].as_array_mut().unwrap().push(second);
+                j["animations"][0]["channels"]
+                    .as_array_mut()
+                    .unwrap()
+                    .push(second);
             }),
-            &["channel 1 (node 2 translation)", "one channel per node and property"],
+            &[
+                "channel 1 (node 2 translation)",
+                "one channel per node and property",
+            ],
         ),
     ];
     for (what, text, expected) in cases {

@@ -83,7 +83,10 @@ fn malformed_paths_say_what_is_wrong() {
         ("{}".into(), "\"keyframes\" is missing"),
         ("{\"keyframes\": []}".into(), "is empty"),
         ("{\"keyframes\": 3}".into(), "must be an array"),
-        (format!("{{\"keyframes\": [{key}], \"speed\": 2}}"), "unknown field \"speed\""),
+        (
+            format!("{{\"keyframes\": [{key}], \"speed\": 2}}"),
+            "unknown field \"speed\"",
+        ),
         (
             format!("{{\"keyframes\": [{key}], \"interpolation\": \"cubic\"}}"),
             "\"catmull-rom\" (the default) or \"linear\"",
@@ -97,8 +100,7 @@ fn malformed_paths_say_what_is_wrong() {
             "keyframe 0: \"target\" is missing",
         ),
         (
-            r#"{"keyframes": [{"time": "0", "position": [0, 0, 5], "target": [0, 0, 0]}]}"#
-                .into(),
+            r#"{"keyframes": [{"time": "0", "position": [0, 0, 5], "target": [0, 0, 0]}]}"#.into(),
             "\"time\" must be a finite number",
         ),
         (
@@ -182,7 +184,11 @@ fn an_orbit_turns_the_camera_about_the_vertical_axis_through_the_centre() {
     // A quarter turn (2 s): from the +Z side to the +X side, same height and distance,
     // still looking at the centre, same field of view.
     let c = orbit.camera_at(2.0);
-    assert!(close(c.position(), Vec3::new(11.0, 3.0, 0.0), 1e-5), "{}", c.position());
+    assert!(
+        close(c.position(), Vec3::new(11.0, 3.0, 0.0), 1e-5),
+        "{}",
+        c.position()
+    );
     let to_center = (center - c.position()).normalize();
     assert!(close(c.forward(), to_center, 1e-6));
     assert!(close(c.right(), Vec3::NEG_Z, 1e-6), "{}", c.right());

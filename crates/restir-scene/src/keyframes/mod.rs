@@ -42,7 +42,9 @@ impl ChainNode {
             return self.rest;
         }
         let xyz = |track: &Option<Track>, rest: [f32; 3]| {
-            track.as_ref().map_or(rest, |k| k.sample(t).truncate().into())
+            track
+                .as_ref()
+                .map_or(rest, |k| k.sample(t).truncate().into())
         };
         let rotation = self
             .rotation_track
@@ -92,4 +94,3 @@ impl CameraAnimation {
             .fold(Mat4::IDENTITY, |world, node| world * node.local_at(t))
     }
 }
-

@@ -126,7 +126,9 @@ impl Track {
             }
             match self.interpolation {
                 Interpolation::Step => self.value(k),
-                Interpolation::Linear if self.rotation => slerp(self.value(k), self.value(k + 1), s),
+                Interpolation::Linear if self.rotation => {
+                    slerp(self.value(k), self.value(k + 1), s)
+                }
                 Interpolation::Linear => self.value(k).lerp(self.value(k + 1), s),
                 Interpolation::CubicSpline => {
                     let p0 = self.values[3 * k + 1];

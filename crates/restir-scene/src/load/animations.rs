@@ -12,8 +12,8 @@ use gltf::json::validation::Checked;
 
 use super::usage::camera_channel;
 use super::Loader;
-use crate::keyframes::{CameraAnimation, ChainNode, Interpolation, Track};
 use crate::error::SceneError;
+use crate::keyframes::{CameraAnimation, ChainNode, Interpolation, Track};
 use crate::scene::Camera;
 
 fn property_name(p: Property) -> &'static str {
@@ -202,9 +202,10 @@ impl Loader<'_> {
             }
         };
         let accessor = |index: usize, what: &str| {
-            self.doc.accessors().nth(index).ok_or_else(|| {
-                format!("sampler {s}'s {what} accessor {index} does not exist")
-            })
+            self.doc
+                .accessors()
+                .nth(index)
+                .ok_or_else(|| format!("sampler {s}'s {what} accessor {index} does not exist"))
         };
         let input = accessor(sampler.input.value(), "input")?;
         let output = accessor(sampler.output.value(), "output")?;

@@ -369,7 +369,11 @@ pub(super) fn camera_channel(channel: &json::animation::Channel, chain: &[bool])
         channel.target.path,
         Checked::Valid(Property::Translation | Property::Rotation | Property::Scale)
     );
-    moves && chain.get(channel.target.node.value()).copied().unwrap_or(false)
+    moves
+        && chain
+            .get(channel.target.node.value())
+            .copied()
+            .unwrap_or(false)
 }
 
 /// At most this many unused invalid objects are warned about one by one; the rest are
