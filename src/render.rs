@@ -349,6 +349,13 @@ pub(crate) fn stats<'a>(
 pub fn run(args: RenderArgs) -> Result<()> {
     let settings = args.settings()?;
     let mut p = prepare(&args)?;
+    if let Some(animation) = &p.scene.camera_animation {
+        eprintln!(
+            "note: the file animates the camera ({}); a still shows it where the file puts it, \
+             --frames renders the animation",
+            restir_scene::animation::CameraTrack::describe(animation)
+        );
+    }
 
     let plan = p.renderer.tile_plan(&settings);
     let bar = progress_bar(settings.spp * plan.count as u32);
