@@ -4,7 +4,7 @@
 //! image whichever range it is rendered in (without `--temporal`). With `--temporal`, restir
 //! reuses the previous frame's reservoirs, reprojected into the frame's camera.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use restir_gpu::{Method, RenderSettings};
 use restir_scene::animation::{CameraPath, CameraTrack, Orbit};
 use restir_scene::{Bounds, Camera, Scene};
@@ -50,16 +50,9 @@ fn frame_settings(args: &RenderArgs) -> Result<RenderSettings> {
     let base = args.settings()?;
     let restir = matches!(base.method, Method::Restir(_));
     let temporal = args.animation.temporal(restir, base.region.is_none());
-    anyhow::ensure!(
-        restir || !temporal,
-        "--temporal reuses restir's reservoirs from frame to frame, and --method {} has none: \
-         use --method restir, or leave out --temporal",
-        base.method.name()
-    );
     let settings = RenderSettings { temporal, ..base };
-    settings
-        .validate()
-        .context("the settings of the frames (--no-temporal renders each frame on its own)")?;
+    // Reuse across frames is restir's, over the whole image: the settings say so.
+    settings.validate()?;
     Ok(settings)
 }
 

@@ -398,6 +398,16 @@ fn frames_refuse_what_they_cannot_do_with_clear_errors() {
             ],
             vec!["no.json", "does not exist"],
         ),
+        (
+            vec![
+                "--frames".into(),
+                "0".into(),
+                "--region".into(),
+                "0,0,8,8".into(),
+                "--temporal".into(),
+            ],
+            vec!["--temporal", "--region"],
+        ),
         (vec!["--orbit".into(), "4".into()], vec!["--frames"]),
         (vec!["--temporal".into()], vec!["--frames"]),
     ];
