@@ -64,10 +64,14 @@ pub struct AnimationArgs {
         conflicts_with = "orbit"
     )]
     pub camera_path: Option<PathBuf>,
-    /// Carry the scene's camera once round the centre of the scene's bounds, about the
-    /// vertical axis (+Y), in this many seconds, instead of the scene's animation.
+    /// Circle the scene once in this many seconds, instead of the scene's animation: about
+    /// the vertical axis (+Y) through the centre of its bounds, looking at the centre from
+    /// the default camera's distance (the whole scene in view), --orbit-elevation up.
     #[arg(long, value_name = "SECONDS", requires = "frames")]
     pub orbit: Option<f32>,
+    /// The orbit's height: degrees above the horizontal plane through the scene's centre.
+    #[arg(long, value_name = "DEGREES", default_value_t = 30.0)]
+    pub orbit_elevation: f32,
     /// Reuse the previous frame's reservoirs, reprojected into the frame's camera (restir
     /// with --frames only) [default: on for restir with --frames, unless --region or --tile]
     #[arg(long, overrides_with = "no_temporal", requires = "frames")]

@@ -34,8 +34,8 @@ fn camera_track(
     }
     if let Some(seconds) = args.animation.orbit {
         replaced("--orbit");
-        let orbit =
-            Orbit::new(scene.camera, scene.bounds(), seconds).map_err(anyhow::Error::msg)?;
+        let elevation = args.animation.orbit_elevation;
+        let orbit = Orbit::new(scene.bounds(), seconds, elevation).map_err(anyhow::Error::msg)?;
         return Ok(Box::new(orbit));
     }
     Ok(match &scene.camera_animation {
@@ -82,7 +82,7 @@ pub fn run(args: &RenderArgs, frames: FrameRange) -> Result<()> {
         None => None,
     };
     if let Some(seconds) = args.animation.orbit {
-        Orbit::new(Camera::looking_at(Bounds::EMPTY), Bounds::EMPTY, seconds)
+        Orbit::new(Bounds::EMPTY, seconds, args.animation.orbit_elevation)
             .map_err(anyhow::Error::msg)?;
     }
 

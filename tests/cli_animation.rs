@@ -241,8 +241,8 @@ fn frames_write_their_files_and_a_frame_is_the_still_of_its_pose() {
 fn orbits_and_camera_paths_move_the_camera() {
     let dir = scratch("orbit");
     let still = still_file(&dir, Vec3::new(0.0, 0.5, 3.0));
-    // A quarter turn per frame: frame 0 is the still, frame 1 a quarter round the room's
-    // centre (0, 1, 0.5) about +Y: from (0, 0.5, 3) to (2.5, 0.5, 0.5).
+    // A quarter turn per frame, level with the room's centre (0, 1, 0.5): frame 0 is where
+    // the default camera stands (d from the centre on the +Z side), frame 1 on the +X side.
     let stats = dir.join("orbit.json");
     let exr = dir.join("o.%d.exr");
     render(
@@ -254,12 +254,15 @@ fn orbits_and_camera_paths_move_the_camera() {
             "1",
             "--orbit",
             "4",
+            "--orbit-elevation",
+            "0",
             "-o",
             s(&exr),
             "--stats-json",
             s(&stats),
         ],
     );
+    assert!(dir.join("o.0.exr").exists() && dir.join("o.1.exr").exists());
     let report = read_json(&stats);
     assert_eq!(
         report["temporal"], true,
@@ -274,32 +277,19 @@ fn orbits_and_camera_paths_move_the_camera() {
             .collect();
         Vec3::from_slice(&p)
     };
+    let bounds = restir_scene::Bounds {
+        min: Vec3::new(-2.0, 0.0, -1.0),
+        max: Vec3::new(2.0, 2.0, 2.0),
+    };
+    let center = bounds.center();
+    let default = restir_scene::Camera::looking_at(bounds).position();
+    let d = default.z - center.z;
     let frames = report["frames"].as_array().unwrap();
-    assert_eq!(position(&frames[0]), Vec3::new(0.0, 0.5, 3.0));
-    let p1 = position(&frames[1]);
+    let (p0, p1) = (position(&frames[0]), position(&frames[1]));
+    assert!((p0 - default).abs().max_element() < 1e-5, "{p0}");
     assert!(
-        (p1 - Vec3::new(2.5, 0.5, 0.5)).abs().max_element() < 1e-5,
+        (p1 - (center + d * Vec3::X)).abs().max_element() < 1e-5,
         "{p1}"
-    );
-    let plain = dir.join("plain.exr");
-    render(&still, &["-o", s(&plain), "--no-temporal"]);
-    let first = dir.join("first.exr");
-    render(
-        &still,
-        &[
-            "--frames",
-            "0",
-            "--orbit",
-            "4",
-            "--no-temporal",
-            "-o",
-            s(&first),
-        ],
-    );
-    assert_eq!(
-        pixels(&first),
-        pixels(&plain),
-        "an orbit starts at the still"
     );
 
     // A camera path: linear from (0, 0.5, 3) to (1, 0.5, 3) in one second, looking along -Z.

@@ -1,7 +1,7 @@
 //! `--camera-path` files (interpolation against hand-computed values, the clamping outside the
 //! keyframes, every error a malformed file gets) and `--orbit`.
 
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 use restir_scene::animation::{CameraPath, CameraTrack, Orbit, PathInterpolation};
 use restir_scene::{Bounds, Camera};
 
@@ -166,50 +166,65 @@ fn malformed_paths_say_what_is_wrong() {
 }
 
 #[test]
-fn an_orbit_turns_the_camera_about_the_vertical_axis_through_the_centre() {
-    // An elevated camera looking down at the centre of a box centred at (1, 0, 0).
+fn an_orbit_circles_the_centre_from_the_default_distance_looking_at_it() {
+    // A box centred at (1, 0, 0); the default camera frames it from +Z at distance d.
     let bounds = Bounds {
         min: Vec3::new(-1.0, -1.0, -1.0),
         max: Vec3::new(3.0, 1.0, 1.0),
     };
     let center = Vec3::new(1.0, 0.0, 0.0);
-    let eye = Vec3::new(1.0, 3.0, 10.0);
-    let base = restir_scene::animation::look_at(eye, center, Vec3::Y, 0.7).unwrap();
-    let orbit = Orbit::new(base, bounds, 8.0).unwrap();
-    assert_eq!(orbit.center, center);
-    // Time 0 and whole turns: exactly the scene's camera.
-    for t in [0.0, 8.0, 16.0, -8.0] {
-        assert_eq!(orbit.camera_at(t), base, "t {t}");
-    }
-    // A quarter turn (2 s): from the +Z side to the +X side, same height and distance,
-    // still looking at the centre, same field of view.
-    let c = orbit.camera_at(2.0);
+    let still = Camera::looking_at(bounds);
+    let d = still.position().z - center.z;
+    assert!((d - 0.5 * 24f32.sqrt() / 22.5f32.to_radians().sin()).abs() < 1e-5);
+    let flat = Orbit::new(bounds, 8.0, 0.0).unwrap();
+    assert_eq!(flat.center, center);
+    // Time 0: the default camera (up to rounding); whole turns: time 0 exactly.
+    let c = flat.camera_at(0.0);
     assert!(
-        close(c.position(), Vec3::new(11.0, 3.0, 0.0), 1e-5),
+        close(c.position(), still.position(), 1e-5),
         "{}",
         c.position()
     );
-    let to_center = (center - c.position()).normalize();
-    assert!(close(c.forward(), to_center, 1e-6));
+    assert!(close(c.forward(), Vec3::NEG_Z, 1e-6));
+    assert!(close(c.up(), Vec3::Y, 1e-6));
+    assert_eq!(c.yfov, Camera::DEFAULT_YFOV);
+    for t in [8.0, 16.0, -8.0] {
+        assert_eq!(flat.camera_at(t), c, "t {t}");
+    }
+    // A quarter turn (2 s): on the +X side looking along -X; half a turn: the -Z side.
+    let c = flat.camera_at(2.0);
+    assert!(
+        close(c.position(), center + d * Vec3::X, 1e-5),
+        "{}",
+        c.position()
+    );
+    assert!(close(c.forward(), Vec3::NEG_X, 1e-6));
     assert!(close(c.right(), Vec3::NEG_Z, 1e-6), "{}", c.right());
-    assert_eq!(c.yfov, 0.7);
-    // Half a turn: the -Z side.
     assert!(close(
-        orbit.camera_at(4.0).position(),
-        Vec3::new(1.0, 3.0, -10.0),
+        flat.camera_at(4.0).position(),
+        center - d * Vec3::Z,
         1e-5
     ));
+    // 30 degrees up: at height d / 2 above the centre, d from it, looking at it, all round.
+    let high = Orbit::new(bounds, 8.0, 30.0).unwrap();
+    for t in [0.0, 1.0, 2.5, 5.0, 7.9] {
+        let c = high.camera_at(t);
+        let offset = c.position() - center;
+        assert!((offset.length() - d).abs() < 1e-4, "t {t}: {offset}");
+        assert!((offset.y - 0.5 * d).abs() < 1e-4, "t {t}: {offset}");
+        assert!(close(c.forward(), -offset.normalize(), 1e-6), "t {t}");
+        assert!(c.up().y > 0.0 && c.right().y.abs() < 1e-6);
+    }
     for bad in [0.0, -1.0, f32::NAN, f32::INFINITY] {
-        let e = Orbit::new(base, bounds, bad).unwrap_err();
+        let e = Orbit::new(bounds, bad, 0.0).unwrap_err();
         assert!(e.contains("positive number of seconds"), "{e}");
     }
-    // An empty scene orbits the origin.
-    let still = Camera {
-        world_from_camera: Mat4::from_translation(Vec3::Z),
-        yfov: 0.5,
-    };
-    assert_eq!(
-        Orbit::new(still, Bounds::EMPTY, 1.0).unwrap().center,
-        Vec3::ZERO
-    );
+    for bad in [90.0, -95.0, f32::NAN] {
+        let e = Orbit::new(bounds, 1.0, bad).unwrap_err();
+        assert!(e.contains("between -89 and 89 degrees"), "{e}");
+    }
+    // An empty scene: the origin, from the default camera's distance for a unit sphere.
+    let empty = Orbit::new(Bounds::EMPTY, 1.0, 0.0).unwrap();
+    assert_eq!(empty.center, Vec3::ZERO);
+    assert!((empty.distance - 1.0 / 22.5f32.to_radians().sin()).abs() < 1e-5);
 }
