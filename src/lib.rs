@@ -5,12 +5,13 @@
 //!   `experiments`, and the resampling arguments `compare` shares;
 //! - one module per subcommand: [`render`] (with [`frames`] and [`animation_args`] for
 //!   `--frames`), [`compare`], [`experiments`], [`bench_rays`], [`bench_equal_time`],
-//!   [`merge`];
+//!   [`bench_animation`], [`merge`];
 //! - [`scene`]: loading the scene; [`output`]: EXR, PNG and JSON files; [`plots`]: the
 //!   experiments' histograms.
 
 pub mod animation_args;
 pub mod args;
+pub mod bench_animation;
 pub mod bench_equal_time;
 pub mod bench_rays;
 pub mod cli;
