@@ -36,7 +36,7 @@ impl Orbit {
             ));
         }
         let max = Self::MAX_ELEVATION_DEGREES;
-        if !(elevation_degrees.abs() <= max) {
+        if elevation_degrees.is_nan() || elevation_degrees.abs() > max {
             return Err(format!(
                 "--orbit-elevation {elevation_degrees}: the elevation is between -{max} and \
                  {max} degrees"
