@@ -3,11 +3,13 @@
 //! plus the power-proportional light table, the equirectangular environment light and the
 //! generator of the bundled assets.
 
+pub mod animation;
 pub mod color;
 pub mod environment;
 pub mod error;
 pub mod generate;
 pub mod gltf_writer;
+pub mod keyframes;
 pub mod light_bvh;
 pub mod lights;
 pub mod load;
