@@ -382,9 +382,5 @@ pub fn run(args: BenchAnimationArgs) -> Result<()> {
     if args.references_only {
         return Ok(());
     }
-    print!("{}", report.markdown());
-    if let Some(path) = &args.json {
-        crate::output::write_json(path, &report)?;
-    }
-    Ok(())
+    crate::output::print_report(&report.markdown(), args.json.as_deref(), &report)
 }

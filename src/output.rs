@@ -152,6 +152,19 @@ pub fn write_exr(path: &Path, image: &RenderOutput, aovs: bool, settings_json: &
     .with_context(|| format!("writing {}", path.display()))
 }
 
+/// A bench's report: its markdown table on stdout, and `report` as JSON at `json` if given.
+pub fn print_report(
+    markdown: &str,
+    json: Option<&Path>,
+    report: &impl serde::Serialize,
+) -> Result<()> {
+    print!("{markdown}");
+    if let Some(path) = json {
+        write_json(path, report)?;
+    }
+    Ok(())
+}
+
 /// `value` as pretty-printed JSON, written atomically.
 pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
     write_atomically(path, |w| {

@@ -4,14 +4,9 @@
 //! The JSON has both methods with a finite relMSE per scored frame, the planted method ranks
 //! worse by a wide margin, and a rerun reads the references from the cache.
 
-use std::process::Command;
+mod common;
 
-fn restir(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_restir"))
-        .args(args)
-        .output()
-        .expect("running restir")
-}
+use common::cli::run as restir;
 
 #[test]
 fn the_animation_bench_scores_frames_ranks_a_planted_method_worse_and_caches() {

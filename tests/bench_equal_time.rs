@@ -8,14 +8,9 @@
 //! the cache. Needs Mitsuba 3 (scripts/ensure-mitsuba.sh): a missing one is a failure, never
 //! a skip.
 
-use std::process::Command;
+mod common;
 
-fn restir(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_restir"))
-        .args(args)
-        .output()
-        .expect("running restir")
-}
+use common::cli::run as restir;
 
 #[test]
 fn the_bench_ranks_a_planted_bad_method_worse_and_caches_its_reference() {

@@ -14,6 +14,11 @@ pub fn restir() -> Command {
     Command::new(env!("CARGO_BIN_EXE_restir"))
 }
 
+/// `restir ARGS`, run to its end.
+pub fn run(args: &[&str]) -> std::process::Output {
+    restir().args(args).output().expect("running restir")
+}
+
 /// `restir render` of the bundled scene at 8 x 8 and 1 spp into `dir/a.exr`, its
 /// `--stats-json` in `dir/stats.json` (removed first, so a failed render leaves none).
 pub fn tiny_render(dir: &Path) -> (Command, PathBuf) {
