@@ -42,6 +42,21 @@ pub enum SceneError {
     )]
     UnsupportedExtensions { names: String, supported: String },
 
+    #[error(
+        "the file requires KHR_draco_mesh_compression (Draco-compressed meshes), which restir \
+         does not decode. Convert it to meshopt compression or plain buffers, e.g. \
+         `gltfpack -i in.glb -o out.glb -noq` (Debian package gltfpack) or \
+         `gltf-transform copy in.glb out.glb` (npm i -g @gltf-transform/cli); restir reads \
+         {supported}"
+    )]
+    Draco { supported: String },
+
+    #[error(
+        "buffer view {view} (EXT_meshopt_compression): {reason}. The file is truncated or \
+         corrupt; re-export it"
+    )]
+    Meshopt { view: usize, reason: String },
+
     #[error("invalid glTF: {0}. Run the file through the Khronos glTF validator to see details")]
     Invalid(String),
 

@@ -620,11 +620,11 @@ fn transforms_and_texcoord_overrides_are_read_on_every_texture_slot() {
 fn unsupported_required_extensions_still_fail() {
     let b = normal_mapped_quad(Some(&UPRIGHT), None, None, Mat4::IDENTITY);
     let mut json: Value = serde_json::from_str(&b.to_gltf_embedded()).unwrap();
-    json["extensionsRequired"] = json!(["KHR_texture_transform", "KHR_mesh_quantization"]);
+    json["extensionsRequired"] = json!(["KHR_texture_transform", "KHR_materials_anisotropy"]);
     let e = load_slice(&serde_json::to_vec(&json).unwrap(), None).unwrap_err();
     let msg = e.to_string();
     assert!(
-        msg.contains("extension(s) KHR_mesh_quantization, which"),
+        msg.contains("extension(s) KHR_materials_anisotropy, which"),
         "{msg}"
     );
 }

@@ -92,6 +92,14 @@ pub(super) fn check_extensions(root: &json::Root) -> Result<Vec<String>, SceneEr
         .iter()
         .filter(unsupported)
         .collect();
+    if required
+        .iter()
+        .any(|n| n.as_str() == "KHR_draco_mesh_compression")
+    {
+        return Err(SceneError::Draco {
+            supported: SUPPORTED_EXTENSIONS.join(", "),
+        });
+    }
     if !required.is_empty() {
         let names: Vec<&str> = required.iter().map(|n| n.as_str()).collect();
         return Err(SceneError::UnsupportedExtensions {
@@ -252,6 +260,9 @@ fn percent_decode(text: &str) -> Vec<u8> {
 impl Loader<'_> {
     /// The bytes of buffer view `index`, range-checked against its buffer.
     pub(super) fn view_bytes(&self, view: &gltf::buffer::View) -> Result<&[u8], String> {
+        if let Some(Some(decoded)) = self.decoded_views.get(view.index()) {
+            return Ok(decoded);
+        }
         let buffer = self
             .buffers
             .get(view.buffer().index())

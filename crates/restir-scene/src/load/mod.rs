@@ -25,6 +25,7 @@
 mod accessors;
 mod container;
 mod materials;
+mod meshopt;
 mod nodes;
 mod primitives;
 mod tangents;
@@ -47,9 +48,11 @@ use crate::scene::{Camera, Material, PunctualLight, Scene, Texture, Triangle};
 /// (its data is ignored); one in `extensionsRequired` fails the load
 /// ([`SceneError::UnsupportedExtensions`]).
 pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "EXT_meshopt_compression",
     "KHR_lights_punctual",
     "KHR_materials_emissive_strength",
     "KHR_materials_specular",
+    "KHR_mesh_quantization",
     "KHR_texture_transform",
 ];
 
@@ -145,11 +148,14 @@ pub fn load_slice_timed(
     let document = gltf::Document::from_json_without_validation(root);
     lap(&mut times.parse);
     let buffers = load_buffers(&document, &usage, base_dir, blob)?;
+    let decoded_views =
+        meshopt::decode_views(document.as_json(), |v| usage.buffer_view(v), &buffers)?;
     lap(&mut times.buffers);
     let mut loader = Loader {
         doc: &document,
         usage: &usage,
         buffers: &buffers,
+        decoded_views: &decoded_views,
         base: base_dir,
         triangles: Vec::new(),
         materials: Vec::new(),
@@ -228,6 +234,9 @@ struct Loader<'a> {
     /// What the scene uses: the only objects the loader reads.
     usage: &'a Usage,
     buffers: &'a [Cow<'a, [u8]>],
+    /// The decoded bytes of EXT_meshopt_compression views (by view index), which replace the
+    /// views' own bytes.
+    decoded_views: &'a [Option<Vec<u8>>],
     base: Option<&'a Path>,
     triangles: Vec<Triangle>,
     materials: Vec<Material>,

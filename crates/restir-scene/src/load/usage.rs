@@ -229,7 +229,10 @@ impl Usage {
             .zip(&u.buffer_views)
             .filter(|(_, &x)| x)
         {
-            mark(&mut u.buffers, view.buffer.value());
+            // A meshopt-compressed view reads its compressed bytes, never its own (fallback)
+            // buffer.
+            let buffer = super::meshopt::source_buffer(view).unwrap_or(view.buffer.value());
+            mark(&mut u.buffers, buffer);
         }
         u.roots = roots;
         u
@@ -237,6 +240,10 @@ impl Usage {
 
     pub fn buffer(&self, index: usize) -> bool {
         self.buffers.get(index).copied().unwrap_or(false)
+    }
+
+    pub fn buffer_view(&self, index: usize) -> bool {
+        self.buffer_views.get(index).copied().unwrap_or(false)
     }
 
     pub fn material(&self, index: usize) -> bool {

@@ -4,6 +4,7 @@
 
 #![allow(dead_code)] // each test binary uses a different subset
 
+pub mod gltfpack;
 pub mod randomized;
 
 use std::path::{Path, PathBuf};
