@@ -328,3 +328,173 @@ fn quantized_and_compressed_files_match_their_sources_within_the_quantization_st
         }
     }
 }
+
+/// `glb` with its JSON chunk edited by `f` (the binary chunk kept).
+fn edit_glb(glb: &[u8], f: impl FnOnce(&mut serde_json::Value)) -> Vec<u8> {
+    let json_len = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
+    let mut json: serde_json::Value = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
+    f(&mut json);
+    let mut text = serde_json::to_vec(&json).unwrap();
+    while text.len() % 4 != 0 {
+        text.push(b' ');
+    }
+    let rest = &glb[20 + json_len..];
+    let mut out = b"glTF".to_vec();
+    out.extend(2u32.to_le_bytes());
+    out.extend(((12 + 8 + text.len() + rest.len()) as u32).to_le_bytes());
+    out.extend((text.len() as u32).to_le_bytes());
+    out.extend(b"JSON");
+    out.extend(text);
+    out.extend(rest);
+    out
+}
+
+/// Malformed EXT_meshopt_compression views: each a clear error naming the view and the
+/// extension (what is wrong in it), never a panic or an abort in the decoder.
+#[test]
+fn malformed_meshopt_views_are_clear_errors() {
+    let dir = TempDir::new();
+    let root = common::gltfpack::repo_root();
+    let source = root.join("assets/sphere-grid.gltf");
+    let glb = std::fs::read(pack(&source, dir.path(), "sg", &["-cc"])).unwrap();
+    restir_scene::load_slice(&glb, None).expect("the unedited file loads");
+    let json = glb_json(&dir.path().join("sg.glb"));
+    let views = json["bufferViews"].as_array().unwrap();
+    let find = |mode: &str, filter: Option<&str>| {
+        views
+            .iter()
+            .position(|v| {
+                let e = &v["extensions"]["EXT_meshopt_compression"];
+                e["mode"] == mode && e["filter"].as_str() == filter
+            })
+            .unwrap_or_else(|| panic!("gltfpack wrote no {mode} {filter:?} view"))
+    };
+    let attributes = find("ATTRIBUTES", None);
+    let octahedral = find("ATTRIBUTES", Some("OCTAHEDRAL"));
+    let triangles = find("TRIANGLES", None);
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let ext = |view: usize, field: &'static str, value: serde_json::Value| -> Edit {
+        Box::new(move |j| {
+            j["bufferViews"][view]["extensions"]["EXT_meshopt_compression"][field] = value.clone()
+        })
+    };
+    let get = |view: usize, field: &str| {
+        views[view]["extensions"]["EXT_meshopt_compression"][field]
+            .as_u64()
+            .unwrap()
+    };
+    let cases: Vec<(&str, usize, Edit, &str)> = vec![
+        (
+            "truncated vertex stream",
+            attributes,
+            ext(
+                attributes,
+                "byteLength",
+                (get(attributes, "byteLength") / 2).into(),
+            ),
+            "truncated or corrupt",
+        ),
+        (
+            "truncated index stream",
+            triangles,
+            ext(
+                triangles,
+                "byteLength",
+                (get(triangles, "byteLength") / 2).into(),
+            ),
+            "truncated or corrupt",
+        ),
+        (
+            "more vertices than the view holds",
+            attributes,
+            ext(attributes, "count", (get(attributes, "count") + 1).into()),
+            "do not fit in the view's byteLength",
+        ),
+        (
+            "fewer indices than encoded",
+            triangles,
+            ext(triangles, "count", (get(triangles, "count") - 3).into()),
+            "truncated or corrupt",
+        ),
+        (
+            "TRIANGLES count not a multiple of 3",
+            triangles,
+            ext(triangles, "count", (get(triangles, "count") - 1).into()),
+            "not a multiple of 3",
+        ),
+        (
+            "unknown filter",
+            octahedral,
+            ext(octahedral, "filter", "WAVELET".into()),
+            "malformed",
+        ),
+        (
+            "unknown mode",
+            attributes,
+            ext(attributes, "mode", "STRIPS".into()),
+            "malformed",
+        ),
+        (
+            "OCTAHEDRAL on a 12-byte stride",
+            octahedral,
+            Box::new(move |j| {
+                let e = &mut j["bufferViews"][octahedral]["extensions"]["EXT_meshopt_compression"];
+                e["byteStride"] = 12.into();
+                e["count"] = 1.into();
+            }),
+            "OCTAHEDRAL needs byteStride 4 or 8",
+        ),
+        (
+            "a filter on an index stream",
+            triangles,
+            ext(triangles, "filter", "EXPONENTIAL".into()),
+            "only valid with mode ATTRIBUTES",
+        ),
+        (
+            "stride not a multiple of 4",
+            attributes,
+            ext(attributes, "byteStride", 6.into()),
+            "must be a multiple of 4",
+        ),
+        (
+            "3-byte indices",
+            triangles,
+            ext(triangles, "byteStride", 3.into()),
+            "must be 2 or 4",
+        ),
+        (
+            "compressed bytes outside their buffer",
+            attributes,
+            ext(attributes, "byteOffset", 1_000_000_000u64.into()),
+            "lie outside buffer",
+        ),
+        (
+            "a missing buffer",
+            attributes,
+            ext(attributes, "buffer", 7.into()),
+            "buffer 7, which does not exist",
+        ),
+        (
+            "a huge count",
+            attributes,
+            ext(attributes, "count", (1u64 << 40).into()),
+            "more than restir decodes",
+        ),
+    ];
+    for (what, view, edit, expected) in cases {
+        let bytes = edit_glb(&glb, edit);
+        let result = std::panic::catch_unwind(|| restir_scene::load_slice(&bytes, None));
+        let Ok(result) = result else {
+            panic!("{what}: the loader panicked");
+        };
+        let e = result
+            .err()
+            .unwrap_or_else(|| panic!("{what}: the file loaded"));
+        let msg = e.to_string();
+        assert!(
+            msg.contains(&format!("buffer view {view} (EXT_meshopt_compression)"))
+                && msg.contains(expected),
+            "{what}: {msg}"
+        );
+    }
+}

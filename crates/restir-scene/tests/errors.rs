@@ -244,8 +244,31 @@ fn undecodable_texture_names_the_image() {
 /// return (Ok or Err), never panic.
 #[test]
 fn corrupt_glb_never_panics() {
-    let glb = common::rich_scene().to_glb();
-    assert!(load_slice(&glb, None).is_ok());
+    sweep(&common::rich_scene().to_glb(), 200);
+}
+
+/// The same sweep on meshoptimizer-compressed, quantized GLBs written by gltfpack (`-cc`):
+/// corrupt compressed streams, counts and extension objects are errors or garbage that the
+/// loader's checks catch, never a panic (nor an abort in the C++ decoders).
+#[test]
+fn corrupt_meshopt_glb_never_panics() {
+    let dir = common::TempDir::new();
+    let root = common::gltfpack::repo_root();
+    let cornell = root.join("assets/cornell-box.gltf");
+    sweep(
+        &std::fs::read(common::gltfpack::pack(&cornell, dir.path(), "cb", &["-cc"])).unwrap(),
+        200,
+    );
+    // Normals (OCTAHEDRAL filter) and 16-bit indices: random damage only, it is larger.
+    let spheres = root.join("assets/sphere-grid.gltf");
+    let glb = std::fs::read(common::gltfpack::pack(&spheres, dir.path(), "sg", &["-cc"])).unwrap();
+    random_damage(&glb, 300);
+}
+
+/// Loads every truncation of `glb`, four single-byte changes at every byte and `seeds`
+/// multi-byte corruptions: none may panic, and enough must fail.
+fn sweep(glb: &[u8], seeds: u32) {
+    assert!(load_slice(glb, None).is_ok());
     let mut panics = Vec::new();
     let mut errors = 0usize;
     let mut try_load =
@@ -260,15 +283,15 @@ fn corrupt_glb_never_panics() {
     let mut rng = restir_math::Pcg32::new(99);
     for at in 0..glb.len() {
         for value in [0x00, 0xff, (glb[at] ^ 0x80), rng.next_u32() as u8] {
-            let mut bytes = glb.clone();
+            let mut bytes = glb.to_vec();
             bytes[at] = value;
             try_load(&bytes, format!("byte {at} set to {value:#04x}"));
         }
     }
     // Multi-byte garbage in the binary chunk (NaN floats, huge indices).
-    for seed in 0..200u32 {
+    for seed in 0..seeds {
         let mut rng = restir_math::Pcg32::new(seed);
-        let mut bytes = glb.clone();
+        let mut bytes = glb.to_vec();
         for _ in 0..8 {
             let at = (rng.next_u32() as usize) % bytes.len();
             bytes[at] = rng.next_u32() as u8;
@@ -290,6 +313,28 @@ fn corrupt_glb_never_panics() {
     eprintln!(
         "{} bytes, {errors} of {} loads were errors",
         glb.len(),
-        glb.len() * 5 + 200
+        glb.len() * 5 + seeds as usize
     );
+}
+
+/// `seeds` loads of `glb` with 8 random bytes changed and as many truncated at random: none
+/// may panic.
+fn random_damage(glb: &[u8], seeds: u32) {
+    assert!(load_slice(glb, None).is_ok());
+    let mut panics = Vec::new();
+    for seed in 0..seeds {
+        let mut rng = restir_math::Pcg32::new(seed);
+        let mut bytes = glb.to_vec();
+        for _ in 0..8 {
+            let at = (rng.next_u32() as usize) % bytes.len();
+            bytes[at] = rng.next_u32() as u8;
+        }
+        let cut = (rng.next_u32() as usize) % glb.len();
+        for (what, b) in [("corrupted", &bytes[..]), ("truncated", &glb[..cut])] {
+            if std::panic::catch_unwind(|| load_slice(b, None)).is_err() {
+                panics.push(format!("{what}, seed {seed}"));
+            }
+        }
+    }
+    assert!(panics.is_empty(), "loads panicked: {panics:?}");
 }

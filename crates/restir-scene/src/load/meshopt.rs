@@ -120,6 +120,49 @@ fn decode_view(
             )
         })?;
     let (stride, count) = (ext.byte_stride, ext.count);
+    if ext.filter != Filter::None && ext.mode != Mode::Attributes {
+        return Err(format!(
+            "filter {:?} is only valid with mode ATTRIBUTES, not {:?}",
+            ext.filter, ext.mode
+        ));
+    }
+    match ext.mode {
+        Mode::Attributes => {
+            if stride == 0 || stride > 256 || stride % 4 != 0 {
+                return Err(format!(
+                    "byteStride {stride} in mode ATTRIBUTES must be a multiple of 4 from 4 to \
+                 256"
+                ));
+            }
+            match (ext.filter, stride) {
+                (Filter::Octahedral, 4 | 8) | (Filter::Quaternion, 8) => {}
+                (Filter::Octahedral, _) => {
+                    return Err(format!(
+                        "filter OCTAHEDRAL needs byteStride 4 or 8, not {stride}"
+                    ))
+                }
+                (Filter::Quaternion, _) => {
+                    return Err(format!(
+                        "filter QUATERNION needs byteStride 8, not {stride}"
+                    ))
+                }
+                _ => {}
+            }
+        }
+        Mode::Triangles | Mode::Indices => {
+            if stride != 2 && stride != 4 {
+                return Err(format!(
+                    "byteStride {stride} in mode {:?} must be 2 or 4",
+                    ext.mode
+                ));
+            }
+            if ext.mode == Mode::Triangles && count % 3 != 0 {
+                return Err(format!(
+                    "count {count} in mode TRIANGLES is not a multiple of 3"
+                ));
+            }
+        }
+    }
     let size = stride
         .checked_mul(count)
         .filter(|&s| s <= MAX_DECODED_BYTES)
@@ -138,36 +181,9 @@ fn decode_view(
             "its byteLength {view_length} is more than restir decodes in one view"
         ));
     }
-    if ext.filter != Filter::None && ext.mode != Mode::Attributes {
-        return Err(format!(
-            "filter {:?} is only valid with mode ATTRIBUTES, not {:?}",
-            ext.filter, ext.mode
-        ));
-    }
     let decoded = match ext.mode {
-        Mode::Attributes => {
-            if stride == 0 || stride > 256 || stride % 4 != 0 {
-                return Err(format!(
-                    "byteStride {stride} in mode ATTRIBUTES must be a multiple of 4 from 4 to \
-                     256"
-                ));
-            }
-            attributes(encoded, count, stride, ext.filter)?
-        }
-        Mode::Triangles | Mode::Indices => {
-            if stride != 2 && stride != 4 {
-                return Err(format!(
-                    "byteStride {stride} in mode {:?} must be 2 or 4",
-                    ext.mode
-                ));
-            }
-            if ext.mode == Mode::Triangles && count % 3 != 0 {
-                return Err(format!(
-                    "count {count} in mode TRIANGLES is not a multiple of 3"
-                ));
-            }
-            indices(encoded, count, stride, ext.mode)?
-        }
+        Mode::Attributes => attributes(encoded, count, stride, ext.filter)?,
+        Mode::Triangles | Mode::Indices => indices(encoded, count, stride, ext.mode)?,
     };
     let mut bytes = decoded;
     bytes.resize(view_length, 0);
