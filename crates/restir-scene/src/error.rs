@@ -108,7 +108,10 @@ pub enum SceneError {
         vertex_count: usize,
     },
 
-    #[error("image {index}{name} cannot be decoded: {reason}. restir reads PNG and JPEG textures")]
+    #[error(
+        "image {index}{name} cannot be decoded: {reason}. restir reads PNG, JPEG and KTX2 \
+         (RGBA8, uncompressed or Zstd) textures"
+    )]
     Image {
         index: usize,
         /// ` "name"` or empty.

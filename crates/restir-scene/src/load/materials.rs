@@ -14,9 +14,12 @@ use crate::scene::{AlphaMode, Material, Texture, TextureRef, TextureTransform};
 type TransformJson = json::extensions::texture::TextureTransform;
 
 impl Loader<'_> {
-    /// Decodes glTF image `index` (once) and returns its index in `Scene::textures`.
-    fn texture_for_image(&mut self, index: usize) -> Result<u32, SceneError> {
-        if let Some(&texture) = self.image_textures.get(&index) {
+    /// Decodes glTF image `index` (once) and returns its index in `Scene::textures`. `srgb`:
+    /// the slot takes sRGB-encoded texels (base colour, emissive); a KTX2 image in the other
+    /// transfer function is converted (PNG and JPEG are taken as they are, as glTF says).
+    fn texture_for_image(&mut self, index: usize, srgb: bool) -> Result<u32, SceneError> {
+        let key = (index, srgb && self.ktx2_images.contains(&index));
+        if let Some(&texture) = self.image_textures.get(&key) {
             return Ok(texture);
         }
         let image = self.doc.as_json().images.get(index);
@@ -45,6 +48,19 @@ impl Loader<'_> {
             ),
             (None, None) => return Err(fail("it has neither a uri nor a bufferView".into())),
         };
+        if super::basisu::is_ktx2(&bytes) {
+            let (width, height, texels) =
+                super::basisu::decode(&bytes, srgb).map_err(|e| fail(e.to_string()))?;
+            let texture = self.textures.len() as u32;
+            self.textures.push(Texture {
+                width,
+                height,
+                texels,
+            });
+            self.ktx2_images.insert(index);
+            self.image_textures.insert((index, srgb), texture);
+            return Ok(texture);
+        }
         let mime = image.mime_type.as_ref().map(|m| m.0.as_str()).or_else(|| {
             image
                 .uri
@@ -68,7 +84,7 @@ impl Loader<'_> {
             height,
             texels,
         });
-        self.image_textures.insert(index, texture);
+        self.image_textures.insert((index, false), texture);
         Ok(texture)
     }
 
@@ -117,11 +133,44 @@ impl Loader<'_> {
                 }
             }
         };
+        let srgb = matches!(slot, "baseColorTexture" | "emissiveTexture");
         Ok(TextureRef {
-            texture: self.texture_for_image(texture.source().index())?,
+            texture: self.texture_of(texture, srgb, material, slot)?,
             tex_coord,
             transform,
         })
+    }
+
+    /// The decoded image of `texture`: its KHR_texture_basisu (KTX2) source when it has one
+    /// that restir decodes, else its `source` (a PNG/JPEG fallback, with a warning when a
+    /// KTX2 source was passed over).
+    fn texture_of(
+        &mut self,
+        texture: &gltf::Texture,
+        srgb: bool,
+        material: &str,
+        slot: &str,
+    ) -> Result<u32, SceneError> {
+        let source = texture.source().index();
+        let ktx2 = self
+            .doc
+            .as_json()
+            .textures
+            .get(texture.index())
+            .and_then(super::basisu::basisu_source);
+        match ktx2 {
+            Some(k) if k != source => match self.texture_for_image(k, srgb) {
+                Ok(t) => Ok(t),
+                Err(e) => {
+                    self.warnings.push(format!(
+                        "{material}: {slot}'s KHR_texture_basisu image is not used ({e}); its \
+                         fallback image {source} is"
+                    ));
+                    self.texture_for_image(source, srgb)
+                }
+            },
+            _ => self.texture_for_image(source, srgb),
+        }
     }
 
     /// [`Loader::texture_ref`] of a textureInfo (base colour, metallic-roughness, emissive).

@@ -23,6 +23,7 @@
 //! or image.
 
 mod accessors;
+mod basisu;
 mod container;
 mod materials;
 mod meshopt;
@@ -32,7 +33,7 @@ mod tangents;
 mod usage;
 
 use std::borrow::Cow;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -53,6 +54,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_emissive_strength",
     "KHR_materials_specular",
     "KHR_mesh_quantization",
+    "KHR_texture_basisu",
     "KHR_texture_transform",
 ];
 
@@ -138,8 +140,9 @@ pub fn load_slice_timed(
     } else {
         (bytes, None)
     };
-    let root: json::Root =
+    let mut root: json::Root =
         json::deserialize::from_slice(json_bytes).map_err(|e| SceneError::Json(e.to_string()))?;
+    basisu::adopt_sources(&mut root);
     let mut warnings = check_extensions(&root)?;
     // Only what the scene uses is validated strictly (usage.rs); the loader below follows
     // references between used objects only.
@@ -161,6 +164,7 @@ pub fn load_slice_timed(
         materials: Vec::new(),
         textures: Vec::new(),
         image_textures: HashMap::new(),
+        ktx2_images: HashSet::new(),
         punctual_lights: Vec::new(),
         warnings: Vec::new(),
         default_material: None,
@@ -241,8 +245,11 @@ struct Loader<'a> {
     triangles: Vec<Triangle>,
     materials: Vec<Material>,
     textures: Vec<Texture>,
-    /// glTF image index -> index into `textures` (an image used twice is decoded once).
-    image_textures: HashMap<usize, u32>,
+    /// (glTF image index, decoded as sRGB) -> index into `textures` (an image used twice is
+    /// decoded once; a KTX2 image used both as colour and as data, once for each).
+    image_textures: HashMap<(usize, bool), u32>,
+    /// The images that are KTX2 files.
+    ktx2_images: HashSet<usize>,
     punctual_lights: Vec<PunctualLight>,
     warnings: Vec<String>,
     /// Index of the appended `Material::default()`, once a primitive without material needs it.

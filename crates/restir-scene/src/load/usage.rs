@@ -204,6 +204,9 @@ impl Usage {
         }
         for (texture, _) in root.textures.iter().zip(&u.textures).filter(|(_, &x)| x) {
             mark(&mut u.images, texture.source.value());
+            if let Some(ktx2) = super::basisu::basisu_source(texture) {
+                mark(&mut u.images, ktx2);
+            }
         }
         for (accessor, _) in root.accessors.iter().zip(&u.accessors).filter(|(_, &x)| x) {
             let sparse = accessor.sparse.as_ref();

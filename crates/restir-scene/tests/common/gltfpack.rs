@@ -5,9 +5,14 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The repository's root (two levels above this crate).
+/// The repository's root (the folder above the test's crate that holds assets/; this file
+/// is shared by the scene crate's tests and the workspace root's).
 pub fn repo_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .find(|p| p.join("assets/cornell-box.gltf").exists())
+        .expect("the repository's assets/ folder")
+        .to_path_buf()
 }
 
 /// The bundled scenes and sample models the compression tests pack, by name.
