@@ -17,6 +17,7 @@
 mod common;
 
 #[path = "../crates/restir-scene/tests/common/gltfpack.rs"]
+#[allow(dead_code)] // the scene tests list of sources is not used here
 mod gltfpack;
 
 use glam::Vec3;

@@ -498,3 +498,116 @@ fn malformed_meshopt_views_are_clear_errors() {
         );
     }
 }
+
+/// No Draco decoder is in: a file that requires KHR_draco_mesh_compression is an error that
+/// names it and gives the commands that convert it; one that only uses it (uncompressed
+/// fallback data beside) loads, with the usual warning.
+#[test]
+fn draco_is_an_error_that_says_how_to_convert() {
+    let mut b = restir_scene::generate::GltfBuilder::new();
+    let m = b.material(&restir_scene::generate::MaterialDesc::diffuse(
+        "white",
+        Vec3::ONE,
+    ));
+    let positions = [Vec3::ZERO, Vec3::X, Vec3::Y];
+    let mesh = b.mesh_with(
+        None,
+        &[restir_scene::generate::PrimitiveDesc::triangles(
+            &positions,
+            &[0, 1, 2],
+            m,
+        )],
+    );
+    b.node(None, Some(mesh), glam::Mat4::IDENTITY);
+    let mut json: serde_json::Value = serde_json::from_str(&b.to_gltf_embedded()).unwrap();
+    json["extensionsUsed"] = serde_json::json!(["KHR_draco_mesh_compression"]);
+    let scene = restir_scene::load_slice(&serde_json::to_vec(&json).unwrap(), None).unwrap();
+    assert!(
+        scene
+            .warnings
+            .iter()
+            .any(|w| w.contains("KHR_draco_mesh_compression is not supported")),
+        "{:?}",
+        scene.warnings
+    );
+    json["extensionsRequired"] = serde_json::json!(["KHR_draco_mesh_compression"]);
+    let msg = restir_scene::load_slice(&serde_json::to_vec(&json).unwrap(), None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("requires KHR_draco_mesh_compression")
+            && msg.contains("gltfpack -i in.glb -o out.glb -noq")
+            && msg.contains("gltf-transform copy in.glb out.glb"),
+        "{msg}"
+    );
+}
+
+/// The EXPONENTIAL filter (float positions) and mode INDICES (an index sequence), which
+/// gltfpack 0.18 does not write for meshes: a file made with meshoptimizer's own encoders
+/// (the `meshopt` crate), loaded back within the filter's 16-bit mantissa.
+#[test]
+fn exponential_filter_and_index_sequences_decode() {
+    use base64::Engine as _;
+    let mut rng = restir_math::Pcg32::new(5);
+    let n = 63;
+    let mut r = || rng.next_f32() * 200.0 - 100.0;
+    let positions: Vec<[f32; 3]> = (0..n).map(|_| [r(), r() * 0.01, r() * 1e3]).collect();
+    let indices: Vec<u32> = (0..n as u32).collect();
+    let exp = meshopt::encode_filter_exp(&positions, 16, meshopt::EncodeExpMode::Separate);
+    let mut data = meshopt::encode_vertex_buffer(&exp).unwrap();
+    while data.len() % 4 != 0 {
+        data.push(0);
+    }
+    let vertex_bytes = data.len();
+    data.extend(meshopt::encode_index_sequence(&indices, n).unwrap());
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&data)
+    );
+    let meshopt = |offset: usize, length: usize, stride: usize, mode: &str, filter: &str| {
+        let mut e = serde_json::json!({"buffer": 0, "byteOffset": offset, "byteLength": length,
+            "byteStride": stride, "count": n, "mode": mode});
+        if !filter.is_empty() {
+            e["filter"] = filter.into();
+        }
+        serde_json::json!({ "EXT_meshopt_compression": e })
+    };
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["EXT_meshopt_compression"],
+        "extensionsRequired": ["EXT_meshopt_compression"],
+        "buffers": [
+            {"uri": uri, "byteLength": data.len()},
+            {"byteLength": n * 16, "extensions": {"EXT_meshopt_compression": {"fallback": true}}}
+        ],
+        "bufferViews": [
+            {"buffer": 1, "byteOffset": 0, "byteLength": n * 12, "byteStride": 12,
+             "extensions": meshopt(0, vertex_bytes, 12, "ATTRIBUTES", "EXPONENTIAL")},
+            {"buffer": 1, "byteOffset": n * 12, "byteLength": n * 4,
+             "extensions": meshopt(vertex_bytes, data.len() - vertex_bytes, 4, "INDICES", "")}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": n, "type": "VEC3",
+             "min": [-1e6, -1e6, -1e6], "max": [1e6, 1e6, 1e6]},
+            {"bufferView": 1, "componentType": 5125, "count": n, "type": "SCALAR"}
+        ],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "nodes": [{"mesh": 0}],
+        "scenes": [{"nodes": [0]}],
+        "scene": 0
+    });
+    let scene = restir_scene::load_slice(&serde_json::to_vec(&json).unwrap(), None).unwrap();
+    assert_eq!(scene.triangles.len(), n / 3);
+    for (k, t) in scene.triangles.iter().enumerate() {
+        for c in 0..3 {
+            let expected = Vec3::from(positions[3 * k + c]);
+            let d = (t.positions[c] - expected).abs();
+            let tolerance = expected.abs() * 2f32.powi(-15) + Vec3::splat(1e-30);
+            assert!(
+                d.cmple(tolerance).all(),
+                "triangle {k} corner {c}: {} vs {expected}",
+                t.positions[c]
+            );
+        }
+    }
+}

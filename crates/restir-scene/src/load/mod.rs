@@ -11,6 +11,9 @@
 //!   KHR_materials_specular, alpha modes, base-colour, metallic-roughness, normal and
 //!   emissive textures decoded to RGBA8 with KHR_texture_transform, KHR_lights_punctual
 //!   lights, the first perspective camera.
+//! - compressed files: KHR_mesh_quantization (any component type, normalized or not, read as
+//!   f32), EXT_meshopt_compression (meshopt.rs: views decoded before any accessor is read)
+//!   and KHR_texture_basisu (basisu.rs: KTX2 images, RGBA8, uncompressed or Zstd).
 //!
 //! The gltf crate parses the JSON; this module checks what the default scene uses (usage.rs:
 //! an invalid object the scene does not use is a warning, not an error, as in glTF viewers),
