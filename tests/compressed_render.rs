@@ -121,7 +121,7 @@ fn radiance_mismatches(a: &RenderOutput, b: &RenderOutput, relative: f32) -> usi
                 let (x, y) = (a.mean[i][c], b.mean[i][c]);
                 let se = (a.variance[i][c] / na + b.variance[i][c] / nb).sqrt();
                 let tolerance = 5.0 * se + relative * x.abs().max(y.abs()) + 1e-6;
-                !((x - y).abs() <= tolerance)
+                (x - y).abs() > tolerance || !(x - y).is_finite()
             })
         })
         .count()

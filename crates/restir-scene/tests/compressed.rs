@@ -335,7 +335,7 @@ fn edit_glb(glb: &[u8], f: impl FnOnce(&mut serde_json::Value)) -> Vec<u8> {
     let mut json: serde_json::Value = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
     f(&mut json);
     let mut text = serde_json::to_vec(&json).unwrap();
-    while text.len() % 4 != 0 {
+    while !text.len().is_multiple_of(4) {
         text.push(b' ');
     }
     let rest = &glb[20 + json_len..];
@@ -555,7 +555,7 @@ fn exponential_filter_and_index_sequences_decode() {
     let indices: Vec<u32> = (0..n as u32).collect();
     let exp = meshopt::encode_filter_exp(&positions, 16, meshopt::EncodeExpMode::Separate);
     let mut data = meshopt::encode_vertex_buffer(&exp).unwrap();
-    while data.len() % 4 != 0 {
+    while !data.len().is_multiple_of(4) {
         data.push(0);
     }
     let vertex_bytes = data.len();

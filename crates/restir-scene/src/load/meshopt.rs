@@ -128,7 +128,7 @@ fn decode_view(
     }
     match ext.mode {
         Mode::Attributes => {
-            if stride == 0 || stride > 256 || stride % 4 != 0 {
+            if stride == 0 || stride > 256 || !stride.is_multiple_of(4) {
                 return Err(format!(
                     "byteStride {stride} in mode ATTRIBUTES must be a multiple of 4 from 4 to \
                  256"
@@ -156,7 +156,7 @@ fn decode_view(
                     ext.mode
                 ));
             }
-            if ext.mode == Mode::Triangles && count % 3 != 0 {
+            if ext.mode == Mode::Triangles && !count.is_multiple_of(3) {
                 return Err(format!(
                     "count {count} in mode TRIANGLES is not a multiple of 3"
                 ));
@@ -228,23 +228,14 @@ fn attributes(
     }
     match filter {
         Filter::None => {}
-        Filter::Octahedral => match stride {
-            4 => meshopt::decode_filter_oct::<i8>(bytemuck::cast_slice_mut(&mut words)),
-            8 => meshopt::decode_filter_oct::<i16>(bytemuck::cast_slice_mut(&mut words)),
-            _ => {
-                return Err(format!(
-                    "filter OCTAHEDRAL needs byteStride 4 or 8, not {stride}"
-                ))
-            }
-        },
-        Filter::Quaternion => match stride {
-            8 => meshopt::decode_filter_quat(bytemuck::cast_slice_mut(&mut words)),
-            _ => {
-                return Err(format!(
-                    "filter QUATERNION needs byteStride 8, not {stride}"
-                ))
-            }
-        },
+        // The caller checked the strides the filters need.
+        Filter::Octahedral if stride == 4 => {
+            meshopt::decode_filter_oct::<i8>(bytemuck::cast_slice_mut(&mut words))
+        }
+        Filter::Octahedral => {
+            meshopt::decode_filter_oct::<i16>(bytemuck::cast_slice_mut(&mut words))
+        }
+        Filter::Quaternion => meshopt::decode_filter_quat(bytemuck::cast_slice_mut(&mut words)),
         // Each 32-bit word is decoded on its own, whatever the stride.
         Filter::Exponential => {
             meshopt::decode_filter_exp::<1>(bytemuck::cast_slice_mut(&mut words))
