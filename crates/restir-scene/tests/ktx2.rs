@@ -16,13 +16,10 @@ use serde_json::{json, Value};
 const W: u32 = 5;
 const H: u32 = 3;
 
-/// A gradient with every channel different, alpha included.
-fn texels(seed: u8) -> Vec<[u8; 4]> {
+/// A gradient with every channel different, alpha included (channels wrap around 256).
+fn texels(seed: u32) -> Vec<[u8; 4]> {
     (0..W * H)
-        .map(|i| {
-            let i = i as u8;
-            [i * 17 + seed, 250 - i * 13, i * 7 + 3 * seed, 255 - i]
-        })
+        .map(|i| [i * 17 + seed, 250 - i * 13, i * 7 + 3 * seed, 255 - i].map(|c| c as u8))
         .collect()
 }
 

@@ -26,7 +26,9 @@ use crate::error::SceneError;
 /// the meshes' materials and the POSITION, NORMAL, TEXCOORD_0, TEXCOORD_1 and index
 /// accessors, and TANGENT where the primitive's material has a normal texture; the
 /// base-colour, metallic-roughness, normal and emissive textures of those materials and their
-/// images; the buffer views and buffers all of these read. Not used: animations, skins,
+/// images (a texture's KHR_texture_basisu image too); the buffer views and buffers all of
+/// these read (for an EXT_meshopt_compression view, the buffer of its compressed bytes, not
+/// its own fallback buffer). Not used: animations, skins,
 /// samplers' objects (restir always wraps with REPEAT), other attributes, morph targets,
 /// occlusion textures.
 #[derive(Debug)]
