@@ -12,6 +12,9 @@
 //!   emissive textures decoded to RGBA8 with KHR_texture_transform, KHR_lights_punctual
 //!   lights, the first perspective camera and the first animation that moves it
 //!   (animations.rs).
+//! - compressed files: KHR_mesh_quantization (any component type, normalized or not, read as
+//!   f32), EXT_meshopt_compression (meshopt.rs: views decoded before any accessor is read)
+//!   and KHR_texture_basisu (basisu.rs: KTX2 images, RGBA8, uncompressed or Zstd).
 //!
 //! The gltf crate parses the JSON; this module checks what the default scene uses (usage.rs:
 //! an invalid object the scene does not use is a warning, not an error, as in glTF viewers),
@@ -25,15 +28,17 @@
 
 mod accessors;
 mod animations;
+mod basisu;
 mod container;
 mod materials;
+mod meshopt;
 mod nodes;
 mod primitives;
 mod tangents;
 mod usage;
 
 use std::borrow::Cow;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -50,9 +55,12 @@ use crate::scene::{Camera, Material, PunctualLight, Scene, Texture, Triangle};
 /// (its data is ignored); one in `extensionsRequired` fails the load
 /// ([`SceneError::UnsupportedExtensions`]).
 pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "EXT_meshopt_compression",
     "KHR_lights_punctual",
     "KHR_materials_emissive_strength",
     "KHR_materials_specular",
+    "KHR_mesh_quantization",
+    "KHR_texture_basisu",
     "KHR_texture_transform",
 ];
 
@@ -138,8 +146,9 @@ pub fn load_slice_timed(
     } else {
         (bytes, None)
     };
-    let root: json::Root =
+    let mut root: json::Root =
         json::deserialize::from_slice(json_bytes).map_err(|e| SceneError::Json(e.to_string()))?;
+    basisu::adopt_sources(&mut root);
     let mut warnings = check_extensions(&root)?;
     // Only what the scene uses is validated strictly (usage.rs); the loader below follows
     // references between used objects only.
@@ -148,16 +157,20 @@ pub fn load_slice_timed(
     let document = gltf::Document::from_json_without_validation(root);
     lap(&mut times.parse);
     let buffers = load_buffers(&document, &usage, base_dir, blob)?;
+    let decoded_views =
+        meshopt::decode_views(document.as_json(), |v| usage.buffer_view(v), &buffers)?;
     lap(&mut times.buffers);
     let mut loader = Loader {
         doc: &document,
         usage: &usage,
         buffers: &buffers,
+        decoded_views: &decoded_views,
         base: base_dir,
         triangles: Vec::new(),
         materials: Vec::new(),
         textures: Vec::new(),
         image_textures: HashMap::new(),
+        ktx2_images: HashSet::new(),
         punctual_lights: Vec::new(),
         warnings: Vec::new(),
         default_material: None,
@@ -237,12 +250,18 @@ struct Loader<'a> {
     /// What the scene uses: the only objects the loader reads.
     usage: &'a Usage,
     buffers: &'a [Cow<'a, [u8]>],
+    /// The decoded bytes of EXT_meshopt_compression views (by view index), which replace the
+    /// views' own bytes.
+    decoded_views: &'a [Option<Vec<u8>>],
     base: Option<&'a Path>,
     triangles: Vec<Triangle>,
     materials: Vec<Material>,
     textures: Vec<Texture>,
-    /// glTF image index -> index into `textures` (an image used twice is decoded once).
-    image_textures: HashMap<usize, u32>,
+    /// (glTF image index, decoded as sRGB) -> index into `textures` (an image used twice is
+    /// decoded once; a KTX2 image used both as colour and as data, once for each).
+    image_textures: HashMap<(usize, bool), u32>,
+    /// The images that are KTX2 files.
+    ktx2_images: HashSet<usize>,
     punctual_lights: Vec<PunctualLight>,
     warnings: Vec<String>,
     /// Index of the appended `Material::default()`, once a primitive without material needs it.

@@ -26,11 +26,12 @@ use crate::error::SceneError;
 /// the meshes' materials and the POSITION, NORMAL, TEXCOORD_0, TEXCOORD_1 and index
 /// accessors, and TANGENT where the primitive's material has a normal texture; the
 /// base-colour, metallic-roughness, normal and emissive textures of those materials and their
-/// images; the animations that move a camera's node or one of its ancestors (by
-/// translation, rotation or scale) and the input and output accessors of those channels'
-/// samplers; the buffer views and buffers all of these read. Not used: other animations,
-/// skins, samplers' objects (restir always wraps with REPEAT), other attributes, morph
-/// targets, occlusion textures.
+/// images (a texture's KHR_texture_basisu image too); the animations that move a camera's
+/// node or one of its ancestors (by translation, rotation or scale) and the input and output
+/// accessors of those channels' samplers; the buffer views and buffers all of these read (for
+/// an EXT_meshopt_compression view, the buffer of its compressed bytes, not its own fallback
+/// buffer). Not used: other animations, skins, samplers' objects (restir always wraps with
+/// REPEAT), other attributes, morph targets, occlusion textures.
 #[derive(Debug)]
 pub(super) struct Usage {
     /// The nodes the walk starts from, in order.
@@ -217,6 +218,9 @@ impl Usage {
         }
         for (texture, _) in root.textures.iter().zip(&u.textures).filter(|(_, &x)| x) {
             mark(&mut u.images, texture.source.value());
+            if let Some(ktx2) = super::basisu::basisu_source(texture) {
+                mark(&mut u.images, ktx2);
+            }
         }
         for (accessor, _) in root.accessors.iter().zip(&u.accessors).filter(|(_, &x)| x) {
             let sparse = accessor.sparse.as_ref();
@@ -242,7 +246,10 @@ impl Usage {
             .zip(&u.buffer_views)
             .filter(|(_, &x)| x)
         {
-            mark(&mut u.buffers, view.buffer.value());
+            // A meshopt-compressed view reads its compressed bytes, never its own (fallback)
+            // buffer.
+            let buffer = super::meshopt::source_buffer(view).unwrap_or(view.buffer.value());
+            mark(&mut u.buffers, buffer);
         }
         u.roots = roots;
         u
@@ -290,6 +297,10 @@ impl Usage {
 
     pub fn buffer(&self, index: usize) -> bool {
         self.buffers.get(index).copied().unwrap_or(false)
+    }
+
+    pub fn buffer_view(&self, index: usize) -> bool {
+        self.buffer_views.get(index).copied().unwrap_or(false)
     }
 
     pub fn material(&self, index: usize) -> bool {
