@@ -1,6 +1,7 @@
 //! `restir bench-equal-time` end to end at a tiny size: the bundled 400-light stage and a
-//! generated 1000-emitter city at 32 x 32, Mitsuba 3 `direct` at 16 spp (its render time the
-//! budget) against a 512-spp Mitsuba reference, `nee` at that time and a planted bad method,
+//! generated 1000-emitter city at 32 x 32, Mitsuba 3 `direct` at 128 spp (its render time the
+//! budget: enough for several nee iterations also where Mitsuba is fast, 6 ms for 16 spp on
+//! a CI machine) against a 4096-spp Mitsuba reference, `nee` at that time and a planted bad method,
 //! nee capped at 1 iteration. The table has a row per method (Mitsuba's first), a column per
 //! scene, the time and noise-floor rows; Mitsuba's relMSE is finite on both; on the stage the
 //! planted method ranks worse than nee and Mitsuba by a wide margin (not on the city, whose
@@ -46,9 +47,9 @@ fn the_bench_ranks_a_planted_bad_method_worse_and_caches_its_reference() {
             "--height",
             "32",
             "--mitsuba-spp",
-            "16",
+            "128",
             "--reference-spp",
-            "512",
+            "4096",
             "--reference-passes",
             "4",
             "--cache",
@@ -84,7 +85,7 @@ fn the_bench_ranks_a_planted_bad_method_worse_and_caches_its_reference() {
     assert_eq!(
         rows,
         [
-            "mitsuba-direct-16spp",
+            "mitsuba-direct-128spp",
             "nee",
             "one-iteration",
             "time T (s)",
@@ -112,7 +113,7 @@ fn the_bench_ranks_a_planted_bad_method_worse_and_caches_its_reference() {
     let stage = &report["scenes"][0];
     let rel = |i: usize| stage["methods"][i]["rel_mse"].as_f64().unwrap();
     let (mitsuba, nee, bad) = (rel(0), rel(1), rel(2));
-    // 1 sample per pixel against 16 or more: relMSE several times larger.
+    // 1 sample per pixel against 4 or more: relMSE several times larger.
     assert!(bad > 3.0 * nee && bad > 3.0 * mitsuba, "{stage}");
     // The reference's own noise is well below what it judges.
     let floor = stage["reference"]["noise_floor"].as_f64().unwrap();
