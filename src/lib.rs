@@ -24,3 +24,4 @@ pub mod output;
 pub mod plots;
 pub mod render;
 pub mod scene;
+pub mod tile_args;
