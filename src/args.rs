@@ -10,23 +10,16 @@ use clap::Args;
 use restir_gpu::{
     constants::{BvhLayout, MAX_NEIGHBORS},
     settings::DEFAULT_CANDIDATES,
-    BiasMode, LightSampler, Method, NeeStrategy, RenderSettings, RestirSettings, Shading,
+    BiasMode, LightSampler, Method, NeeStrategy, Region, RenderSettings, RestirSettings, Shading,
     Visibility,
 };
 
 pub use crate::or_auto::OrAuto;
-pub use crate::tile_args::{RegionArg, TileArg, TILE_INDEX_VARIABLES};
 
 /// Every restir default.
 fn restir_defaults() -> RestirSettings {
     RestirSettings::default()
 }
-
-/// restir's visibility with reuse across frames: measured best at equal time per frame on
-/// every scene of `restir bench-animation` (docs/MEASUREMENTS.md, "Animation").
-pub const FRAMES_VISIBILITY: Visibility = Visibility::Reuse;
-/// restir's shading with reuse across frames, measured with [`FRAMES_VISIBILITY`].
-pub const FRAMES_SHADING: Shading = Shading::Inputs;
 
 /// Every render default.
 fn render_defaults() -> RenderSettings {
@@ -189,11 +182,9 @@ pub struct EstimatorArgs {
     pub bias: BiasMode,
     /// Where visibility enters restir: reuse (a shadow ray per initial sample and V in every
     /// target and weight, the rays of --bias) or shade (no visibility in any target or
-    /// weight, no ray in the reuse, one shadow ray when shading the selected sample), or
-    /// auto: what measured best at equal time, reuse for frames that reuse the previous
-    /// frame's reservoirs (--frames with --temporal), else shade.
-    #[arg(long, default_value = "auto")]
-    pub visibility: OrAuto<Visibility>,
+    /// weight, no ray in the reuse, one shadow ray when shading the selected sample).
+    #[arg(long, default_value = restir_defaults().visibility.name())]
+    pub visibility: Visibility,
     #[arg(
         long,
         overrides_with = "no_reuse_iterations",
@@ -213,11 +204,10 @@ pub struct EstimatorArgs {
     pub no_reuse_iterations: bool,
     /// Shading of restir's final reservoirs: inputs (the last reuse pass's expected value over
     /// its selection, sum m_i W_i f V: no colour noise from picking one light, no extra rays)
-    /// or selected (f V W of the one selected sample), or auto: inputs for frames that reuse
-    /// the previous frame's reservoirs, else selected. The biased mode none always shades
+    /// or selected (f V W of the one selected sample). The biased mode none always shades
     /// the selected sample.
-    #[arg(long, default_value = "auto")]
-    pub shading: OrAuto<Shading>,
+    #[arg(long, default_value = restir_defaults().shading.name())]
+    pub shading: Shading,
     /// The halves of next-event estimation that nee takes (and the path tracer's vertices,
     /// with --max-depth above 1): light (the light sample alone, weight 1), bsdf (the BSDF
     /// sample alone, weight 1; punctual and directional lights, which no ray hits, go
@@ -237,32 +227,25 @@ pub struct EstimatorArgs {
 }
 
 impl EstimatorArgs {
-    /// restir with every parameter given (the defaults for the rest), whatever `--method`,
-    /// for frames that reuse the previous frame's reservoirs if `temporal`.
-    pub fn restir(&self, temporal: bool) -> RestirSettings {
+    /// restir with every parameter given (the defaults for the rest), whatever `--method`.
+    pub fn restir(&self) -> RestirSettings {
         let reuse_iterations = match (self.reuse_iterations, self.no_reuse_iterations) {
             (true, _) => true,
             (_, true) => false,
             _ => restir_defaults().reuse_iterations,
         };
-        let (visibility, shading) = if temporal {
-            (FRAMES_VISIBILITY, FRAMES_SHADING)
-        } else {
-            (restir_defaults().visibility, restir_defaults().shading)
-        };
         RestirSettings {
             bias: self.bias,
             reuse_iterations,
-            shading: self.shading.or(shading),
-            visibility: self.visibility.or(visibility),
+            shading: self.shading,
+            visibility: self.visibility,
             ..self.resampling.restir()
         }
     }
 
-    /// The method of `--method` with the parameters given (for frames that reuse the
-    /// previous frame's if `temporal`).
-    pub fn method(&self, temporal: bool) -> Method {
-        let restir = self.restir(temporal);
+    /// The method of `--method` with the parameters given.
+    pub fn method(&self) -> Method {
+        let restir = self.restir();
         match self.method {
             Method::Nee => Method::Nee,
             Method::Ris { .. } => Method::Ris {
@@ -274,18 +257,18 @@ impl EstimatorArgs {
 
     /// `base` with this estimator, validated. Every parameter is checked, also those the
     /// method does not use, so that a bad flag is an error whatever `--method`.
-    /// `auto` visibility and shading follow `base.temporal`.
     pub fn settings(&self, base: RenderSettings) -> Result<RenderSettings> {
-        let method = self.method(base.temporal);
         RenderSettings {
-            method: Method::Restir(self.restir(base.temporal)),
+            method: Method::Restir(self.restir()),
             ..base.clone()
         }
         .validate()?;
         let settings = RenderSettings {
-            light_sampler: self.light_sampler.or(LightSampler::best_for(&method)),
-            method,
+            method: self.method(),
             nee_strategy: self.nee_strategy,
+            light_sampler: self
+                .light_sampler
+                .or(LightSampler::best_for(&self.method())),
             ..base
         };
         settings.validate()?;
@@ -391,23 +374,9 @@ impl RenderArgs {
         self.settings_with_env(&|name| std::env::var(name).ok())
     }
 
-    /// [`Self::settings`] for frames that reuse the previous frame's reservoirs if
-    /// `temporal`: its `auto` visibility and shading are reuse across frames' defaults.
-    pub fn frame_settings(&self, temporal: bool) -> Result<RenderSettings> {
-        self.settings_for(temporal, &|name| std::env::var(name).ok())
-    }
-
     /// [`Self::settings`], reading `--tile env/N`'s index through `env`.
     pub fn settings_with_env(
         &self,
-        env: &dyn Fn(&str) -> Option<String>,
-    ) -> Result<RenderSettings> {
-        self.settings_for(false, env)
-    }
-
-    fn settings_for(
-        &self,
-        temporal: bool,
         env: &dyn Fn(&str) -> Option<String>,
     ) -> Result<RenderSettings> {
         let region = match (&self.region, &self.tile) {
@@ -424,9 +393,126 @@ impl RenderArgs {
                 time_budget: time_budget(self.time_budget)?,
                 region,
                 max_tile_pixels: self.max_tile_pixels,
-                temporal,
                 ..Default::default()
             }))
+    }
+}
+
+/// `--region X0,Y0,X1,Y1`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RegionArg(pub Region);
+
+impl std::str::FromStr for RegionArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || {
+            format!(
+                "`{s}` is not a region: give X0,Y0,X1,Y1, four pixel coordinates of the full \
+                 image with X0 < X1 and Y0 < Y1 (X1, Y1 exclusive), e.g. 0,0,960,540"
+            )
+        };
+        let v: Vec<u32> = s
+            .split(',')
+            .map(|c| c.trim().parse::<u32>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad())?;
+        let [x0, y0, x1, y1] = v[..] else {
+            return Err(bad());
+        };
+        let region = Region { x0, y0, x1, y1 };
+        if region.is_empty() {
+            return Err(bad());
+        }
+        Ok(Self(region))
+    }
+}
+
+/// `--tile I/N` or `--tile env/N`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TileArg {
+    /// None: read from the job scheduler's environment.
+    pub index: Option<u32>,
+    pub count: u32,
+}
+
+/// The environment variables `--tile env/N` reads, in order.
+pub const TILE_INDEX_VARIABLES: [&str; 2] = ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"];
+
+impl std::str::FromStr for TileArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || {
+            format!(
+                "`{s}` is not a tile: give I/N (strip I, from 0, of N) or env/N (I from \
+                 SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX), e.g. 0/4 or env/4"
+            )
+        };
+        let (index, count) = s.split_once('/').ok_or_else(bad)?;
+        let count: u32 = count.trim().parse().map_err(|_| bad())?;
+        if count == 0 {
+            return Err(format!("`{s}`: the number of tiles must be at least 1"));
+        }
+        let index = match index.trim() {
+            "env" => None,
+            i => {
+                let i: u32 = i.parse().map_err(|_| bad())?;
+                if i >= count {
+                    return Err(format!(
+                        "`{s}`: tile {i} does not exist, the tiles of a split into {count} are \
+                         0 to {}",
+                        count - 1
+                    ));
+                }
+                Some(i)
+            }
+        };
+        Ok(Self { index, count })
+    }
+}
+
+impl TileArg {
+    /// The strip of a `width` x `height` image this tile is, its index read through `env`
+    /// where it comes from the environment.
+    pub fn region(
+        &self,
+        width: u32,
+        height: u32,
+        env: &dyn Fn(&str) -> Option<String>,
+    ) -> Result<Region> {
+        let n = self.count;
+        let index = match self.index {
+            Some(i) => i,
+            None => {
+                let (name, value) = TILE_INDEX_VARIABLES
+                    .iter()
+                    .find_map(|name| env(name).map(|v| (*name, v)))
+                    .ok_or_else(|| {
+                        anyhow::anyhow!(
+                            "--tile env/{n}: neither SLURM_ARRAY_TASK_ID nor \
+                             JOB_COMPLETION_INDEX is set. Run it as a task of a Slurm array \
+                             job (sbatch --array=0-{}) or of a Kubernetes Indexed Job, or give \
+                             the index: --tile 0/{n}",
+                            n - 1
+                        )
+                    })?;
+                let i: u32 = value.trim().parse().map_err(|_| {
+                    anyhow::anyhow!("--tile env/{n}: {name}={value:?} is not a tile index")
+                })?;
+                anyhow::ensure!(
+                    i < n,
+                    "--tile env/{n}: {name}={i}, but the tiles of a {n}-way split are 0 to {}: \
+                     submit the array as --array=0-{}",
+                    n - 1,
+                    n - 1
+                );
+                i
+            }
+        };
+        anyhow::ensure!(
+            n <= height,
+            "--tile {index}/{n}: a {height}-row image cannot be split into {n} strips"
+        );
+        Ok(Region::strip(width, height, index, n))
     }
 }
 
@@ -461,7 +547,6 @@ pub fn time_budget(seconds: Option<f64>) -> Result<Option<Duration>> {
 #[cfg(test)]
 mod tests {
     use clap::Parser;
-    use restir_gpu::Region;
 
     use super::*;
 
@@ -473,40 +558,6 @@ mod tests {
     #[test]
     fn defaults_are_the_settings_defaults() {
         assert_eq!(settings(&[]).unwrap(), RenderSettings::default());
-    }
-
-    #[test]
-    fn frames_reusing_the_previous_frame_have_their_own_auto_visibility_and_shading() {
-        let parse = |args: &[&str]| {
-            let argv = ["restir"].iter().chain(args);
-            RenderCommand::try_parse_from(argv).unwrap().args
-        };
-        let restir = |s: RenderSettings| s.method.restir_settings().unwrap().clone();
-        let args = parse(&[]);
-        assert_eq!(
-            args.frame_settings(false).unwrap(),
-            args.settings().unwrap()
-        );
-        let frames = args.frame_settings(true).unwrap();
-        assert!(frames.temporal);
-        let r = restir(frames);
-        assert_eq!(
-            (r.visibility, r.shading),
-            (FRAMES_VISIBILITY, FRAMES_SHADING)
-        );
-        let still = restir(args.settings().unwrap());
-        assert_eq!(
-            (still.visibility, still.shading),
-            (Visibility::Shade, Shading::Selected)
-        );
-        let given = parse(&["--visibility=shade", "--shading=selected"]);
-        let r = restir(given.frame_settings(true).unwrap());
-        assert_eq!(
-            (r.visibility, r.shading),
-            (Visibility::Shade, Shading::Selected)
-        );
-        let e = parse(&["--method=nee"]).frame_settings(true).unwrap_err();
-        assert!(e.to_string().contains("restir"), "{e}");
     }
 
     #[test]

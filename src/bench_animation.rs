@@ -91,7 +91,6 @@ pub fn default_methods() -> Vec<MethodArg> {
         "ris=--method ris",
         "restir=--method restir --no-temporal",
         "restir-temporal=--method restir --temporal",
-        "restir-temporal-still-defaults=--method restir --temporal --visibility shade --shading selected",
     ]
     .into_iter()
     .map(|m| m.parse().expect("a valid default method"))
@@ -176,8 +175,12 @@ fn prepare(m: &MethodArg, common: Common, budget: Duration) -> Result<Prepared> 
             .cloned()
             .collect(),
     };
-    let mut p = Prepared::for_frames(&own, common, budget, temporal)?;
+    let mut p = Prepared::new(&own, common, budget)?;
     p.method = m.clone();
+    p.settings.temporal = temporal;
+    p.settings
+        .validate()
+        .with_context(|| format!("method {}", m.name))?;
     Ok(p)
 }
 

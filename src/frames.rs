@@ -47,11 +47,13 @@ fn camera_track(
 /// The settings of every frame (the frame number apart), with temporal reuse as asked and
 /// checked.
 fn frame_settings(args: &RenderArgs) -> Result<RenderSettings> {
-    let still = args.settings()?;
-    let restir = matches!(still.method, Method::Restir(_));
-    let temporal = args.animation.temporal(restir, still.region.is_none());
+    let base = args.settings()?;
+    let restir = matches!(base.method, Method::Restir(_));
+    let temporal = args.animation.temporal(restir, base.region.is_none());
+    let settings = RenderSettings { temporal, ..base };
     // Reuse across frames is restir's, over the whole image: the settings say so.
-    args.frame_settings(temporal)
+    settings.validate()?;
+    Ok(settings)
 }
 
 /// A camera as the per-frame report shows it.

@@ -24,4 +24,3 @@ pub mod output;
 pub mod plots;
 pub mod render;
 pub mod scene;
-pub mod tile_args;

@@ -247,11 +247,11 @@ fn a_wrong_or_unknown_option_in_the_readme_fails() {
         "--candidates: [default: 8], restir's: auto",
     );
     let shading = line("shading");
-    let wrong = shading.replace("[default: auto]", "[default: selected]");
+    let wrong = shading.replace("[default: selected]", "[default: inputs]");
     planted(
         &shading,
         &wrong,
-        "--shading: [default: selected], restir's: auto",
+        "--shading: [default: inputs], restir's: selected",
     );
     let radius = line("radius");
     let wrong = radius.replace("[default: 30]", "[default: 30.5]");

@@ -9,9 +9,8 @@
 //!   normal test does;
 //! - unbiasedness per frame: the last frame of a camera move, averaged over 64 independent
 //!   runs of the whole sequence, agrees with a high-spp nee render of that frame (mean within
-//!   0.5%, >= 99% of the pixels within 3 SE, block by block), for the default restir of
-//!   frames (visibility in the reuse, the inputs shaded), the still-image default and the
-//!   classic configuration with mis; the biased mode `none` fails the same check.
+//!   0.5%, >= 99% of the pixels within 3 SE, block by block), for the default restir and for
+//!   the classic configuration with mis; the biased mode `none` fails the same check.
 
 mod common;
 
@@ -377,24 +376,9 @@ fn last_frame_agrees(name: &str, restir: RestirSettings) -> bool {
 }
 
 #[test]
-fn the_default_restir_of_frames_is_unbiased_per_frame() {
-    // What `restir render --frames` renders with reuse across frames: `auto` visibility and
-    // shading resolved for such frames (reuse, inputs).
-    let argv = ["restir render"];
-    let args = <restir::args::RenderCommand as clap::Parser>::try_parse_from(argv).unwrap();
-    let frames = args.args.frame_settings(true).unwrap();
-    let restir = *frames.method.restir_settings().unwrap();
-    assert_eq!(restir.visibility, restir::args::FRAMES_VISIBILITY);
+fn the_default_restir_with_reuse_across_frames_is_unbiased_per_frame() {
     assert!(last_frame_agrees(
-        "restir (frames' defaults) + frames",
-        restir
-    ));
-}
-
-#[test]
-fn the_still_image_default_restir_with_reuse_across_frames_is_unbiased_per_frame() {
-    assert!(last_frame_agrees(
-        "restir (still defaults) + frames",
+        "restir (defaults) + frames",
         RestirSettings::default()
     ));
 }

@@ -86,19 +86,7 @@ pub struct Common {
 }
 
 impl Prepared {
-    /// `method` for a still image.
     pub fn new(method: &MethodArg, common: Common, budget: Duration) -> Result<Self> {
-        Self::for_frames(method, common, budget, false)
-    }
-
-    /// `method` for frames that reuse the previous frame's reservoirs if `temporal` (its
-    /// settings' `temporal`, and the `auto` defaults of such frames).
-    pub fn for_frames(
-        method: &MethodArg,
-        common: Common,
-        budget: Duration,
-        temporal: bool,
-    ) -> Result<Self> {
         let mut argv: Vec<String> = vec!["restir render".into()];
         // A method may cap its own iterations (--spp), below the budget's.
         let own_spp = method
@@ -137,7 +125,7 @@ impl Prepared {
             method.name
         );
         let settings = args
-            .frame_settings(temporal)
+            .settings()
             .with_context(|| format!("method {}", method.name))?;
         anyhow::ensure!(
             settings.region.is_none(),
