@@ -317,7 +317,8 @@ pub struct RenderArgs {
     /// Add albedo, normal and depth layers to the EXR.
     #[arg(long)]
     pub aovs: bool,
-    /// Render iterations until this many seconds are spent (equal-time comparisons). A
+    /// Render iterations within this many seconds (equal-time comparisons): an iteration
+    /// starts only if, at the pace so far, it ends within them (the first always runs). A
     /// render in several tiles gives the first tile its share and the others as many
     /// iterations as it did.
     #[arg(long)]

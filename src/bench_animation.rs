@@ -70,8 +70,8 @@ pub struct BenchAnimationArgs {
     #[arg(long, default_value = "target/bench-animation")]
     pub cache: PathBuf,
     /// A method, NAME='RESTIR RENDER ARGS' (repeatable; replaces the default list: nee, ris,
-    /// restir without and with reuse across frames). The bench gives the size, seed and
-    /// time budget.
+    /// restir without and with reuse across frames, and the latter with --visibility reuse
+    /// --shading inputs). The bench gives the size, seed and time budget.
     #[arg(long = "method", value_name = "NAME=ARGS")]
     pub methods: Vec<MethodArg>,
     #[arg(long, default_value_t = 1)]
@@ -91,6 +91,7 @@ pub fn default_methods() -> Vec<MethodArg> {
         "ris=--method ris",
         "restir=--method restir --no-temporal",
         "restir-temporal=--method restir --temporal",
+        "restir-temporal-vis=--method restir --temporal --visibility reuse --shading inputs",
     ]
     .into_iter()
     .map(|m| m.parse().expect("a valid default method"))
@@ -131,6 +132,9 @@ pub struct AnimationMethod {
     pub args: String,
     /// Mean iterations per frame, over all frames.
     pub iterations_per_frame: f64,
+    /// Mean render seconds per frame, over all frames: the frame budget, or more where one
+    /// iteration takes longer (every frame renders at least one).
+    pub seconds_per_frame: f64,
     /// relMSE less the reference's noise floor, per scored frame, and their mean.
     pub rel_mse: Vec<f64>,
     pub mean_rel_mse: f64,
@@ -289,7 +293,7 @@ pub fn bench(args: &BenchAnimationArgs) -> Result<AnimationReport> {
         for p in &prepared {
             let r = renderers.renderer_for(p)?;
             r.clear_history();
-            let (mut iterations, mut errors) = (0u64, Vec::new());
+            let (mut iterations, mut seconds, mut errors) = (0u64, 0.0, Vec::new());
             for f in 0..args.frames {
                 r.set_camera(camera(f));
                 let s = RenderSettings {
@@ -300,6 +304,7 @@ pub fn bench(args: &BenchAnimationArgs) -> Result<AnimationReport> {
                     .render(&s, &mut |_| {})
                     .with_context(|| format!("{name}: {} frame {f}", p.method.name))?;
                 iterations += out.iterations as u64;
+                seconds += out.render_seconds;
                 if let Some(i) = scored.iter().position(|&g| g == f) {
                     let reference = &references[i];
                     errors.push(rel_mse(&out.mean, &reference.mean) - reference.noise_floor);
@@ -307,15 +312,18 @@ pub fn bench(args: &BenchAnimationArgs) -> Result<AnimationReport> {
             }
             r.clear_history();
             let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+            let per_frame = |x: f64| x / args.frames as f64;
             eprintln!(
-                "  {}: {:.1} iterations per frame, mean relMSE {mean:.4e}",
+                "  {}: {:.1} iterations and {:.3} s per frame, mean relMSE {mean:.4e}",
                 p.method.name,
-                iterations as f64 / args.frames as f64
+                per_frame(iterations as f64),
+                per_frame(seconds)
             );
             rows.push(AnimationMethod {
                 name: p.method.name.clone(),
                 args: p.method.args.join(" "),
-                iterations_per_frame: iterations as f64 / args.frames as f64,
+                iterations_per_frame: per_frame(iterations as f64),
+                seconds_per_frame: per_frame(seconds),
                 rel_mse: errors,
                 mean_rel_mse: mean,
             });
@@ -367,11 +375,19 @@ impl AnimationReport {
                 .iter()
                 .map(|s| {
                     let m = &s.methods[i];
-                    format!("{:.3e} ({:.1} spp)", m.mean_rel_mse, m.iterations_per_frame)
+                    format!(
+                        "{:.3e} ({:.1} spp, {:.3} s)",
+                        m.mean_rel_mse, m.iterations_per_frame, m.seconds_per_frame
+                    )
                 })
                 .collect();
             let _ = writeln!(t, "| {} | {} |", m.name, cells.join(" | "));
         }
+        let _ = writeln!(
+            t,
+            "\n(iterations and render seconds per frame; a method whose one iteration takes \
+             longer than the frame's budget is over it)"
+        );
         t
     }
 }

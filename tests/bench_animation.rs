@@ -69,6 +69,10 @@ fn the_animation_bench_scores_frames_ranks_a_planted_method_worse_and_caches() {
     let (good, bad) = (mean(0), mean(1));
     assert!(bad > 3.0 * good, "planted {bad:.3e} vs restir {good:.3e}");
     assert_eq!(methods[1]["iterations_per_frame"].as_f64(), Some(1.0));
+    for m in methods {
+        let s = m["seconds_per_frame"].as_f64().unwrap();
+        assert!(s > 0.0 && s.is_finite(), "{m}");
+    }
     // The rerun renders no reference.
     let cached = std::fs::read_dir(&cache).unwrap().count();
     assert_eq!(cached, 4, "two frames' EXR and JSON");

@@ -534,7 +534,10 @@ impl Renderer {
         let mut done = 0;
         while done < iterations {
             if let Some(budget) = budget {
-                if done > 0 && start.elapsed() >= budget {
+                // Stop before an iteration that, at the pace so far, would end past the
+                // budget: a method then spends at most its budget (the first iteration
+                // apart), however long its iterations, and methods compare at equal time.
+                if done > 0 && start.elapsed().mul_f64((done + 1) as f64 / done as f64) > budget {
                     break;
                 }
             }

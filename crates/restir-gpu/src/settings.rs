@@ -263,7 +263,8 @@ pub struct RenderSettings {
     pub spp: u32,
     pub seed: u32,
     pub method: Method,
-    /// Render iterations until this much wall time is spent.
+    /// Render iterations within this much wall time: each iteration is started only if, at
+    /// the pace of those before it, it ends within the budget (the first always runs).
     #[serde(rename = "time_budget_s", serialize_with = "seconds")]
     pub time_budget: Option<Duration>,
     /// Camera rays through the pixel centres instead of uniformly over the pixel (a point-
