@@ -255,10 +255,13 @@ fn equal_time_is_equal_spp_scaled_by_cost() {
             row.rel_mse,
             row.rel_mse / nee.rel_mse
         );
-        // The loop stops at the first iteration that starts after the budget.
+        // The loop stops before an iteration that, at the pace so far, would end past the
+        // budget: it ends within about an iteration of the budget, on either side where the
+        // pace varies.
         let per_iteration = row.wall_s / row.spp as f64;
         assert!(
-            row.wall_s >= budget && row.wall_s <= budget + 2.0 * per_iteration + 0.25,
+            row.wall_s >= budget - 2.0 * per_iteration - 0.1
+                && row.wall_s <= budget + per_iteration + 0.25,
             "{} ran {:.2} s for a {budget} s budget ({} iterations)",
             row.config.label(),
             row.wall_s,

@@ -397,7 +397,7 @@ impl Renderer {
         )
     }
 
-    /// Renders `settings.spp` iterations (or until the time budget is spent) of the region
+    /// Renders `settings.spp` iterations (or as many as fit the time budget) of the region
     /// of the settings, tile after tile, calling `progress` after each submission.
     ///
     /// Every tile renders the same number of iterations: with a time budget, the first tile
