@@ -132,8 +132,8 @@ pub struct AnimationMethod {
     pub args: String,
     /// Mean iterations per frame, over all frames.
     pub iterations_per_frame: f64,
-    /// Mean render seconds per frame, over all frames: the frame budget, or more where one
-    /// iteration takes longer (every frame renders at least one).
+    /// Mean render seconds per frame, over all frames: within the frame budget, or more where
+    /// one iteration alone takes longer (every frame renders at least one).
     pub seconds_per_frame: f64,
     /// relMSE less the reference's noise floor, per scored frame, and their mean.
     pub rel_mse: Vec<f64>,

@@ -94,7 +94,7 @@ impl Report {
         let mut out = String::new();
         let _ = writeln!(
             out,
-            "relMSE at equal time, {} x {}, on {}: every method renders for T, the time of \
+            "relMSE at equal time, {} x {}, on {}: every method renders within T, the time of \
              Mitsuba 3 `direct` at {} spp (mi.render only, scene load and build excluded)\n",
             self.width, self.height, self.adapter, self.mitsuba_spp
         );
