@@ -18,7 +18,9 @@ use crate::{
     pipelines::Pipelines,
     scene_buffers::SceneBuffers,
     schedule::{self, Res, Step},
-    settings::{LightSampler, Method, NeeStrategy, RenderSettings, Shading, Visibility},
+    settings::{
+        next_iteration_fits, LightSampler, Method, NeeStrategy, RenderSettings, Shading, Visibility,
+    },
     temporal::{self, History},
     tiles::{Region, Tile, TilePlan},
     timing::GpuTimer,
@@ -533,13 +535,11 @@ impl Renderer {
         let start = Instant::now();
         let mut done = 0;
         while done < iterations {
-            if let Some(budget) = budget {
-                // Stop before an iteration that, at the pace so far, would end past the
-                // budget: a method then spends at most its budget (the first iteration
-                // apart), however long its iterations, and methods compare at equal time.
-                if done > 0 && start.elapsed().mul_f64((done + 1) as f64 / done as f64) > budget {
-                    break;
-                }
+            // Stop before an iteration that, at the pace so far, would end past the budget: a
+            // method then spends at most its budget (the first iteration apart), however long
+            // its iterations, and methods compare at equal time.
+            if budget.is_some_and(|b| !next_iteration_fits(start.elapsed(), done, b)) {
+                break;
             }
             // Several iterations per submission (each with its uniforms at its own dynamic
             // offset) keep the host-GPU round trips off the critical path; a time budget is

@@ -562,9 +562,31 @@ impl RenderSettings {
     }
 }
 
+/// Whether another iteration fits a time budget: after `done` iterations in `elapsed`, one
+/// more at the same pace ends within `budget`. The first always runs (`done` = 0), so a
+/// method whose one iteration takes longer than the budget still renders one.
+pub fn next_iteration_fits(elapsed: Duration, done: u32, budget: Duration) -> bool {
+    done == 0 || elapsed.mul_f64((done + 1) as f64 / done as f64) <= budget
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_iteration_runs_only_where_it_ends_within_the_budget() {
+        let ms = Duration::from_millis;
+        // 100 ms iterations in 150 ms: one (a rule that starts any iteration before the
+        // budget runs out would render two, 200 ms).
+        assert!(next_iteration_fits(ms(0), 0, ms(150)));
+        assert!(!next_iteration_fits(ms(100), 1, ms(150)));
+        // 40 ms iterations: three (120 ms), not a fourth (160 ms).
+        assert!(next_iteration_fits(ms(80), 2, ms(150)));
+        assert!(!next_iteration_fits(ms(120), 3, ms(150)));
+        // The first runs whatever the budget.
+        assert!(next_iteration_fits(ms(0), 0, ms(1)));
+        assert!(next_iteration_fits(ms(50), 1, ms(100)));
+    }
 
     #[test]
     fn settings_serialize_with_every_field() {
