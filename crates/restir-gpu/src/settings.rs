@@ -585,6 +585,7 @@ mod tests {
         assert!(!next_iteration_fits(ms(120), 3, ms(150)));
         // The first runs whatever the budget.
         assert!(next_iteration_fits(ms(0), 0, ms(1)));
+        // One that ends exactly at the budget fits.
         assert!(next_iteration_fits(ms(50), 1, ms(100)));
     }
 
