@@ -1,0 +1,340 @@
+//! Every default that README.md's usage block (and docs/USAGE.md's full one) states is
+//! clap's, every option and subcommand it names exists, and the README's first two commands
+//! are the set-up: a render of the bundled scene, and the test command that `.ci/run` runs.
+//!
+//! A usage block is the first fenced block after its heading, one line per subcommand or
+//! option:
+//! - `restir SUBCOMMAND ...` (unindented) starts a subcommand; a `[default: X]` on it is the
+//!   default of its positional argument;
+//! - `  -o, --name VALUE  text  [default: X]` (indented, starting with `-`) is an option of
+//!   that subcommand. `--[no-]name` is a pair of flags, whose default is `on` or `off` as
+//!   `restir render` with neither behaves (and as `--name`'s help says);
+//! - any other indented line continues the description above it.
+//!
+//! An option with a clap default must state it; one without must not state any. A flag may
+//! say `[default: off]`.
+
+use clap::{Arg, ArgAction, Command, CommandFactory, Parser};
+use restir::cli::{Cli, Command as Sub};
+
+const README: &str = include_str!("../../README.md");
+const USAGE: &str = include_str!("../../docs/USAGE.md");
+const CI: &str = include_str!("../../.ci/run");
+
+/// The lines of the first fenced block after the line `heading`.
+fn block_after<'a>(text: &'a str, heading: &str) -> Result<Vec<&'a str>, String> {
+    let mut lines = text.lines().skip_while(|l| l.trim_end() != heading);
+    lines.next().ok_or(format!("no heading `{heading}`"))?;
+    let mut lines = lines.skip_while(|l| !l.starts_with("```"));
+    lines
+        .next()
+        .ok_or(format!("no fenced block after `{heading}`"))?;
+    Ok(lines.take_while(|l| !l.starts_with("```")).collect())
+}
+
+/// The `X` of a line's `[default: X]`.
+fn stated_default(line: &str) -> Option<&str> {
+    let start = line.rfind("[default: ")? + "[default: ".len();
+    Some(&line[start..start + line[start..].find(']')?])
+}
+
+/// clap's default of `arg`, its values joined by commas.
+fn clap_default(arg: &Arg) -> Option<String> {
+    let values: Vec<_> = arg
+        .get_default_values()
+        .iter()
+        .map(|v| v.to_string_lossy())
+        .collect();
+    (!values.is_empty()).then(|| values.join(","))
+}
+
+/// What `restir render` does with neither `--NAME` nor `--no-NAME`: `on` or `off`.
+fn pair_default(name: &str) -> Result<&'static str, String> {
+    let settings = |flag: Option<String>| {
+        let argv = ["restir".to_string(), "render".to_string()]
+            .into_iter()
+            .chain(flag);
+        match Cli::try_parse_from(argv)
+            .map_err(|e| e.to_string())?
+            .command
+        {
+            Sub::Render(r) => r
+                .settings()
+                .map(|s| format!("{s:?}"))
+                .map_err(|e| e.to_string()),
+            _ => unreachable!("parsed as render"),
+        }
+    };
+    let neither = settings(None)?;
+    let on = neither == settings(Some(format!("--{name}")))?;
+    let off = neither == settings(Some(format!("--no-{name}")))?;
+    match (on, off) {
+        (true, false) => Ok("on"),
+        (false, true) => Ok("off"),
+        _ => Err(format!(
+            "--[no-]{name} does not switch one setting on and off"
+        )),
+    }
+}
+
+/// Checks one option line of `sub`; returns whether it stated a default.
+fn check_option(sub: &Command, line: &str) -> Result<bool, String> {
+    let name = sub.get_name();
+    let mut words = line.split_whitespace();
+    let mut word = words.next().unwrap_or("");
+    let short = word.strip_prefix('-').and_then(|s| s.strip_suffix(','));
+    if short.is_some() {
+        word = words.next().unwrap_or("");
+    }
+    let long = word
+        .strip_prefix("--")
+        .ok_or(format!("{name}: `{word}` is not an option (--name)"))?;
+    let find = |long: &str| {
+        sub.get_arguments()
+            .find(|a| a.get_long() == Some(long))
+            .ok_or(format!("{name}: clap has no option --{long}"))
+    };
+    let stated = stated_default(line);
+    let actual = if let Some(pair) = long.strip_prefix("[no-]") {
+        let (on, off) = (find(pair)?, find(&format!("no-{pair}"))?);
+        if name != "render" || on.get_action().takes_values() || off.get_action().takes_values() {
+            return Err(format!("{name}: --{long} is not a pair of render's flags"));
+        }
+        let actual = pair_default(pair)?;
+        let help = on.get_help().map(|h| h.to_string()).unwrap_or_default();
+        if !help.contains(&format!("[default: {actual}]")) {
+            return Err(format!(
+                "{name}: --{pair}'s help does not say [default: {actual}]"
+            ));
+        }
+        Some(actual.to_string())
+    } else {
+        let arg = find(long)?;
+        if short.is_some_and(|c| arg.get_short().map(String::from).as_deref() != Some(c)) {
+            return Err(format!(
+                "{name}: --{long} has no short form -{}",
+                short.unwrap()
+            ));
+        }
+        match arg.get_action() {
+            ArgAction::SetTrue | ArgAction::SetFalse if stated.is_none() => None,
+            ArgAction::SetTrue => Some("off".to_string()),
+            ArgAction::SetFalse => Some("on".to_string()),
+            _ => clap_default(arg),
+        }
+    };
+    match (stated, actual) {
+        (Some(s), Some(a)) if s == a => Ok(true),
+        (Some(s), Some(a)) => Err(format!("{name}: --{long}: [default: {s}], restir's: {a}")),
+        (Some(s), None) => Err(format!("{name}: --{long}: [default: {s}], but it has none")),
+        (None, Some(a)) => Err(format!("{name}: --{long}: state its default ({a})")),
+        (None, None) => Ok(false),
+    }
+}
+
+/// Checks a subcommand line's stated default against its positional argument's.
+fn check_subcommand(sub: &Command, line: &str) -> Result<bool, String> {
+    let Some(stated) = stated_default(line) else {
+        return Ok(false);
+    };
+    let name = sub.get_name();
+    match &sub
+        .get_positionals()
+        .filter_map(clap_default)
+        .collect::<Vec<_>>()[..]
+    {
+        [c] if c == stated => Ok(true),
+        [c] => Err(format!("{name}: [default: {stated}], restir's: {c}")),
+        p => Err(format!(
+            "{name}: [default: {stated}], but {} positional defaults",
+            p.len()
+        )),
+    }
+}
+
+/// Every error of the usage block after `heading` in `text`, and how many defaults it states.
+fn check_usage(text: &str, heading: &str) -> (Vec<String>, usize) {
+    let mut cli = Cli::command();
+    cli.build();
+    let lines = match block_after(text, heading) {
+        Ok(lines) => lines,
+        Err(e) => return (vec![e], 0),
+    };
+    let (mut errors, mut defaults) = (Vec::new(), 0);
+    let mut sub: Option<&Command> = None;
+    for line in lines {
+        let result = if let Some(rest) = line.strip_prefix("restir ") {
+            let name = rest.split_whitespace().next().unwrap_or("");
+            sub = cli.find_subcommand(name);
+            sub.ok_or(format!("restir has no subcommand `{name}`"))
+                .and_then(|s| check_subcommand(s, line))
+        } else if line.trim().is_empty() {
+            Ok(false)
+        } else if !line.starts_with(' ') {
+            Err(format!("not a `restir SUBCOMMAND` line: `{line}`"))
+        } else if line.trim_start().starts_with('-') {
+            sub.ok_or(format!("an option outside a subcommand: `{line}`"))
+                .and_then(|s| check_option(s, line))
+        } else {
+            Ok(false)
+        };
+        match result {
+            Ok(stated) => defaults += stated as usize,
+            Err(e) => errors.push(e),
+        }
+    }
+    (errors, defaults)
+}
+
+#[test]
+fn readme_usage_states_claps_defaults() {
+    let (errors, defaults) = check_usage(README, "## Usage");
+    assert!(
+        errors.is_empty(),
+        "README.md's usage block:\n{}",
+        errors.join("\n")
+    );
+    // A block whose format changed would check nothing.
+    assert!(defaults >= 25, "only {defaults} defaults found");
+}
+
+#[test]
+fn full_usage_states_claps_defaults() {
+    let (errors, defaults) = check_usage(USAGE, "## The commands in full");
+    assert!(
+        errors.is_empty(),
+        "docs/USAGE.md's usage block:\n{}",
+        errors.join("\n")
+    );
+    assert!(defaults >= 40, "only {defaults} defaults found");
+}
+
+#[test]
+fn a_wrong_or_unknown_option_in_the_readme_fails() {
+    // README.md with its one `from` replaced by `to` must give an error containing `expect`.
+    let planted = |from: &str, to: &str, expect: &str| {
+        assert_eq!(
+            README.matches(from).count(),
+            1,
+            "`{from}` once in README.md"
+        );
+        let (errors, _) = check_usage(&README.replacen(from, to, 1), "## Usage");
+        assert!(
+            errors.iter().any(|e| e.contains(expect)),
+            "`{to}`: expected an error with `{expect}`, got {errors:?}"
+        );
+    };
+    let line = |name: &str| {
+        let start = format!("--{name} ");
+        let found = README.lines().find(|l| l.trim_start().starts_with(&start));
+        found
+            .unwrap_or_else(|| panic!("--{name} in README.md"))
+            .to_string()
+    };
+    // A wrong default, of a number, an enum and a float.
+    let candidates = line("candidates");
+    let neighbors = line("neighbors");
+    let wrong = neighbors.replace("[default: 4]", "[default: 32]");
+    planted(
+        &neighbors,
+        &wrong,
+        "--neighbors: [default: 32], restir's: 4",
+    );
+    let wrong = candidates.replace("[default: auto]", "[default: 8]");
+    planted(
+        &candidates,
+        &wrong,
+        "--candidates: [default: 8], restir's: auto",
+    );
+    let shading = line("shading");
+    let wrong = shading.replace("[default: selected]", "[default: inputs]");
+    planted(
+        &shading,
+        &wrong,
+        "--shading: [default: inputs], restir's: selected",
+    );
+    let radius = line("radius");
+    let wrong = radius.replace("[default: 30]", "[default: 30.5]");
+    planted(&radius, &wrong, "--radius: [default: 30.5], restir's: 30");
+    // The pair's default is what restir does.
+    let reuse = line("[no-]reuse-iterations");
+    let wrong = reuse.replace("[default: off]", "[default: on]");
+    planted(&reuse, &wrong, "[default: on], restir's: off");
+    // A default left out, and one stated where clap has none.
+    planted(&neighbors, "  --neighbors N", "state its default (4)");
+    let png = line("png");
+    let wrong = format!("{png} [default: out.png]");
+    planted(&png, &wrong, "--png: [default: out.png], but it has none");
+    // An option, a short form or a subcommand clap does not have.
+    let extra = format!("{candidates}\n  --candidate-count N");
+    planted(&candidates, &extra, "clap has no option --candidate-count");
+    let extra = format!("{candidates}\n  -c, --candidates N");
+    planted(&candidates, &extra, "has no short form -c");
+    planted("restir merge ", "restir join ", "no subcommand `join`");
+    // A positional default.
+    let expect = "generate-assets: [default: scenes], restir's: assets";
+    planted("[default: assets]", "[default: scenes]", expect);
+}
+
+#[test]
+fn readme_starts_with_the_two_set_up_commands() {
+    let top = &README[..README.find("\n## Usage\n").expect("a ## Usage section")];
+    // The contents of the fenced blocks before the usage, without their ```sh line.
+    let blocks: Vec<&str> = top.split("```").skip(1).step_by(2).collect();
+    let [render, test, ..] = blocks[..]
+        .iter()
+        .map(|b| b.split_once('\n').unwrap().1.trim_end())
+        .collect::<Vec<_>>()[..]
+    else {
+        panic!("README.md has fewer than two fenced blocks before its usage");
+    };
+    for command in [render, test] {
+        assert!(!command.contains('\n'), "a command of one line: {command}");
+    }
+
+    // 1. The software Vulkan driver where none is installed, then a render of the bundled
+    //    scene to an EXR that restir's parser accepts.
+    let args = render
+        .strip_prefix("scripts/ensure-vulkan.sh && cargo run -- ")
+        .unwrap_or_else(|| panic!("the render command: {render}"));
+    let argv = std::iter::once("restir").chain(args.split_whitespace());
+    let cli = Cli::try_parse_from(argv).unwrap_or_else(|e| panic!("{render}: {e}"));
+    let Sub::Render(r) = cli.command else {
+        panic!("the first command renders: {render}");
+    };
+    assert!(r.scene.is_none(), "it renders the bundled scene");
+    assert_eq!(r.output.extension().unwrap(), "exr");
+    r.settings().expect("valid settings");
+
+    // 2. The test command, as .ci/run runs it (which may add --locked).
+    assert!(
+        test.starts_with("scripts/ensure-vulkan.sh && ") && test.contains("cargo test --workspace"),
+        "the test command: {test}"
+    );
+    let ci = CI.lines().find_map(|l| l.strip_prefix(test));
+    let ci = ci.unwrap_or_else(|| panic!(".ci/run does not run the README's `{test}`"));
+    assert!(
+        ci.split_whitespace().all(|a| a == "--locked"),
+        ".ci/run adds `{ci}` to the README's test command"
+    );
+
+    // The scripts they run exist and are executable.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    for script in [render, test]
+        .iter()
+        .flat_map(|c| c.split_whitespace())
+        .filter(|w| w.starts_with("scripts/"))
+    {
+        let meta = std::fs::metadata(root.join(script)).unwrap_or_else(|e| panic!("{script}: {e}"));
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            assert!(
+                meta.permissions().mode() & 0o111 != 0,
+                "{script} is executable"
+            );
+        }
+        #[cfg(not(unix))]
+        let _ = meta;
+    }
+}
