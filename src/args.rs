@@ -289,7 +289,7 @@ pub struct RenderCommand {
 pub struct RenderArgs {
     /// The scene (.gltf or .glb). Without one, the bundled Cornell box.
     pub scene: Option<PathBuf>,
-    /// Output EXR (linear Rec.709 radiance, RGBA f32).
+    /// Output EXR, its name ending in .exr (linear Rec.709 radiance, RGBA f32).
     #[arg(short, long, default_value = "out.exr")]
     pub output: PathBuf,
     #[arg(long, default_value_t = render_defaults().width)]
@@ -305,7 +305,7 @@ pub struct RenderArgs {
     pub estimator: EstimatorArgs,
     #[command(flatten)]
     pub transport: TransportArgs,
-    /// Also write a tonemapped sRGB PNG preview.
+    /// Also write a tonemapped sRGB PNG preview, its name ending in .png.
     #[arg(long)]
     pub png: Option<PathBuf>,
     /// A directional light from above left of the camera, as viewers light a model: auto (only

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 pub use crate::scene::{load_scene, DEFAULT_SCENE};
 use crate::{
@@ -20,6 +20,23 @@ use crate::{
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// The options of `render` given on the command line, not left at their defaults (filled
+    /// by [`Cli::parse_given`]; empty otherwise).
+    #[arg(skip)]
+    pub given: crate::applicability::Given,
+}
+
+impl Cli {
+    /// [`Parser::parse`] of the process's arguments, recording which options were given.
+    pub fn parse_given() -> Cli {
+        let matches = Cli::command().get_matches();
+        let mut cli = Cli::from_arg_matches(&matches)
+            .unwrap_or_else(|e| e.format(&mut Cli::command()).exit());
+        if let Some(render) = matches.subcommand_matches("render") {
+            cli.given = crate::applicability::Given::from_matches(render);
+        }
+        cli
+    }
 }
 
 #[derive(Subcommand, Debug)]
@@ -74,8 +91,8 @@ pub enum Command {
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Render(args) => match args.animation.frames {
-            Some(frames) => crate::frames::run(&args, frames),
-            None => crate::render::run(args),
+            Some(frames) => crate::frames::run(&args, frames, &cli.given),
+            None => crate::render::run(args, &cli.given),
         },
         Command::Compare(args) => crate::compare::run(args),
         Command::Experiments(args) => crate::experiments::run(args),

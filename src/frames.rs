@@ -12,8 +12,9 @@ use serde_json::json;
 
 use crate::{
     animation_args::{FramePattern, FrameRange},
+    applicability::{self, Given},
     args::RenderArgs,
-    output, render,
+    output, output_path, render,
 };
 
 /// What moves the camera: `--camera-path`, else `--orbit`, else the scene's animation, else
@@ -66,9 +67,11 @@ fn camera_json(c: &Camera) -> serde_json::Value {
     })
 }
 
-/// Renders frames `frames` of `args`' scene.
-pub fn run(args: &RenderArgs, frames: FrameRange) -> Result<()> {
+/// Renders frames `frames` of `args`' scene (`given`: the options given on the command line,
+/// for the warning about those that do not apply).
+pub fn run(args: &RenderArgs, frames: FrameRange, given: &Given) -> Result<()> {
     // Everything that can be wrong with the arguments is found before the scene loads.
+    output_path::check_render_outputs(&args.output, args.png.as_deref())?;
     let fps = args.animation.fps()?;
     let exr = FramePattern::new(&args.output, "-o", frames)?;
     let png = args
@@ -77,6 +80,7 @@ pub fn run(args: &RenderArgs, frames: FrameRange) -> Result<()> {
         .map(|p| FramePattern::new(p, "--png", frames))
         .transpose()?;
     let mut settings = frame_settings(args)?;
+    applicability::warn(given, &applicability::Render::of(args, &settings));
     let path = match &args.animation.camera_path {
         Some(file) => Some(CameraPath::load(file)?),
         None => None,

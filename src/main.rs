@@ -1,9 +1,7 @@
-use clap::Parser;
-
 fn main() -> std::process::ExitCode {
     // Before anything creates a thread or a wgpu instance.
     let runtime_dir = restir::cli::ensure_xdg_runtime_dir();
-    let cli = restir::cli::Cli::parse();
+    let cli = restir::cli::Cli::parse_given();
     let code = match restir::cli::run(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {

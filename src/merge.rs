@@ -27,7 +27,7 @@ pub struct MergeArgs {
     /// The region EXRs, in any order.
     #[arg(required = true, num_args = 1..)]
     pub parts: Vec<PathBuf>,
-    /// The full image to write.
+    /// The full image to write, its name ending in .exr.
     #[arg(short, long)]
     pub output: PathBuf,
 }
@@ -341,6 +341,7 @@ fn place<T: Copy>(dst: &mut [T], display: &Rect, src: &[T], data: &Rect) {
 /// Merges the region EXRs `parts` into the full image at `output`, written atomically; on
 /// any error nothing is written. See the module documentation for the checks.
 pub fn merge(parts: &[PathBuf], output: &Path) -> Result<Merged> {
+    crate::output_path::check_merge_output(output)?;
     let parts: Vec<Part> = parts.iter().map(|p| read_part(p)).collect::<Result<_>>()?;
     let Some(first) = parts.first() else {
         bail!("no parts to merge: name the region EXRs to put together");

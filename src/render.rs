@@ -9,8 +9,9 @@ use restir_scene::{lights::LightTable, PunctualKind, PunctualLight};
 use serde::Serialize;
 
 use crate::{
+    applicability::{self, Given},
     args::{DefaultLight, RenderArgs},
-    output, scene,
+    output, output_path, scene,
 };
 
 /// What `--stats-json` writes (for `--frames`, one per frame: [`crate::frames`]).
@@ -345,9 +346,14 @@ pub(crate) fn stats<'a>(
     }
 }
 
-/// The `render` subcommand without `--frames` (a still; `--frames` is [`crate::frames`]).
-pub fn run(args: RenderArgs) -> Result<()> {
+/// The `render` subcommand without `--frames` (a still; `--frames` is [`crate::frames`]);
+/// `given`: the options given on the command line, for the warning about those that do not
+/// apply.
+pub fn run(args: RenderArgs, given: &Given) -> Result<()> {
+    // Everything that can be wrong with the arguments is found before the scene loads.
+    output_path::check_render_outputs(&args.output, args.png.as_deref())?;
     let settings = args.settings()?;
+    applicability::warn(given, &applicability::Render::of(&args, &settings));
     let mut p = prepare(&args)?;
     if let Some(animation) = &p.scene.camera_animation {
         eprintln!(
