@@ -15,6 +15,7 @@ mod cli;
 mod cli_animation;
 mod cli_environment;
 mod cli_generate;
+mod cli_papercuts;
 mod closed_form;
 mod compressed_render;
 mod environment;

@@ -2,11 +2,10 @@
 //! (`-o out.png` is an error naming `--png`, before any rendering), and an option the chosen
 //! method never reads is a warning that names it (defaults never warn).
 
-mod common;
 
 use std::path::Path;
 
-use common::cli::{files_in, restir, scratch};
+use crate::common::cli::{files_in, restir, scratch};
 
 /// The first bytes of an OpenEXR file (its magic number, little endian 20000630).
 const EXR_MAGIC: [u8; 4] = [0x76, 0x2f, 0x31, 0x01];
