@@ -1,7 +1,7 @@
 // The MIS weights m_i(x) of generalised RIS, one function per bias mode, over numbers only:
 // each input's confidence M_j and target value p_hat_j(x) at the sample x in question (input 0
 // is the canonical one). The arithmetic of restir_math::gris::mis_weight, sum for sum; the
-// GPU-vs-CPU kernel test (tests/kernels.rs) demands the same values. Formulas and why each
+// GPU-vs-CPU kernel test (tests/gpu/kernels.rs) demands the same values. Formulas and why each
 // mode is (un)biased: docs/ESTIMATORS.md, "Bias-correction modes".
 
 // M_j and p_hat_j(x) of every input at one sample x.

@@ -1,5 +1,5 @@
 // Test kernels: the sampling building blocks run over inputs the CPU crate (restir-math) runs
-// too, so tests/kernels.rs can demand the same bits. Words in `test_input`/`test_output` are
+// too, so tests/gpu/kernels.rs can demand the same bits. Words in `test_input`/`test_output` are
 // u32; floats travel as their bit patterns.
 #import types
 #import rng

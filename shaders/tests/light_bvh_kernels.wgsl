@@ -1,5 +1,5 @@
 // Test kernels of the light BVH (shaders/lib/light_bvh.wgsl): its samples and its pmf at
-// fixed shading points, for tests/light_bvh_gpu.rs to check against each other and against
+// fixed shading points, for tests/gpu/light_bvh_gpu.rs to check against each other and against
 // the host's tree (restir_scene::light_bvh). Words in `test_input`/`test_output` are u32;
 // floats travel as their bit patterns.
 //

@@ -1,5 +1,5 @@
 // Test kernel: the MIS weights of lib/mis.wgsl over random inputs, against
-// restir_math::gris::mis_weight (tests/kernels.rs). Case c reads MIS_CASE_WORDS words from
+// restir_math::gris::mis_weight (tests/gpu/kernels.rs). Case c reads MIS_CASE_WORDS words from
 // test_input at c * MIS_CASE_WORDS: bias code, input count, i, then M[MAX_INPUTS] and
 // p_hat[MAX_INPUTS] as f32 bit patterns; it writes the weight's bits to test_output[c].
 #import types

@@ -1,5 +1,5 @@
 // Test kernel: closest-hit and any-hit queries for a list of rays, compared with obvhs' CPU
-// traversal in tests/bvh_traversal.rs.
+// traversal in tests/gpu/bvh_traversal.rs.
 #import types
 #import bindings_scene
 #import bindings_frame

@@ -1,6 +1,6 @@
 //! Per-pixel estimates with standard errors, and the test that two agree: the machinery of
-//! the unbiasedness tests (tests/unbiased.rs, tests/unbiased_paths.rs); and the same block by
-//! block (tests/blockwise.rs), where a region can be wrong while the image mean is right.
+//! the unbiasedness tests (tests/stats/unbiased.rs, tests/stats/unbiased_paths.rs); and the same block by
+//! block (tests/stats/blockwise.rs), where a region can be wrong while the image mean is right.
 
 use restir::compare::{
     blocks::{bonferroni_z, pixel_luminance},

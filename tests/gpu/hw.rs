@@ -4,7 +4,7 @@
 //! barycentrics would show), at the same seed, image means within 0.1% and at least 99.9% of
 //! the pixels within 3 combined standard errors (of each render's own iterations; restir's are
 //! correlated, so its errors are underestimated and the check is the stricter). The cwbvh
-//! golden checksums are tests/golden.rs's. On an adapter without ray queries (or with
+//! golden checksums are tests/stats/golden.rs's. On an adapter without ray queries (or with
 //! `RESTIR_RAY_QUERIES=off`), `--bvh hw` is a clear error naming VK_KHR_ray_query and the Mesa
 //! version that has it; these tests then fail, never skip.
 

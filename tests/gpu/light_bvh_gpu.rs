@@ -10,7 +10,7 @@
 //! - a generated city of a million emissive triangles builds its tree and renders, nee with
 //!   the BVH agreeing with nee with the power pmf block by block (within the noise of 64 spp
 //!   at 48 x 48, about 6% on the image mean: a gross error such as a subtree never sampled
-//!   fails it; the fine checks are the ones above and tests/blockwise.rs, tests/generated.rs).
+//!   fails it; the fine checks are the ones above and tests/stats/blockwise.rs, tests/stats/generated.rs).
 //!
 //! No Vulkan adapter is a loud failure, never a skip.
 

@@ -1,7 +1,7 @@
 //! Every Khronos sample model of `tests/data/gltf-samples/` and the bundled sphere grid loads
 //! (the textured emitter WaterBottle in under 5 s) and renders with `restir` (and `nee` for
 //! the grid) to finite pixels, on lavapipe. What the features look like is tested against
-//! closed forms elsewhere (tests/materials.rs, tests/closed_form.rs); the renders at
+//! closed forms elsewhere (tests/gpu/materials.rs, tests/gpu/closed_form.rs); the renders at
 //! 256 x 256, 16 spp and the contact sheet come from scripts/render-samples.sh.
 //!
 //! No Vulkan adapter is a loud failure, never a skip.

@@ -80,7 +80,7 @@ fn settings(method: Method, nee_strategy: NeeStrategy) -> RenderSettings {
 /// lower edge is unbounded and the light sample alone has a near-infinite variance (its
 /// blocks' errors are underestimated at any affordable spp: at 128 x 128 and 4096 spp a block
 /// is still 6.7% off). The MIS of nee, ris and restir bound it; the light half is tested on
-/// the room here and against the BSDF half on the generated scenes (tests/generated.rs).
+/// the room here and against the BSDF half on the generated scenes (tests/stats/generated.rs).
 fn estimators(light_alone: bool) -> Vec<(&'static str, RenderSettings)> {
     let mut e = vec![
         ("nee", settings(Method::Nee, NeeStrategy::Mis)),

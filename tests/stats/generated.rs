@@ -17,9 +17,9 @@
 //! nee's light sample alone is not compared here: beside an emitter 1% of its size from a
 //! wall, G = cos cos / d^2 makes its variance all but infinite, so that at any affordable spp
 //! its blocks' means and errors are both underestimated (a block 24% low at 2048 spp where
-//! nee with MIS is right). It is compared on the thin-light room in tests/blockwise.rs.
+//! nee with MIS is right). It is compared on the thin-light room in tests/stats/blockwise.rs.
 //!
-//! CI renders a fixed handful of seeds; `cargo test --release --test generated -- --ignored`
+//! CI renders a fixed handful of seeds; `cargo test --release --test stats generated:: -- --ignored`
 //! runs many more. The old shadow ray (planted back) must fail on the fixed handful.
 
 use crate::common;
@@ -283,7 +283,7 @@ fn the_old_shadow_ray_fails_on_the_generated_scenes() {
     );
 }
 
-/// Many seeds of every kind: `cargo test --release --test generated -- --ignored`.
+/// Many seeds of every kind: `cargo test --release --test stats generated:: -- --ignored`.
 #[test]
 #[ignore = "many seeds: minutes on lavapipe"]
 fn many_generated_scenes_agree_with_mitsuba() {

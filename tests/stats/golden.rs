@@ -11,7 +11,7 @@
 //! Floating point on another device (or another Mesa) gives other bits, so the checksums are
 //! keyed by adapter: on the recorded one every checksum must match exactly; on another adapter
 //! the recorded mean luminances must match within 10% (a coarse check; bitwise identity only
-//! has a meaning on one device). `RESTIR_BLESS=1 cargo test --test golden` rewrites the file
+//! has a meaning on one device). `RESTIR_BLESS=1 cargo test --test stats golden::` rewrites the file
 //! for the adapter at hand.
 
 use crate::common;

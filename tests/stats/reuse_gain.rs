@@ -3,7 +3,7 @@
 //! shadow. There the figures hold with room to spare: at equal spp relMSE(ris) <=
 //! relMSE(nee) / 3 and relMSE(restir: mis, 2 passes x 5 neighbours) <= relMSE(nee) / 10, and
 //! each spatial pass lowers it further. (On the 400-light stage of coloured lights,
-//! tests/compare.rs, restir reaches 1/10 of nee only by shading the inputs.)
+//! tests/stats/compare.rs, restir reaches 1/10 of nee only by shading the inputs.)
 //! Images are point-sampled at the pixel centres so that only light transport is measured.
 
 use crate::common;

@@ -1,6 +1,6 @@
 //! Unbiasedness with indirect light (`--max-depth 3`): ris and restir at the first bounce,
 //! the path tracer after it, against a high-spp nee path trace of the same scene (the 4-light
-//! Cornell box), by the criteria of tests/unbiased.rs with the errors from 64 independent runs
+//! Cornell box), by the criteria of tests/stats/unbiased.rs with the errors from 64 independent runs
 //! of 4 iterations: the image mean within 0.5%, and 97% (not 99%) of the pixels within 3
 //! combined standard errors. Indirect light is heavy-tailed (rare paths that find a light
 //! late), so a few runs' mean is more often low than high: nee itself, against its own
@@ -31,7 +31,7 @@ fn settings(method: Method) -> RenderSettings {
         method,
         max_depth: MAX_DEPTH,
         // No roulette: its 1/q weights make the few runs' estimates heavy-tailed (the
-        // furnace tests of tests/paths.rs show the roulette unbiased).
+        // furnace tests of tests/gpu/paths.rs show the roulette unbiased).
         rr_start: MAX_DEPTH + 1,
         ..Default::default()
     }
