@@ -9,7 +9,6 @@ use std::{
     path::{Path, PathBuf},
 };
 
-
 use crate::common::cli::{files_in, read_contents, restir, scratch};
 use exr::prelude::*;
 use restir::output::write_exr;

@@ -1,7 +1,6 @@
 //! The device `restir` renders on: RESTIR_ADAPTER picks the Vulkan adapter (on lavapipe in CI,
 //! the only one; any machine has an adapter 0).
 
-
 use crate::common::cli::{read_json, scratch, tiny_render};
 
 /// RESTIR_ADAPTER picks the Vulkan adapter by index or by a part of its name; one it does not

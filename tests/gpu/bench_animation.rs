@@ -4,7 +4,6 @@
 //! The JSON has both methods with a finite relMSE per scored frame, the planted method ranks
 //! worse by a wide margin, and a rerun reads the references from the cache.
 
-
 use crate::common::cli::run as restir;
 
 #[test]

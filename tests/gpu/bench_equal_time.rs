@@ -9,7 +9,6 @@
 //! the cache. Needs Mitsuba 3 (scripts/ensure-mitsuba.sh): a missing one is a failure, never
 //! a skip.
 
-
 use crate::common::cli::run as restir;
 
 #[test]

@@ -3,7 +3,6 @@
 //! the same image; --stats-json reports the passes and every setting; --time-budget stops
 //! early, also over tiles; compare prints its table and writes its JSON.
 
-
 use std::path::{Path, PathBuf};
 
 use crate::common::cli::{files_in, read_json, restir, scratch};

@@ -2,7 +2,6 @@
 //! animated glTF camera equal bit for bit to a still of a file whose camera stands at that
 //! frame's pose, orbits and camera paths through the CLI, and the arguments it refuses.
 
-
 use std::path::{Path, PathBuf};
 
 use crate::common::cli::{files_in, read_contents, read_json, restir, scratch};

@@ -3,7 +3,6 @@
 //! of the sphere grid show (its top row: every camera ray there escapes), times the scale,
 //! whatever the rotation; without an environment the sky is black.
 
-
 use std::path::Path;
 
 use crate::common::cli::{read_contents, restir, scratch};

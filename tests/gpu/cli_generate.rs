@@ -1,6 +1,5 @@
 //! `restir generate-test-scene`: the randomized test scenes from the command line.
 
-
 use crate::common::cli::{restir, scratch};
 
 #[test]

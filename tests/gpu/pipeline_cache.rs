@@ -2,7 +2,6 @@
 //! writes the file under RESTIR_CACHE_DIR, the next one loads it, and a corrupt file or a
 //! directory that cannot be written never fails a render (one warning, then on without it).
 
-
 use std::path::{Path, PathBuf};
 
 use crate::common::cli::{files_in, scratch, tiny_render};

@@ -1,7 +1,6 @@
 //! `--tile I/N` parts rendered by separate `restir render` processes on the GPU (lavapipe in
 //! CI) and put together by `restir merge`: the single-process render bit for bit.
 
-
 use std::path::{Path, PathBuf};
 
 use crate::common::cli::{files_in, read_contents, restir, scratch};
