@@ -1,8 +1,9 @@
-//! Every default that README.md's usage block (and docs/USAGE.md's full one) states is
-//! clap's, every option and subcommand it names exists, and the README's first two commands
-//! are the set-up: a render of the bundled scene, and the test command that `.ci/run` runs.
+//! Every default that docs/USAGE.md's usage block states is clap's, and every option and
+//! subcommand it names exists; the README's first two commands are the set-up (a render of the
+//! bundled scene, and the test command that `.ci/run` runs), and the README is short (at most
+//! `README_LINES` lines: the options live in USAGE, and the README states no defaults).
 //!
-//! A usage block is the first fenced block after its heading, one line per subcommand or
+//! The usage block is the first fenced block after its heading, one line per subcommand or
 //! option:
 //! - `restir SUBCOMMAND ...` (unindented) starts a subcommand; a `[default: X]` on it is the
 //!   default of its positional argument;
@@ -20,6 +21,10 @@ use restir::cli::{Cli, Command as Sub};
 const README: &str = include_str!("../../README.md");
 const USAGE: &str = include_str!("../../docs/USAGE.md");
 const CI: &str = include_str!("../../.ci/run");
+/// The heading of USAGE's usage block.
+const USAGE_HEADING: &str = "## The commands in full";
+/// The most lines the README may have.
+const README_LINES: usize = 120;
 
 /// The lines of the first fenced block after the line `heading`.
 fn block_after<'a>(text: &'a str, heading: &str) -> Result<Vec<&'a str>, String> {
@@ -187,20 +192,8 @@ fn check_usage(text: &str, heading: &str) -> (Vec<String>, usize) {
 }
 
 #[test]
-fn readme_usage_states_claps_defaults() {
-    let (errors, defaults) = check_usage(README, "## Usage");
-    assert!(
-        errors.is_empty(),
-        "README.md's usage block:\n{}",
-        errors.join("\n")
-    );
-    // A block whose format changed would check nothing.
-    assert!(defaults >= 25, "only {defaults} defaults found");
-}
-
-#[test]
 fn full_usage_states_claps_defaults() {
-    let (errors, defaults) = check_usage(USAGE, "## The commands in full");
+    let (errors, defaults) = check_usage(USAGE, USAGE_HEADING);
     assert!(
         errors.is_empty(),
         "docs/USAGE.md's usage block:\n{}",
@@ -209,16 +202,33 @@ fn full_usage_states_claps_defaults() {
     assert!(defaults >= 40, "only {defaults} defaults found");
 }
 
+/// The text of USAGE.md from its usage heading to the end of the usage block: what a planted
+/// error is written into.
+fn usage_section() -> &'static str {
+    let start = USAGE
+        .find(&format!("\n{USAGE_HEADING}\n"))
+        .expect("USAGE's usage heading");
+    let fences: Vec<usize> = USAGE[start..]
+        .match_indices("\n```")
+        .map(|(i, _)| i)
+        .collect();
+    let end = start + fences.get(1).expect("USAGE's usage block closes");
+    &USAGE[start..end]
+}
+
 #[test]
-fn a_wrong_or_unknown_option_in_the_readme_fails() {
-    // README.md with its one `from` replaced by `to` must give an error containing `expect`.
+fn a_wrong_or_unknown_option_in_the_usage_block_fails() {
+    let section = usage_section();
+    // USAGE.md with the one `from` of its usage block replaced by `to` must give an error
+    // containing `expect`.
     let planted = |from: &str, to: &str, expect: &str| {
         assert_eq!(
-            README.matches(from).count(),
+            section.matches(from).count(),
             1,
-            "`{from}` once in README.md"
+            "`{from}` once in USAGE.md's usage block"
         );
-        let (errors, _) = check_usage(&README.replacen(from, to, 1), "## Usage");
+        let text = USAGE.replacen(section, &section.replacen(from, to, 1), 1);
+        let (errors, _) = check_usage(&text, USAGE_HEADING);
         assert!(
             errors.iter().any(|e| e.contains(expect)),
             "`{to}`: expected an error with `{expect}`, got {errors:?}"
@@ -226,9 +236,9 @@ fn a_wrong_or_unknown_option_in_the_readme_fails() {
     };
     let line = |name: &str| {
         let start = format!("--{name} ");
-        let found = README.lines().find(|l| l.trim_start().starts_with(&start));
+        let found = section.lines().find(|l| l.trim_start().starts_with(&start));
         found
-            .unwrap_or_else(|| panic!("--{name} in README.md"))
+            .unwrap_or_else(|| panic!("--{name} in USAGE.md's usage block"))
             .to_string()
     };
     // A wrong default, of a number, an enum and a float.
@@ -278,15 +288,14 @@ fn a_wrong_or_unknown_option_in_the_readme_fails() {
 
 #[test]
 fn readme_starts_with_the_two_set_up_commands() {
-    let top = &README[..README.find("\n## Usage\n").expect("a ## Usage section")];
-    // The contents of the fenced blocks before the usage, without their ```sh line.
-    let blocks: Vec<&str> = top.split("```").skip(1).step_by(2).collect();
+    // The contents of the README's fenced blocks, without their ```sh line.
+    let blocks: Vec<&str> = README.split("```").skip(1).step_by(2).collect();
     let [render, test, ..] = blocks[..]
         .iter()
         .map(|b| b.split_once('\n').unwrap().1.trim_end())
         .collect::<Vec<_>>()[..]
     else {
-        panic!("README.md has fewer than two fenced blocks before its usage");
+        panic!("README.md has fewer than two fenced blocks");
     };
     for command in [render, test] {
         assert!(!command.contains('\n'), "a command of one line: {command}");
@@ -337,4 +346,22 @@ fn readme_starts_with_the_two_set_up_commands() {
         #[cfg(not(unix))]
         let _ = meta;
     }
+}
+
+#[test]
+fn the_readme_is_short_and_states_no_defaults() {
+    let lines = README.lines().count();
+    assert!(
+        lines <= README_LINES,
+        "README.md has {lines} lines, at most {README_LINES}: move the detail to docs/"
+    );
+    // Defaults are stated (and checked against clap) in USAGE.md only.
+    let stated: Vec<&str> = README
+        .lines()
+        .filter(|l| l.contains("[default: "))
+        .collect();
+    assert!(
+        stated.is_empty(),
+        "README.md states defaults; docs/USAGE.md's usage block is their one home: {stated:?}"
+    );
 }
