@@ -12,8 +12,9 @@
 //! The same holds on the box made glossy and metallic (the glTF metallic-roughness BRDF).
 //!
 //! The same test must fail for the biased mode `none` (which darkens where neighbours'
-//! domains differ) and for two planted biases: MIS weights replaced by M_i / sum M, and the
-//! visibility dropped from p_hat_j in the weights.
+//! domains differ) and for three planted biases: MIS weights replaced by M_i / sum M, the
+//! visibility dropped from p_hat_j in the weights, and (with visibility only in the shading)
+//! the canonical sample taken as visible (docs/TESTING.md, "The planted-bias table").
 
 use crate::common;
 
