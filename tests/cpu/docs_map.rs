@@ -78,7 +78,9 @@ fn check_map(map: &str, tree: &[String], exists: impl Fn(&str) -> bool) -> Vec<S
     let mut errors: Vec<String> = tree
         .iter()
         .filter(|f| !rows.contains(f))
-        .map(|f| format!("`{f}` is not in docs/DESIGN.md's code map: add a row `| `{f}` | ... |`"))
+        .map(|f| {
+            format!("`{f}` is not in docs/DESIGN.md's code map: add the row | `{f}` | what it is |")
+        })
         .collect();
     errors.extend(
         rows.iter()
