@@ -1,5 +1,5 @@
-//! Every default that docs/USAGE.md's usage block states is clap's, and every option and
-//! subcommand it names exists; the README's first two commands are the set-up (a render of the
+//! Every default that docs/USAGE.md's usage block states is clap's, every option and
+//! subcommand it names exists, and it names every subcommand and option clap has; the README's first two commands are the set-up (a render of the
 //! bundled scene, and the test command that `.ci/run` runs), and the README is short (at most
 //! `README_LINES` lines: the options live in USAGE, and the README states no defaults).
 //!
@@ -189,6 +189,74 @@ fn check_usage(text: &str, heading: &str) -> (Vec<String>, usize) {
         }
     }
     (errors, defaults)
+}
+
+/// Every subcommand and option of the parser that the usage block after `heading` does not
+/// name (an option is named by `--NAME` anywhere in its subcommand's lines).
+fn unnamed(text: &str, heading: &str) -> Vec<String> {
+    let mut cli = Cli::command();
+    cli.build();
+    let lines = match block_after(text, heading) {
+        Ok(lines) => lines,
+        Err(e) => return vec![e],
+    };
+    let mut named: std::collections::BTreeMap<&str, Vec<String>> = Default::default();
+    let mut sub = "";
+    for line in lines {
+        if let Some(rest) = line.strip_prefix("restir ") {
+            sub = rest.split_whitespace().next().unwrap_or("");
+            named.entry(sub).or_default();
+        }
+        let words = line.split(|c: char| !(c.is_ascii_alphanumeric() || "-[]".contains(c)));
+        for word in words.filter_map(|w| w.strip_prefix("--")) {
+            let list = named.entry(sub).or_default();
+            match word.strip_prefix("[no-]") {
+                Some(pair) => list.extend([pair.to_string(), format!("no-{pair}")]),
+                None => list.push(word.to_string()),
+            }
+        }
+    }
+    let mut errors = Vec::new();
+    for s in cli.get_subcommands().filter(|s| s.get_name() != "help") {
+        let name = s.get_name();
+        let Some(list) = named.get(name) else {
+            errors.push(format!("restir {name} is not in the usage block"));
+            continue;
+        };
+        for long in s.get_arguments().filter_map(|a| a.get_long()) {
+            if long != "help" && !list.iter().any(|n| n == long) {
+                errors.push(format!("{name}: --{long} is not in the usage block"));
+            }
+        }
+    }
+    errors
+}
+
+#[test]
+fn the_usage_block_names_every_command_and_option() {
+    let errors = unnamed(USAGE, USAGE_HEADING);
+    assert!(
+        errors.is_empty(),
+        "docs/USAGE.md's usage block:\n{}",
+        errors.join("\n")
+    );
+    // Planted: a subcommand's line and an option's line left out are named.
+    let section = usage_section();
+    let line = |start: &str| section.lines().find(|l| l.starts_with(start)).unwrap();
+    let (sub, opt) = (line("restir experiments "), line("  --runs N"));
+    let planted = USAGE.replacen(sub, "", 1).replacen(opt, "", 1);
+    let errors = unnamed(&planted, USAGE_HEADING);
+    assert!(
+        errors
+            .iter()
+            .any(|e| e == "restir experiments is not in the usage block"),
+        "{errors:?}"
+    );
+    let planted = USAGE.replacen(opt, "", 1);
+    assert_eq!(
+        unnamed(&planted, USAGE_HEADING),
+        ["experiments: --runs is not in the usage block"]
+    );
 }
 
 #[test]
