@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand};
 pub use crate::scene::{load_scene, DEFAULT_SCENE};
 use crate::{
     args::{ExperimentsArgs, RenderArgs},
-    compare::CompareArgs,
+    lab::compare::CompareArgs,
 };
 
 #[derive(Parser, Debug)]
@@ -36,10 +36,10 @@ pub enum Command {
     /// Equal-time relMSE of the estimators against Mitsuba 3 `direct` at 256 spp (its render
     /// time is every method's budget), per scene of a set, against a cached converged
     /// Mitsuba reference.
-    BenchEqualTime(crate::bench_equal_time::BenchEqualTimeArgs),
+    BenchEqualTime(crate::lab::bench_equal_time::BenchEqualTimeArgs),
     /// Per-frame relMSE of the estimators on a camera move at equal time per frame, against
     /// cached per-frame nee references: reuse across frames against ris and nee.
-    BenchAnimation(crate::bench_animation::BenchAnimationArgs),
+    BenchAnimation(crate::lab::bench_animation::BenchAnimationArgs),
     /// Merge region EXRs (`render --region` / `--tile`) into the full image, losslessly,
     /// after checking that they are parts of one render that together cover it exactly.
     Merge(crate::merge::MergeArgs),
@@ -57,7 +57,7 @@ pub enum Command {
     /// (alcoves with emitter gadgets), drawn from the seed.
     GenerateTestScene {
         /// city, room or mixed.
-        kind: restir_scene::generate::TestSceneKind,
+        kind: restir_lab::scenes::TestSceneKind,
         /// The same seed gives the same file.
         seed: u64,
         /// The .gltf to write.
@@ -77,11 +77,11 @@ pub fn run(cli: Cli) -> Result<()> {
             Some(frames) => crate::frames::run(&args, frames),
             None => crate::render::run(args),
         },
-        Command::Compare(args) => crate::compare::run(args),
-        Command::Experiments(args) => crate::experiments::run(args),
+        Command::Compare(args) => crate::lab::compare::run(args),
+        Command::Experiments(args) => crate::lab::experiments::run(args),
         Command::BenchRays(args) => crate::bench_rays::run(args),
-        Command::BenchEqualTime(args) => crate::bench_equal_time::run(args),
-        Command::BenchAnimation(args) => crate::bench_animation::run(args),
+        Command::BenchEqualTime(args) => crate::lab::bench_equal_time::run(args),
+        Command::BenchAnimation(args) => crate::lab::bench_animation::run(args),
         Command::Merge(args) => crate::merge::run(args),
         Command::GenerateAssets { dir } => {
             std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -110,11 +110,11 @@ pub fn run(cli: Cli) -> Result<()> {
 /// The randomized test scene of `kind` and `seed`; with `emitters`, a city of about that
 /// many emissive quads (an error for the other kinds, or outside the generator's range).
 pub fn generated_scene(
-    kind: restir_scene::generate::TestSceneKind,
+    kind: restir_lab::scenes::TestSceneKind,
     seed: u64,
     emitters: Option<usize>,
 ) -> Result<restir_scene::generate::GltfBuilder> {
-    use restir_scene::generate::{test_city, test_scene, TestSceneKind};
+    use restir_lab::scenes::{test_city, test_scene, TestSceneKind};
     match (kind, emitters) {
         (_, None) => Ok(test_scene(kind, seed)),
         (TestSceneKind::City, Some(n)) => Ok(test_city(seed, n)?),

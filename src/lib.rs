@@ -1,23 +1,24 @@
-//! The `restir` command line as a library: rendering glTF scenes to EXR, the 1-D
-//! experiments, the estimator comparison, and the image writers.
+//! The `restir` command line as a library: rendering glTF scenes to EXR, the image writers,
+//! and the command lines of the laboratory.
 //!
 //! - [`cli`]: the parser and the dispatch; [`args`]: the arguments of `render` and
 //!   `experiments`, and the resampling arguments `compare` shares;
-//! - one module per subcommand: [`render`] (with [`frames`] and [`animation_args`] for
-//!   `--frames`), [`compare`], [`experiments`], [`bench_rays`], [`bench_equal_time`],
-//!   [`bench_animation`], [`merge`];
+//! - one module per product subcommand: [`render`] (with [`frames`] and [`animation_args`]
+//!   for `--frames`), [`bench_rays`], [`merge`];
+//! - [`lab`]: the laboratory's subcommands (`compare`, `experiments`, `bench-equal-time`,
+//!   `bench-animation`) as thin command lines (clap arguments and a call) over the lab crate,
+//!   `restir_lab`, which holds their cores: the image metrics and block statistics, the
+//!   comparison, the benches, the Mitsuba 3 runner and its cache, the tests' estimates and
+//!   the randomized test scenes;
 //! - [`scene`]: loading the scene; [`output`]: EXR, PNG and JSON files; [`plots`]: the
 //!   experiments' histograms.
 
 pub mod animation_args;
 pub mod args;
-pub mod bench_animation;
-pub mod bench_equal_time;
 pub mod bench_rays;
 pub mod cli;
-pub mod compare;
-pub mod experiments;
 pub mod frames;
+pub mod lab;
 pub mod merge;
 pub mod or_auto;
 pub mod output;

@@ -21,8 +21,8 @@ mod common;
 use std::path::PathBuf;
 
 use common::estimate::{blocks_agree, blocks_of};
-use restir::compare::{blocks::bonferroni_z, BlockImage, Reference};
 use restir_gpu::{LightSampler, Method, NeeStrategy, RenderSettings, Renderer};
+use restir_lab::compare::{blocks::bonferroni_z, BlockImage, Reference};
 use restir_scene::lights::LightTable;
 
 /// The references' size, and the renders' (half of it).

@@ -18,9 +18,8 @@ fn generate_test_scene_writes_the_generators_scene() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let expected =
-        restir_scene::generate::test_scene(restir_scene::generate::TestSceneKind::Room, 7)
-            .to_gltf_embedded();
+    let expected = restir_lab::scenes::test_scene(restir_lab::scenes::TestSceneKind::Room, 7)
+        .to_gltf_embedded();
     assert_eq!(std::fs::read_to_string(&path).unwrap(), expected);
     // An unknown kind is an error that names the kinds, and writes nothing.
     let bad = dir.join("bad.gltf");

@@ -33,8 +33,8 @@ use std::{
     time::Duration,
 };
 
-use restir::compare::{self, Budget, Configuration, Reference, Row};
 use restir_gpu::{BiasMode, Method, RenderSettings, Renderer, RestirSettings, Shading};
+use restir_lab::compare::{self, Budget, Configuration, Reference, Row};
 use restir_scene::lights::LightTable;
 
 const SIZE: u32 = 96;

@@ -1,5 +1,5 @@
 //! Every estimator against an independent renderer, block by block, on randomized scenes of
-//! the generator (`restir_scene::generate::test_scene`: cities of varied density, emitters
+//! the generator (`restir_lab::scenes::test_scene`: cities of varied density, emitters
 //! down to 1% of their size from receivers and touching floors, thin emissive boxes under
 //! ceilings and against walls, mirrored and non-uniformly scaled nodes, shared meshes,
 //! emitters without NORMAL, emissive textures, whole scenes far from the origin).
@@ -27,17 +27,15 @@ mod common;
 use std::{
     collections::HashMap,
     path::{Path, PathBuf},
-    process::Command,
     sync::{Mutex, OnceLock},
 };
 
 use common::estimate::{blocks_agree, blocks_of};
-use restir::compare::{blocks::bonferroni_z, BlockImage, Reference};
 use restir_gpu::{LightSampler, Method, NeeStrategy, RenderSettings, Renderer};
-use restir_scene::{
-    generate::{test_scene, TestSceneKind},
-    lights::LightTable,
-};
+use restir_lab::compare::{blocks::bonferroni_z, BlockImage};
+use restir_lab::mitsuba::{Integrator, Mitsuba, MitsubaSettings};
+use restir_lab::scenes::{test_scene, TestSceneKind};
+use restir_scene::lights::LightTable;
 
 const SIZE: u32 = 64;
 const BLOCK: u32 = 16;
@@ -94,41 +92,32 @@ fn mitsuba(scene: &Path, depth: u32) -> BlockImage {
         .clone()
 }
 
+/// Mitsuba's reference through the lab's runner (`restir_lab::mitsuba`), from its on-disk
+/// cache under the target directory when the same scene bytes, script and settings were
+/// rendered before.
 fn render_mitsuba(scene: &Path, depth: u32) -> BlockImage {
-    let dir = scene.parent().unwrap();
-    let out = dir.join(format!("mitsuba-depth{depth}.exr"));
-    let stderr = dir.join(format!("mitsuba-depth{depth}.stderr.exr"));
-    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scripts/mitsuba_reference.py");
-    let integrator = if depth == 1 { "direct" } else { "path" };
-    let status = Command::new("python3")
-        .arg(&script)
-        .arg(scene)
-        .arg("-o")
-        .arg(&out)
-        .arg("--stderr")
-        .arg(&stderr)
-        .args(["--width", &SIZE.to_string(), "--height", &SIZE.to_string()])
-        .args(["--spp", &MITSUBA_SPP.to_string()])
-        .args(["--passes", &MITSUBA_PASSES.to_string()])
-        .args([
-            "--integrator",
-            integrator,
-            "--max-depth",
-            &depth.to_string(),
-        ])
-        .status()
-        .unwrap_or_else(|e| panic!("running {}: {e}", script.display()));
-    assert!(
-        status.success(),
-        "the Mitsuba reference of {} failed ({status}): Mitsuba 3 and numpy must be installed \
-         (scripts/ensure-mitsuba.sh)",
-        scene.display()
-    );
-    Reference::read_exr(&out)
-        .unwrap()
-        .with_standard_error_exr(&stderr)
-        .unwrap()
-        .blocks(BLOCK)
+    let tool = Mitsuba {
+        python: "python3".into(),
+        script: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scripts/mitsuba_reference.py"),
+    };
+    let settings = MitsubaSettings {
+        integrator: if depth == 1 {
+            Integrator::Direct
+        } else {
+            Integrator::Path
+        },
+        max_depth: Some(depth),
+        ..MitsubaSettings::direct(SIZE, SIZE, MITSUBA_SPP, MITSUBA_PASSES, 1)
+    };
+    let cache = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("mitsuba-cache");
+    let (image, _, _) = tool.cached(scene, settings, &cache).unwrap_or_else(|e| {
+        panic!(
+            "the Mitsuba reference of {} failed: Mitsuba 3 and numpy must be installed \
+                 (scripts/ensure-mitsuba.sh): {e:#}",
+            scene.display()
+        )
+    });
+    image.blocks(BLOCK)
 }
 
 fn settings(method: Method, nee_strategy: NeeStrategy, depth: u32) -> RenderSettings {

@@ -17,15 +17,13 @@
 mod common;
 
 use glam::{Mat4, Vec3, Vec4};
-use restir::compare::blocks::bonferroni_z;
 use restir_gpu::{
     constants::NO_LIGHT, light_bvh, testing::KernelRunner, LightSampler, Method, RenderSettings,
     Renderer,
 };
+use restir_lab::{compare::blocks::bonferroni_z, scenes::test_city};
 use restir_math::Pcg32;
-use restir_scene::{
-    generate::test_city, lights::LightTable, Camera, Material, PunctualKind, PunctualLight, Scene,
-};
+use restir_scene::{lights::LightTable, Camera, Material, PunctualKind, PunctualLight, Scene};
 
 use common::{
     chi_square_quantile,

@@ -9,8 +9,8 @@
 mod common;
 
 use glam::Vec3;
-use restir::compare::rel_mse;
 use restir_gpu::{Method, RenderSettings, Renderer, RestirSettings};
+use restir_lab::compare::rel_mse;
 use restir_scene::{
     generate::{look_at, GltfBuilder, MaterialDesc},
     lights::LightTable,

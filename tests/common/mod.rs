@@ -3,7 +3,9 @@
 #![allow(dead_code)]
 
 pub mod cli;
-pub mod estimate;
+/// The estimates and their agreement tests: the lab crate's ([`restir_lab::estimate`]).
+#[allow(unused_imports)] // each test binary uses a different subset
+pub use restir_lab::estimate;
 
 use std::sync::{Arc, OnceLock};
 

@@ -1,7 +1,8 @@
 //! The scenes bundled in `assets/`, built with [`GltfBuilder`], so the assets are
 //! reproducible from code (`restir generate-assets` calls [`write_bundled_assets`]; a test
-//! checks that the committed files equal what this module produces), and the seeded,
-//! randomised test scenes of [`test_scene`] (never committed: tests generate them).
+//! checks that the committed files equal what this module produces), and the helpers the
+//! other generators share ([`facing_rect`], [`look_at`], [`hue`], [`radiance`], [`Draw`]):
+//! the seeded, randomised test scenes are the lab's (`restir_lab::scenes`).
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -16,15 +17,10 @@ use crate::lights::luminance;
 
 mod city;
 mod dense;
-mod randomized;
 mod spheres;
 
 pub use city::{city, CITY_SEED};
 pub use dense::{dense_stage, SPHERE_TRIANGLES};
-pub use randomized::{
-    test_city, test_scene, CityEmittersError, ParseTestSceneKindError, TestSceneKind,
-    CITY_EMISSIVE_BUDGET, CITY_EMITTERS, GAP_FLOOR, GAP_PRECISION,
-};
 pub use spheres::{
     sphere_grid, SPHERE_GRID_DIELECTRIC, SPHERE_GRID_GOLD, SPHERE_GRID_ROUGHNESS,
     SPHERE_GRID_SPHERE_TRIANGLES,
@@ -189,35 +185,35 @@ pub fn facing_rect(centre: Vec3, normal: Vec3, along: Vec3, half: Vec2) -> [Vec3
 }
 
 /// `colour` scaled to luminance `y` (the emitters' radiance: colour and power set apart).
-fn radiance(colour: Vec3, y: f32) -> Vec3 {
+pub fn radiance(colour: Vec3, y: f32) -> Vec3 {
     colour * (y / luminance(colour))
 }
 
 /// Uniform draws from a fixed-seed [`Pcg32`] (the generated scenes are deterministic).
-struct Draw(Pcg32);
+pub struct Draw(pub Pcg32);
 
 impl Draw {
-    fn new(seed: u32) -> Self {
+    pub fn new(seed: u32) -> Self {
         Self(Pcg32::new(seed))
     }
 
     /// Uniform in [lo, hi).
-    fn uniform(&mut self, lo: f32, hi: f32) -> f32 {
+    pub fn uniform(&mut self, lo: f32, hi: f32) -> f32 {
         lo + (hi - lo) * self.0.next_f32()
     }
 
     /// Log-uniform in [lo, hi) (lo > 0).
-    fn log_uniform(&mut self, lo: f32, hi: f32) -> f32 {
+    pub fn log_uniform(&mut self, lo: f32, hi: f32) -> f32 {
         lo * (hi / lo).powf(self.0.next_f32())
     }
 
     /// True with probability `p`.
-    fn chance(&mut self, p: f32) -> bool {
+    pub fn chance(&mut self, p: f32) -> bool {
         self.0.next_f32() < p
     }
 
     /// Uniform in 0..n (n > 0).
-    fn index(&mut self, n: usize) -> usize {
+    pub fn index(&mut self, n: usize) -> usize {
         ((self.0.next_f32() * n as f32) as usize).min(n - 1)
     }
 }
@@ -248,7 +244,7 @@ fn emitter_mesh(b: &mut GltfBuilder, name: &str, quads: &[([Vec3; 4], u32)]) -> 
 }
 
 /// A saturated-ish colour of hue `t` in [0, 1) (HSV with value 1, saturation `s`).
-fn hue(t: f32, s: f32) -> Vec3 {
+pub fn hue(t: f32, s: f32) -> Vec3 {
     let h = (t.fract() * 6.0).max(0.0);
     let c = s;
     let x = c * (1.0 - ((h % 2.0) - 1.0).abs());

@@ -1,11 +1,10 @@
 //! Helpers shared by the integration tests: a temporary folder, PNG encoding, and a scene
-//! that exercises every feature the loader reads; [`randomized`]: the randomised test scenes,
-//! loaded once, and how close their emitters sit to receivers.
+//! that exercises every feature the loader reads. (The randomised test scenes' helpers and
+//! tests are the lab crate's: crates/restir-lab/tests/scenes/.)
 
 #![allow(dead_code)] // each test binary uses a different subset
 
 pub mod gltfpack;
-pub mod randomized;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -3,10 +3,10 @@
 use std::f32::consts::PI;
 
 use glam::{Mat4, Quat, Vec2, Vec3};
+use restir_scene::generate::hue;
 
+use super::limits::{FEATURES, SLAB};
 use super::state::{trs, Gen, Slot, Surface};
-use super::{FEATURES, SLAB};
-use crate::generate::hue;
 
 /// Heights of the wall slots: gadgets stay above furniture (1 m) and below the ceiling.
 fn wall_slot(surface: Surface, centre: f32, width: f32, ceiling: f32) -> Slot {

@@ -4,7 +4,7 @@ use std::fmt::Write;
 
 use serde::Serialize;
 
-use super::mitsuba::MitsubaSettings;
+use crate::mitsuba::MitsubaSettings;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {

@@ -1,4 +1,5 @@
-//! `restir bench-animation`: the estimators on a camera move, at equal time per frame.
+//! The estimators on a camera move, at equal time per frame (`restir bench-animation`, whose
+//! command line is the CLI's).
 //!
 //! For each scene, the camera moves from the scene's camera over `--frames` (61) frames:
 //! forward along its view by `--dolly` (0.15) of the scene's bounding radius, turning
@@ -21,67 +22,45 @@ use std::{
 };
 
 use anyhow::{Context, Result};
-use clap::Args;
 use glam::Mat4;
 use restir_gpu::{GpuContext, RenderSettings};
 use restir_scene::Camera;
 use serde::Serialize;
 
 use crate::{
-    bench_equal_time::{
-        methods::{Common, Prepared, SceneRenderers},
-        mitsuba::scene_key,
-        MethodArg,
-    },
+    bench_equal_time::{Common, MethodArg, Prepare, Prepared, SceneRenderers},
     compare::metrics::{read_rgba_exr, reference_noise_floor, rel_mse},
+    files::{scene_key, write_atomically, write_rgba_exr},
 };
 
-#[derive(Args, Debug)]
-pub struct BenchAnimationArgs {
-    /// The scenes (repeatable; default: the bundled street city and 400-light stage).
-    #[arg(long = "scene", value_name = "FILE")]
+/// What the bench renders, and how (the CLI's `restir bench-animation` arguments).
+#[derive(Clone, Debug)]
+pub struct AnimationBench {
+    /// The scene files.
     pub scenes: Vec<PathBuf>,
-    #[arg(long, default_value_t = 256)]
     pub width: u32,
-    #[arg(long, default_value_t = 256)]
     pub height: u32,
     /// Frames of the camera move (0 to N - 1).
-    #[arg(long, default_value_t = 61)]
     pub frames: u32,
     /// The camera's turn over the whole move, in degrees about its own vertical axis.
-    #[arg(long, default_value_t = 10.0)]
     pub degrees: f32,
     /// How far the camera moves forward over the whole move, in scene bounding radii.
-    #[arg(long, default_value_t = 0.15)]
     pub dolly: f32,
     /// Wall seconds each method renders each frame for.
-    #[arg(long, default_value_t = 0.15)]
     pub frame_seconds: f64,
     /// The first frame scored: the frames before it let the history build up.
-    #[arg(long, default_value_t = 10)]
     pub first_scored: u32,
-    /// Score every this many frames from --first-scored (each needs a reference).
-    #[arg(long, default_value_t = 10)]
+    /// Score every this many frames from `first_scored` (each needs a reference).
     pub score_every: u32,
     /// Samples per pixel of each scored frame's nee reference.
-    #[arg(long, default_value_t = 1024)]
     pub reference_spp: u32,
     /// Where the references are kept between runs.
-    #[arg(long, default_value = "target/bench-animation")]
     pub cache: PathBuf,
-    /// A method, NAME='RESTIR RENDER ARGS' (repeatable; replaces the default list: nee, ris,
-    /// restir without and with reuse across frames, and the latter with --visibility reuse
-    /// --shading inputs). The bench gives the size, seed and time budget.
-    #[arg(long = "method", value_name = "NAME=ARGS")]
+    /// The methods; empty: [`default_methods`].
     pub methods: Vec<MethodArg>,
-    #[arg(long, default_value_t = 1)]
     pub seed: u32,
     /// Only render (and cache) the references, then stop.
-    #[arg(long)]
     pub references_only: bool,
-    /// Also write the figures (every scored frame's) as JSON here.
-    #[arg(long)]
-    pub json: Option<PathBuf>,
 }
 
 /// The default methods.
@@ -145,16 +124,9 @@ struct Reference {
     noise_floor: f64,
 }
 
-impl BenchAnimationArgs {
-    fn scene_paths(&self) -> Vec<PathBuf> {
-        if !self.scenes.is_empty() {
-            return self.scenes.clone();
-        }
-        let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
-        vec![assets.join("city.gltf"), assets.join("many-lights.gltf")]
-    }
-
-    fn scored(&self) -> Vec<u32> {
+impl AnimationBench {
+    /// The frames scored: `first_scored`, then every `score_every` to the last.
+    pub fn scored(&self) -> Vec<u32> {
         (self.first_scored..self.frames)
             .step_by(self.score_every.max(1) as usize)
             .collect()
@@ -163,7 +135,12 @@ impl BenchAnimationArgs {
 
 /// A method's settings: `restir render`'s for its arguments, where `--temporal` (reuse
 /// across frames, restir only) and `--no-temporal` (the default) are the bench's own.
-fn prepare(m: &MethodArg, common: Common, budget: Duration) -> Result<Prepared> {
+fn prepare_temporal(
+    m: &MethodArg,
+    common: Common,
+    budget: Duration,
+    prepare: &Prepare,
+) -> Result<Prepared> {
     let temporal = m
         .args
         .iter()
@@ -179,7 +156,7 @@ fn prepare(m: &MethodArg, common: Common, budget: Duration) -> Result<Prepared> 
             .cloned()
             .collect(),
     };
-    let mut p = Prepared::new(&own, common, budget)?;
+    let mut p = prepare(&own, common, budget)?;
     p.method = m.clone();
     p.settings.temporal = temporal;
     p.settings
@@ -190,7 +167,8 @@ fn prepare(m: &MethodArg, common: Common, budget: Duration) -> Result<Prepared> 
 
 /// The reference of frame `f` (rendered, or read back from the cache).
 fn reference(
-    args: &BenchAnimationArgs,
+    args: &AnimationBench,
+    prepare: &Prepare,
     renderers: &mut SceneRenderers,
     path: &Path,
     camera: Camera,
@@ -227,15 +205,18 @@ fn reference(
         seed: args.seed + 1000 + f,
         max_spp: args.reference_spp,
     };
-    let mut p = Prepared::new(&m, common, Duration::from_secs(1))?;
+    let mut p = prepare(&m, common, Duration::from_secs(1))?;
     p.settings.time_budget = None;
     let r = renderers.renderer_for(&p)?;
     r.set_camera(camera);
     let out = r.render(&p.settings, &mut |_| {})?;
     let noise_floor = reference_noise_floor(&out.mean, &out.variance, out.iterations);
     std::fs::create_dir_all(&args.cache)?;
-    crate::output::write_exr(&exr, &out, false, "{}")?;
-    crate::output::write_json(&json, &serde_json::json!({ "noise_floor": noise_floor }))?;
+    write_rgba_exr(&exr, out.width, out.height, &out.mean)?;
+    write_atomically(&json, |w| {
+        serde_json::to_writer_pretty(&mut *w, &serde_json::json!({ "noise_floor": noise_floor }))
+            .map_err(Into::into)
+    })?;
     eprintln!(
         "  reference of frame {f}: {} spp, noise floor {noise_floor:.3e}",
         out.iterations
@@ -246,7 +227,10 @@ fn reference(
     })
 }
 
-pub fn bench(args: &BenchAnimationArgs) -> Result<AnimationReport> {
+/// Runs the bench. `prepare` makes each method's settings from its `restir render`
+/// arguments (for the bench's image and a time budget); `--temporal` and `--no-temporal` are
+/// the bench's own, taken out before.
+pub fn bench(args: &AnimationBench, prepare: &Prepare) -> Result<AnimationReport> {
     anyhow::ensure!(args.frames >= 2, "--frames must be at least 2");
     let scored = args.scored();
     anyhow::ensure!(
@@ -267,11 +251,11 @@ pub fn bench(args: &BenchAnimationArgs) -> Result<AnimationReport> {
     let budget = Duration::from_secs_f64(args.frame_seconds);
     let prepared: Vec<Prepared> = methods
         .iter()
-        .map(|m| prepare(m, common, budget))
+        .map(|m| prepare_temporal(m, common, budget, prepare))
         .collect::<Result<_>>()?;
     let ctx = Arc::new(GpuContext::new()?);
     let mut scenes = Vec::new();
-    for path in args.scene_paths() {
+    for path in args.scenes.iter().cloned() {
         let name = path
             .file_stem()
             .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
@@ -283,7 +267,7 @@ pub fn bench(args: &BenchAnimationArgs) -> Result<AnimationReport> {
         let camera = |f| move_frame(&base, distance, args.degrees, f, args.frames);
         let references: Vec<Reference> = scored
             .iter()
-            .map(|&f| reference(args, &mut renderers, &path, camera(f), f))
+            .map(|&f| reference(args, prepare, &mut renderers, &path, camera(f), f))
             .collect::<Result<_>>()?;
         if args.references_only {
             continue;
@@ -390,13 +374,4 @@ impl AnimationReport {
         );
         t
     }
-}
-
-/// The subcommand: the table on stdout, and the JSON.
-pub fn run(args: BenchAnimationArgs) -> Result<()> {
-    let report = bench(&args)?;
-    if args.references_only {
-        return Ok(());
-    }
-    crate::output::print_report(&report.markdown(), args.json.as_deref(), &report)
 }

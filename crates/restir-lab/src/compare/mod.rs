@@ -1,4 +1,5 @@
-//! `restir compare`: the measured comparison of the estimators on one scene.
+//! The measured comparison of the estimators on one scene (`restir compare`, whose command
+//! line is the CLI's).
 //!
 //! A high-spp `nee` render (or an EXR written earlier) is the reference. Every configuration
 //! of [`standard_configurations`] is rendered twice: at equal spp (N iterations each) and at
@@ -25,20 +26,17 @@
 //! Every pipeline is compiled before anything is timed: llvmpipe compiles a shader at its first
 //! dispatch, so each method is first run once on a tiny image ([`warm_up`]).
 //!
-//! - [`args`]: the command line, and the base settings and plan it gives;
 //! - [`plan`]: the configurations and budgets;
-//! - [`run`](mod@run): the renders, in order, and the subcommand;
+//! - [`run`](mod@run): the renders, in order;
 //! - [`metrics`]: the scores and the reference image;
 //! - [`report`]: the table and the JSON.
 
-pub mod args;
 pub mod blocks;
 pub mod metrics;
 pub mod plan;
 pub mod report;
 pub mod run;
 
-pub use args::CompareArgs;
 pub use blocks::{BlockComparison, BlockImage};
 pub use metrics::{
     luminance_ratio, mean_luminance, reference_noise_floor, rel_mse, Reference, REL_MSE_EPSILON,
@@ -48,6 +46,5 @@ pub use plan::{
 };
 pub use report::{Report, RowReport};
 pub use run::{
-    compare, measure, output_blocks, render_blocks, run, warm_up, Comparison, Row,
-    REFERENCE_SEED_OFFSET,
+    compare, measure, output_blocks, render_blocks, warm_up, Comparison, Row, REFERENCE_SEED_OFFSET,
 };

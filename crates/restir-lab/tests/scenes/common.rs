@@ -1,13 +1,12 @@
-//! Shared by the tests of the randomised test scenes (`randomized*.rs`): every kind x seeds
+//! Shared by the tests of the randomised test scenes (this binary's modules): every kind x seeds
 //! 0..=8 generated and loaded once per test binary, and the geometry that says how close
 //! emitters sit to receivers (distances, gaps, the float32 precision floor of the gaps).
 
 use std::sync::OnceLock;
 
 use glam::{DVec3, Mat4, Vec3};
-use restir_scene::generate::{
-    test_scene, GltfBuilder, MaterialDesc, PrimitiveDesc, TestSceneKind, GAP_PRECISION,
-};
+use restir_lab::scenes::{test_scene, TestSceneKind, GAP_PRECISION};
+use restir_scene::generate::{GltfBuilder, MaterialDesc, PrimitiveDesc};
 use restir_scene::lights::{LightSource, LightTable};
 use restir_scene::{load_slice, Scene, Triangle};
 use serde_json::Value;

@@ -5,13 +5,11 @@
 //! at sizes 100x apart), checked on the glTF JSON and on the loaded scene, not on the
 //! generator's word.
 
-mod common;
-
 use std::collections::{HashMap, HashSet};
 
-use common::randomized::{near_pairs, of_kind, precision_floor, quad_scene, scenes};
+use crate::common::{near_pairs, of_kind, precision_floor, quad_scene, scenes};
 use glam::{DMat3, DVec3, Vec3};
-use restir_scene::generate::{TestSceneKind, GAP_PRECISION};
+use restir_lab::scenes::{TestSceneKind, GAP_PRECISION};
 use restir_scene::Scene;
 use serde_json::Value;
 

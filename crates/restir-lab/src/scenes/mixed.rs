@@ -4,9 +4,10 @@ use std::f32::consts::PI;
 
 use glam::{Mat4, Vec2, Vec3};
 
-use super::city::{windows, CityLights, Facade, WindowStyle};
+use super::city::{windows, CityLights, WindowStyle};
+use super::facade::Facade;
+use super::limits::{CITY_EMISSIVE_BUDGET, FEATURES, SLAB};
 use super::state::{yaw_to, Gen, Slot, Surface};
-use super::{CITY_EMISSIVE_BUDGET, FEATURES, SLAB};
 
 /// [`TestSceneKind::Mixed`](super::TestSceneKind::Mixed).
 pub(super) fn mixed(g: &mut Gen) {

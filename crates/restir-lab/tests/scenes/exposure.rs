@@ -2,14 +2,12 @@
 //! the camera sees, which must be of order 0.05-1, mostly over the part of the scene where
 //! emitters sit close to receivers. `write_previews` (ignored) writes preview images.
 
-mod common;
-
 use std::collections::HashMap;
 
-use common::randomized::scenes;
+use crate::common::scenes;
 use glam::{Vec2, Vec3, Vec4Swizzles};
+use restir_lab::scenes::TestSceneKind;
 use restir_math::Pcg32;
-use restir_scene::generate::TestSceneKind;
 use restir_scene::lights::{luminance, sample_bilinear, LightSource, LightTable};
 use restir_scene::{PunctualKind, Scene, Triangle};
 
@@ -364,7 +362,7 @@ fn exposure_is_reasonable_and_the_camera_sees_emitters_near_receivers() {
 /// Writes a 128 x 128 preview (direct light, 16 light samples per pixel, tone-mapped
 /// x / (1 + x), sRGB) of every scene to `$RESTIR_PREVIEW_DIR/KIND-SEED.png`, and a 3 x 3
 /// sheet of seeds 0..=8 per kind to `KIND.png` (more seeds with `RESTIR_TEST_SEEDS`):
-/// `RESTIR_PREVIEW_DIR=/tmp/previews cargo test -p restir-scene --test randomized_exposure -- --ignored`.
+/// `RESTIR_PREVIEW_DIR=/tmp/previews cargo test -p restir-lab --test scenes -- --ignored exposure::`.
 #[test]
 #[ignore = "writes preview images; run by hand"]
 fn write_previews() {

@@ -1,4 +1,5 @@
-//! `restir bench-equal-time`: the estimators against Mitsuba 3 at equal wall time.
+//! The estimators against Mitsuba 3 at equal wall time (`restir bench-equal-time`, whose
+//! command line is the CLI's).
 //!
 //! For each scene of a set:
 //! 1. Mitsuba 3's `direct` integrator (one emitter and one BSDF sample per sample, MIS) renders
@@ -8,7 +9,8 @@
 //!    conversion, Mitsuba's scene build (`mi.load_dict`, its BVH included) or the EXR write.
 //! 2. The converged reference: the same integrator at `--reference-spp` (4096) in
 //!    `--reference-passes` (16) independent passes, with another seed, cached under
-//!    `--cache` by scene contents, size, spp, passes and seed (a rerun reads it back). Its
+//!    `--cache` by the scene's contents, the script and the render settings ([`crate::mitsuba`]; a
+//!    rerun reads it back). Its
 //!    per-pixel standard error (the passes' spread) gives its noise floor: the relMSE its own
 //!    noise adds to every relMSE against it (`compare::reference_noise_floor`), printed beside
 //!    the table and subtracted in the JSON's `rel_mse_corrected`.
@@ -19,21 +21,19 @@
 //!
 //! relMSE is `compare::rel_mse`, the mean over pixels and RGB of (a - b)^2 / (b^2 + 0.01).
 
-pub(crate) mod methods;
-pub(crate) mod mitsuba;
+pub mod methods;
 mod report;
 
 use std::{path::PathBuf, sync::Arc, time::Duration};
 
 use anyhow::{Context, Result};
-use clap::{Args, ValueEnum};
 use restir_gpu::GpuContext;
 
-pub use methods::{default_methods, render_accepts, MethodArg};
-pub use mitsuba::{Mitsuba, MitsubaImage, MitsubaSettings};
-pub use report::{MethodResult, Report, SceneResult};
+pub use methods::{default_methods, Common, MethodArg, Prepare, Prepared, SceneRenderers};
+pub use report::{MethodResult, ReferenceInfo, Report, SceneResult};
 
 use crate::compare::metrics::{luminance_ratio, rel_mse};
+use crate::mitsuba::{Mitsuba, MitsubaSettings};
 
 /// Seeds of the generated cities of the scene sets: (seed, emitters). `--set tuning` is what
 /// the estimators' defaults may be tuned on. `--set held-out` is for reporting only: its
@@ -45,9 +45,10 @@ pub const HELD_OUT_CITIES: [(u64, usize); 2] = [(90_001, 10_000), (90_002, 100_0
 
 /// Mitsuba's seed for the timed render; the reference uses this plus [`REFERENCE_SEED_OFFSET`]
 /// (the script's pass seeds, seed * 1000003 + i, then never meet).
-const REFERENCE_SEED_OFFSET: u32 = 1000;
+pub const REFERENCE_SEED_OFFSET: u32 = 1000;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+/// A set of scenes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SceneSet {
     /// The bundled 400-light stage, and the held-out 10k- and 100k-emitter cities.
     HeldOut,
@@ -55,57 +56,41 @@ pub enum SceneSet {
     Tuning,
 }
 
-#[derive(Args, Debug)]
-pub struct BenchEqualTimeArgs {
-    /// The scenes: held-out (for reporting; its city seeds are never tuned on) or tuning.
-    #[arg(long, value_enum, default_value_t = SceneSet::HeldOut)]
-    pub set: SceneSet,
-    /// Bench these scene files instead of a set (repeatable; exactly Lambertian, as the
-    /// Mitsuba converter requires).
-    #[arg(long = "scene", value_name = "FILE")]
-    pub scenes: Vec<PathBuf>,
-    #[arg(long, default_value_t = 256)]
+/// Which scenes to bench.
+#[derive(Clone, Debug)]
+pub enum Scenes {
+    /// These files (exactly Lambertian, as the Mitsuba converter requires).
+    Files(Vec<PathBuf>),
+    /// A set: the bundled scenes of the folder `assets`, and its cities generated into the
+    /// cache (once).
+    Set { set: SceneSet, assets: PathBuf },
+}
+
+/// What the bench renders, and how (the CLI's `restir bench-equal-time` arguments, checked).
+#[derive(Clone, Debug)]
+pub struct EqualTimeBench {
+    pub scenes: Scenes,
     pub width: u32,
-    #[arg(long, default_value_t = 256)]
     pub height: u32,
     /// Mitsuba's samples per pixel; their render time is every method's budget.
-    #[arg(long, default_value_t = 256)]
     pub mitsuba_spp: u32,
     /// Samples per pixel of the Mitsuba reference.
-    #[arg(long, default_value_t = 4096)]
     pub reference_spp: u32,
-    /// Independent passes of the reference (its standard error; at least 2, dividing
-    /// --reference-spp).
-    #[arg(long, default_value_t = 16)]
+    /// Independent passes of the reference (its standard error; at least 2).
     pub reference_passes: u32,
-    /// Where the references and generated scenes are kept between runs.
-    #[arg(long, default_value = "target/bench-equal-time")]
+    /// Where the references (under `references/`), generated scenes (`scenes/`) and timed
+    /// Mitsuba runs (`runs/`) are kept.
     pub cache: PathBuf,
-    /// A method to render, NAME='RESTIR RENDER ARGS' (repeatable; replaces the default list:
-    /// nee, ris and restir with their defaults, nee with --light-sampler power and restir
-    /// with --candidates 8 --bsdf-candidates 0, its previous defaults). The bench gives the size, seed and time budget; a method's own --spp
-    /// caps its iterations.
-    #[arg(long = "method", value_name = "NAME=ARGS")]
+    /// The methods; empty: [`default_methods`].
     pub methods: Vec<MethodArg>,
     /// The most iterations of a method's equal-time render.
-    #[arg(long, default_value_t = 1 << 20)]
     pub max_spp: u32,
-    /// Seed of the renders (Mitsuba's and restir's; the reference uses seed + 1000).
-    #[arg(long, default_value_t = 1)]
+    /// Seed of the renders (Mitsuba's and restir's; the reference uses seed +
+    /// [`REFERENCE_SEED_OFFSET`]).
     pub seed: u32,
-    /// Only render (and cache) the references, then stop: the long untimed part, e.g. while
-    /// the machine is busy, before a timed run on a quiet one.
-    #[arg(long)]
+    /// Only render (and cache) the references, then stop.
     pub references_only: bool,
-    /// Also write the results as JSON.
-    #[arg(long)]
-    pub json: Option<PathBuf>,
-    /// The Python with Mitsuba 3 (scripts/ensure-mitsuba.sh).
-    #[arg(long, default_value = "python3")]
-    pub python: String,
-    /// The glTF -> Mitsuba converter and renderer.
-    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/mitsuba_reference.py"))]
-    pub mitsuba_script: PathBuf,
+    pub mitsuba: Mitsuba,
 }
 
 /// A scene of the bench: its column name and file.
@@ -115,30 +100,28 @@ pub struct BenchScene {
     pub path: PathBuf,
 }
 
-impl BenchEqualTimeArgs {
+impl EqualTimeBench {
     /// The scenes to bench: the files given, or the set's (its cities generated into the
     /// cache, once).
     pub fn scenes(&self) -> Result<Vec<BenchScene>> {
-        if !self.scenes.is_empty() {
-            return Ok(self
-                .scenes
-                .iter()
-                .map(|p| BenchScene {
-                    name: p
-                        .file_stem()
-                        .map_or("scene".into(), |s| s.to_string_lossy().into_owned()),
-                    path: p.clone(),
-                })
-                .collect());
-        }
+        let (set, assets) = match &self.scenes {
+            Scenes::Files(files) => {
+                return Ok(files
+                    .iter()
+                    .map(|p| BenchScene {
+                        name: crate::files::stem(p),
+                        path: p.clone(),
+                    })
+                    .collect())
+            }
+            Scenes::Set { set, assets } => (*set, assets),
+        };
         let asset = |name: &str, file: &str| BenchScene {
             name: name.into(),
-            path: PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-                .join("assets")
-                .join(file),
+            path: assets.join(file),
         };
         let mut scenes = vec![asset("stage-400", "many-lights.gltf")];
-        let cities = match self.set {
+        let cities = match set {
             SceneSet::HeldOut => HELD_OUT_CITIES,
             SceneSet::Tuning => {
                 scenes.push(asset("street-city", "city.gltf"));
@@ -156,38 +139,19 @@ impl BenchEqualTimeArgs {
         let label = format!("city-{}k-s{seed}", n / 1000);
         let path = self.cache.join("scenes").join(format!("{label}.gltf"));
         if !path.exists() {
-            let gltf = restir_scene::generate::test_city(seed, n)?.to_gltf_embedded();
+            let gltf = crate::scenes::test_city(seed, n)?.to_gltf_embedded();
             std::fs::create_dir_all(path.parent().expect("a folder"))?;
-            crate::output::write_atomically(&path, |w| {
-                std::io::Write::write_all(w, gltf.as_bytes()).map_err(Into::into)
-            })?;
+            crate::files::write_text(&path, &gltf)?;
         }
         Ok(BenchScene { name: label, path })
-    }
-
-    fn check(&self) -> Result<()> {
-        anyhow::ensure!(
-            self.width >= 1 && self.height >= 1,
-            "--width and --height must be at least 1"
-        );
-        anyhow::ensure!(self.mitsuba_spp >= 1, "--mitsuba-spp must be at least 1");
-        anyhow::ensure!(
-            self.reference_passes >= 2 && self.reference_spp.is_multiple_of(self.reference_passes),
-            "--reference-passes must be at least 2 and divide --reference-spp"
-        );
-        anyhow::ensure!(self.max_spp >= 1, "--max-spp must be at least 1");
-        let mut names: Vec<&str> = self.methods.iter().map(|m| m.name.as_str()).collect();
-        names.sort_unstable();
-        if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
-            anyhow::bail!("two methods are named {}", w[0]);
-        }
-        Ok(())
     }
 }
 
 /// Runs the bench: every scene, Mitsuba first, then every method at its time.
-pub fn bench(args: &BenchEqualTimeArgs) -> Result<Report> {
-    args.check()?;
+/// `prepare` makes each method's settings from its arguments (for the bench's image and a
+/// time budget); every method is prepared once before anything renders, so that a bad one
+/// fails first.
+pub fn bench(args: &EqualTimeBench, prepare: &Prepare) -> Result<Report> {
     let methods = if args.methods.is_empty() {
         default_methods()
     } else {
@@ -201,19 +165,10 @@ pub fn bench(args: &BenchEqualTimeArgs) -> Result<Report> {
     };
     // Every method's arguments checked before anything renders.
     for m in &methods {
-        methods::Prepared::new(m, common, Duration::from_secs(1))?;
+        prepare(m, common, Duration::from_secs(1))?;
     }
-    let tool = Mitsuba {
-        python: args.python.clone(),
-        script: args.mitsuba_script.clone(),
-    };
-    let timed = MitsubaSettings {
-        width: args.width,
-        height: args.height,
-        spp: args.mitsuba_spp,
-        passes: 1,
-        seed: args.seed,
-    };
+    let tool = &args.mitsuba;
+    let timed = MitsubaSettings::direct(args.width, args.height, args.mitsuba_spp, 1, args.seed);
     let reference_settings = MitsubaSettings {
         spp: args.reference_spp,
         passes: args.reference_passes,
@@ -225,7 +180,11 @@ pub fn bench(args: &BenchEqualTimeArgs) -> Result<Report> {
     let mut references = Vec::new();
     for scene in args.scenes()? {
         let (reference, reference_path, cached) = tool
-            .reference(&scene.path, reference_settings, &args.cache)
+            .cached(
+                &scene.path,
+                reference_settings,
+                &args.cache.join("references"),
+            )
             .with_context(|| format!("the reference of {}", scene.name))?;
         eprintln!(
             "{}: reference {} spp{} (noise floor {:.3e}) {}",
@@ -262,11 +221,11 @@ pub fn bench(args: &BenchEqualTimeArgs) -> Result<Report> {
             args.mitsuba_spp, m.convert_s
         );
         let budget = Duration::from_secs_f64(t);
-        let prepared: Vec<methods::Prepared> = methods
+        let prepared: Vec<Prepared> = methods
             .iter()
-            .map(|m| methods::Prepared::new(m, common, budget))
+            .map(|m| prepare(m, common, budget))
             .collect::<Result<_>>()?;
-        let mut renderers = methods::SceneRenderers::load(ctx.clone(), &scene.path)?;
+        let mut renderers = SceneRenderers::load(ctx.clone(), &scene.path)?;
         renderers.warm_up(&prepared)?;
         let mut rows = vec![MethodResult {
             name: format!("mitsuba-direct-{}spp", args.mitsuba_spp),
@@ -299,7 +258,7 @@ pub fn bench(args: &BenchEqualTimeArgs) -> Result<Report> {
             path: scene.path.display().to_string(),
             mitsuba_seconds: t,
             mitsuba_convert_seconds: m.convert_s,
-            reference: report::ReferenceInfo {
+            reference: ReferenceInfo {
                 settings: reference_settings,
                 path: reference_path.display().to_string(),
                 cached,
@@ -316,13 +275,4 @@ pub fn bench(args: &BenchEqualTimeArgs) -> Result<Report> {
         adapter: ctx.adapter_description(),
         scenes,
     })
-}
-
-/// The subcommand: the table on stdout, and the JSON.
-pub fn run(args: BenchEqualTimeArgs) -> Result<()> {
-    let report = bench(&args)?;
-    if args.references_only {
-        return Ok(());
-    }
-    crate::output::print_report(&report.markdown(), args.json.as_deref(), &report)
 }

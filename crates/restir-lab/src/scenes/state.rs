@@ -8,12 +8,14 @@ use std::f32::consts::TAU;
 use glam::{Mat3, Mat4, Quat, Vec2, Vec3};
 use restir_math::{pcg_hash, Pcg32};
 
-use super::{TestSceneKind, FEATURES, GAP_FLOOR, GAP_PRECISION};
-use crate::generate::{
+use restir_scene::generate::{
     facing_rect, hue, look_at, radiance, Draw, GltfBuilder, MaterialDesc, PrimitiveDesc,
 };
-use crate::gltf_writer::QUAD_INDICES;
-use crate::lights::luminance;
+use restir_scene::gltf_writer::QUAD_INDICES;
+use restir_scene::lights::luminance;
+
+use super::kind::TestSceneKind;
+use super::limits::{FEATURES, GAP_FLOOR, GAP_PRECISION};
 
 /// glTF UVs of a unit quad's corners (counter-clockwise from the bottom left): the image
 /// upright on the front.

@@ -1,23 +1,19 @@
 //! The comparison's orchestration: the warm-up, the reference, one measured render per
-//! configuration and budget, and the `compare` subcommand around them.
+//! configuration and budget (the `compare` subcommand around them is the CLI's).
 
 use std::{
     collections::{BTreeMap, BTreeSet},
-    sync::Arc,
     time::Duration,
 };
 
 use anyhow::{Context, Result};
-use restir_gpu::{schedule::schedule, GpuContext, RenderOutput, RenderSettings, Renderer};
-use restir_scene::lights::LightTable;
+use restir_gpu::{schedule::schedule, RenderOutput, RenderSettings, Renderer};
 
 use super::{
-    args::CompareArgs,
     blocks::{BlockComparison, BlockImage},
     metrics::{luminance_ratio, rel_mse, standard_errors, Reference},
     plan::{Budget, Configuration, EqualTime, Plan},
 };
-use crate::{output, scene};
 
 /// Added to `--seed` for the reference render, so that it is independent of the test renders.
 pub const REFERENCE_SEED_OFFSET: u32 = 0x5EED_0000;
@@ -246,60 +242,4 @@ pub fn compare(
         time_budget: budget,
         equal_time: rows,
     })
-}
-
-/// The `compare` subcommand.
-pub fn run(args: CompareArgs) -> Result<()> {
-    let plan = args.plan()?;
-    let base = args.base()?;
-
-    let mut scene = scene::load_scene(args.scene.as_deref())?;
-    scene.environment = args.transport.environment()?;
-    let lights = LightTable::build(&scene);
-    let ctx = Arc::new(GpuContext::new()?);
-    let (layout, why) = args.bvh.resolve(&ctx);
-    eprintln!("traversal: {layout} ({why})");
-    let mut renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, layout)?;
-
-    let reference = match &args.reference {
-        Some(path) => {
-            let mut reference = Reference::read_exr(path)?;
-            if let Some(se) = &args.reference_stderr {
-                reference = reference.with_standard_error_exr(se)?;
-            }
-            reference.check_size(&base)?;
-            reference
-        }
-        None => {
-            eprintln!(
-                "rendering the reference: nee, {} spp at {} x {}",
-                args.reference_spp, args.width, args.height
-            );
-            warm_up(&mut renderer, &base, &[Configuration::nee()])?;
-            let (reference, out) = Reference::render(&mut renderer, &base, args.reference_spp)?;
-            if let Some(path) = &args.save_reference {
-                output::write_exr(
-                    path,
-                    &out,
-                    false,
-                    &serde_json::json!({"nee_reference_spp": args.reference_spp, "base": &base})
-                        .to_string(),
-                )?;
-                eprintln!("wrote the reference to {}", path.display());
-            }
-            reference
-        }
-    };
-    let comparison = compare(&mut renderer, &base, &plan, reference, &mut |what| {
-        eprintln!("rendering {what}")
-    })?;
-
-    let scene_name = scene::scene_name(args.scene.as_deref());
-    println!("scene: {scene_name}, adapter: {}", ctx.adapter_info.name);
-    print!("{}", comparison.table());
-    if let Some(path) = &args.json {
-        let adapter = ctx.adapter_description();
-        output::write_json(path, &comparison.report(&scene_name, &adapter))?;
-    }
-    Ok(())
 }

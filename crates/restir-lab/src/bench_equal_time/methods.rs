@@ -1,15 +1,13 @@
 //! The methods the bench renders: `--method NAME='ARGS'` (restir render arguments), the
-//! default list, and their in-process renders at a time budget.
+//! default list, and their in-process renders at a time budget (the arguments' parsing is
+//! the caller's: [`Prepare`]).
 
 use std::{path::Path, str::FromStr, sync::Arc, time::Duration};
 
 use anyhow::{Context, Result};
-use clap::{CommandFactory, Parser};
 use restir_gpu::constants::BvhLayout;
 use restir_gpu::{GpuContext, RenderOutput, RenderSettings, Renderer};
 use restir_scene::{lights::LightTable, Scene};
-
-use crate::args::{BvhArgs, RenderArgs, RenderCommand};
 
 /// One method: a name (a row of the table) and the `restir render` arguments that select it.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -39,13 +37,6 @@ impl FromStr for MethodArg {
     }
 }
 
-/// Whether `restir render` takes the option `--LONG`.
-pub fn render_accepts(long: &str) -> bool {
-    RenderCommand::command()
-        .get_arguments()
-        .any(|a| a.get_long() == Some(long))
-}
-
 /// The default methods: nee, ris and restir with their defaults, and beside them nee with
 /// the power pmf and restir with its previous defaults (8 light candidates, no BSDF one), which
 /// the defaults replaced.
@@ -65,15 +56,17 @@ pub fn default_methods() -> Vec<MethodArg> {
     .collect()
 }
 
-/// A method's settings for the bench's image: `restir render`'s parser over the method's
-/// arguments after the bench's own (size, seed, iteration cap, time budget). A method that
-/// sets those itself is an error (clap's "cannot be used multiple times"), but for `--spp`:
-/// its own cap on the iterations (e.g. a planted 1-iteration method).
+/// A method ready to render: its settings for the bench's image. They come from the caller's
+/// [`Prepare`] (the CLI: `restir render`'s parser over the method's arguments after the
+/// bench's own, size, seed, iteration cap and time budget, where a method that sets those
+/// itself is an error, but for `--spp`: its own cap on the iterations).
+#[derive(Clone, Debug)]
 pub struct Prepared {
     pub method: MethodArg,
     pub settings: RenderSettings,
-    /// `--bvh`, resolved on the bench's device.
-    pub bvh: BvhArgs,
+    /// The BVH layout the method asks for; None: the device's choice
+    /// ([`GpuContext::auto_bvh_layout`]).
+    pub bvh: Option<BvhLayout>,
 }
 
 /// What the bench fixes for every method.
@@ -85,66 +78,15 @@ pub struct Common {
     pub max_spp: u32,
 }
 
-impl Prepared {
-    pub fn new(method: &MethodArg, common: Common, budget: Duration) -> Result<Self> {
-        let mut argv: Vec<String> = vec!["restir render".into()];
-        // A method may cap its own iterations (--spp), below the budget's.
-        let own_spp = method
-            .args
-            .iter()
-            .any(|a| a == "--spp" || a.starts_with("--spp="));
-        for (k, v) in [
-            ("--width", common.width.to_string()),
-            ("--height", common.height.to_string()),
-            ("--seed", common.seed.to_string()),
-            ("--spp", common.max_spp.to_string()),
-            ("--time-budget", format!("{}", budget.as_secs_f64())),
-        ] {
-            if k == "--spp" && own_spp {
-                continue;
-            }
-            argv.push(k.into());
-            argv.push(v);
-        }
-        argv.extend(method.args.iter().cloned());
-        let args = parse_render(&argv).with_context(|| {
-            format!(
-                "method {}: restir render {}",
-                method.name,
-                method.args.join(" ")
-            )
-        })?;
-        anyhow::ensure!(
-            args.scene.is_none(),
-            "method {}: give no scene in its arguments (the bench renders its own)",
-            method.name
-        );
-        anyhow::ensure!(
-            args.transport.environment()?.is_none(),
-            "method {}: an environment light is not supported by the bench",
-            method.name
-        );
-        let settings = args
-            .settings()
-            .with_context(|| format!("method {}", method.name))?;
-        anyhow::ensure!(
-            settings.region.is_none(),
-            "method {}: the bench renders whole images (no --region / --tile)",
-            method.name
-        );
-        Ok(Self {
-            method: method.clone(),
-            settings,
-            bvh: args.bvh,
-        })
-    }
-}
+/// How a method's arguments become its settings, for the bench's image and a time budget:
+/// the lab does not parse render arguments itself (the CLI does, `restir render`'s parser).
+pub type Prepare<'a> = dyn Fn(&MethodArg, Common, Duration) -> Result<Prepared> + 'a;
 
-/// `restir render`'s arguments from `argv` (which starts with the program name).
-fn parse_render(argv: &[String]) -> Result<RenderArgs> {
-    RenderCommand::try_parse_from(argv)
-        .map(|c| c.args)
-        .map_err(|e| anyhow::anyhow!("{e}"))
+impl Prepared {
+    /// The layout on `ctx`.
+    pub fn layout(&self, ctx: &GpuContext) -> BvhLayout {
+        self.bvh.unwrap_or_else(|| ctx.auto_bvh_layout().0)
+    }
 }
 
 /// Renderers of one scene, one per BVH layout the methods ask for.
@@ -157,7 +99,7 @@ pub struct SceneRenderers {
 
 impl SceneRenderers {
     pub fn load(ctx: Arc<GpuContext>, path: &Path) -> Result<Self> {
-        let scene = crate::scene::load_scene(Some(path))?;
+        let scene = crate::files::load_scene(path)?;
         let lights = LightTable::build(&scene);
         Ok(Self {
             ctx,
@@ -173,7 +115,7 @@ impl SceneRenderers {
 
     /// The renderer of the method's BVH layout.
     pub fn renderer_for(&mut self, m: &Prepared) -> Result<&mut Renderer> {
-        let layout = m.bvh.resolve(&self.ctx).0;
+        let layout = m.layout(&self.ctx);
         self.renderer(layout)
     }
 
@@ -200,7 +142,7 @@ impl SceneRenderers {
                 time_budget: None,
                 ..m.settings.clone()
             };
-            let layout = m.bvh.resolve(&self.ctx).0;
+            let layout = m.layout(&self.ctx);
             self.renderer(layout)?
                 .render(&settings, &mut |_| {})
                 .with_context(|| format!("warming up {}", m.method.name))?;
@@ -228,24 +170,6 @@ mod tests {
         assert!("nee".parse::<MethodArg>().is_err());
         assert!("=--method nee".parse::<MethodArg>().is_err());
         assert!("a|b=--method nee".parse::<MethodArg>().is_err());
-        let common = Common {
-            width: 16,
-            height: 16,
-            seed: 1,
-            max_spp: 100,
-        };
-        let t = Duration::from_millis(100);
-        let p = Prepared::new(&m, common, t).unwrap();
-        assert_eq!((p.settings.width, p.settings.time_budget), (16, Some(t)));
-        let twice: MethodArg = "w=--width 8".parse().unwrap();
-        let err = Prepared::new(&twice, common, t).err().unwrap();
-        assert!(format!("{err:#}").contains("--width"), "{err:#}");
-        let one: MethodArg = "one=--method nee --spp 1".parse().unwrap();
-        let p = Prepared::new(&one, common, t).unwrap();
-        assert_eq!((p.settings.spp, p.settings.time_budget), (1, Some(t)));
-        let unknown: MethodArg = "u=--no-such-flag".parse().unwrap();
-        assert!(Prepared::new(&unknown, common, t).is_err());
-        assert!(render_accepts("nee-strategy") && !render_accepts("no-such-flag"));
         let names: Vec<String> = default_methods().into_iter().map(|m| m.name).collect();
         assert_eq!(
             names,

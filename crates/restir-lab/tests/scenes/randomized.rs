@@ -1,18 +1,14 @@
-//! The randomised test scenes (`restir_scene::generate::test_scene`): every kind and seeds
+//! The randomised test scenes (`restir_lab::scenes::test_scene`): every kind and seeds
 //! 0..=8 load without warnings, are exactly Lambertian, are deterministic, stay small, face
 //! their emitters the way their kind lights, and leave no emitter-receiver gap below what a
-//! float32 renderer resolves. Feature coverage is in `randomized_coverage.rs`, exposure in
-//! `randomized_exposure.rs`.
-
-mod common;
+//! float32 renderer resolves. Feature coverage is in `coverage.rs`, exposure in
+//! `exposure.rs`.
 
 use std::collections::{HashMap, HashSet};
 
-use common::randomized::{
-    emissive_count, gaps_below_floor, local_floor, of_kind, quad_scene, scenes,
-};
+use crate::common::{emissive_count, gaps_below_floor, local_floor, of_kind, quad_scene, scenes};
 use glam::{DVec3, Vec3};
-use restir_scene::generate::{test_scene, TestSceneKind, CITY_EMISSIVE_BUDGET, GAP_PRECISION};
+use restir_lab::scenes::{test_scene, TestSceneKind, CITY_EMISSIVE_BUDGET, GAP_PRECISION};
 use restir_scene::lights::LightTable;
 use restir_scene::{load_slice, Triangle};
 

@@ -1,14 +1,12 @@
-//! Cities of a requested emitter count (`restir_scene::generate::test_city`, `restir
+//! Cities of a requested emitter count (`restir_lab::scenes::test_city`, `restir
 //! generate-test-scene city SEED --emitters N`): within 5% of the count at 3,000, 10,000
 //! and 100,000 over seeds of every placement, as exactly Lambertian, one-sided and cleanly
 //! loading as the default cities, with no emitter-receiver gap below the float32 floor,
 //! deterministic, and not the default city of the seed. Counts out of range are errors.
 
-mod common;
-
-use common::randomized::{emissive_count, gaps_below_floor};
+use crate::common::{emissive_count, gaps_below_floor};
 use glam::Vec3;
-use restir_scene::generate::{test_city, test_scene, TestSceneKind, CITY_EMITTERS};
+use restir_lab::scenes::{test_city, test_scene, TestSceneKind, CITY_EMITTERS};
 use restir_scene::{load_slice, Scene};
 
 /// The city of `seed` with about `n` emitters, loaded, and its glTF text.

@@ -1,13 +1,18 @@
-//! `restir compare`'s arguments, and the base settings and plan they give.
+//! `restir compare`: its arguments, the base settings and plan they give, and the subcommand
+//! over the lab's comparison ([`restir_lab::compare`]: the renders, scores and report).
 
-use std::path::PathBuf;
+use std::{path::PathBuf, sync::Arc};
 
 use anyhow::Result;
 use clap::Args;
-use restir_gpu::{Method, RenderSettings};
+use restir_gpu::{GpuContext, Method, RenderSettings, Renderer};
+use restir_lab::compare::{
+    compare, select_configurations, warm_up, Configuration, EqualTime, Plan, Reference,
+};
+use restir_scene::lights::LightTable;
 
-use super::plan::{select_configurations, EqualTime, Plan};
 use crate::args::{time_budget, ResamplingArgs};
+use crate::{output, scene};
 
 #[derive(Args, Debug)]
 pub struct CompareArgs {
@@ -103,4 +108,60 @@ impl CompareArgs {
         base.validate()?;
         Ok(base)
     }
+}
+
+/// The `compare` subcommand.
+pub fn run(args: CompareArgs) -> Result<()> {
+    let plan = args.plan()?;
+    let base = args.base()?;
+
+    let mut scene = scene::load_scene(args.scene.as_deref())?;
+    scene.environment = args.transport.environment()?;
+    let lights = LightTable::build(&scene);
+    let ctx = Arc::new(GpuContext::new()?);
+    let (layout, why) = args.bvh.resolve(&ctx);
+    eprintln!("traversal: {layout} ({why})");
+    let mut renderer = Renderer::with_bvh(ctx.clone(), &scene, &lights, layout)?;
+
+    let reference = match &args.reference {
+        Some(path) => {
+            let mut reference = Reference::read_exr(path)?;
+            if let Some(se) = &args.reference_stderr {
+                reference = reference.with_standard_error_exr(se)?;
+            }
+            reference.check_size(&base)?;
+            reference
+        }
+        None => {
+            eprintln!(
+                "rendering the reference: nee, {} spp at {} x {}",
+                args.reference_spp, args.width, args.height
+            );
+            warm_up(&mut renderer, &base, &[Configuration::nee()])?;
+            let (reference, out) = Reference::render(&mut renderer, &base, args.reference_spp)?;
+            if let Some(path) = &args.save_reference {
+                output::write_exr(
+                    path,
+                    &out,
+                    false,
+                    &serde_json::json!({"nee_reference_spp": args.reference_spp, "base": &base})
+                        .to_string(),
+                )?;
+                eprintln!("wrote the reference to {}", path.display());
+            }
+            reference
+        }
+    };
+    let comparison = compare(&mut renderer, &base, &plan, reference, &mut |what| {
+        eprintln!("rendering {what}")
+    })?;
+
+    let scene_name = scene::scene_name(args.scene.as_deref());
+    println!("scene: {scene_name}, adapter: {}", ctx.adapter_info.name);
+    print!("{}", comparison.table());
+    if let Some(path) = &args.json {
+        let adapter = ctx.adapter_description();
+        output::write_json(path, &comparison.report(&scene_name, &adapter))?;
+    }
+    Ok(())
 }

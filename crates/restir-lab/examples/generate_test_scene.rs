@@ -1,14 +1,14 @@
-//! Writes one randomised test scene (`restir_scene::generate::test_scene`) as a
+//! Writes one randomised test scene (`restir_lab::scenes::test_scene`) as a
 //! self-contained .gltf (buffer embedded) and prints what it contains once loaded back.
 //!
-//! `cargo run -p restir-scene --example generate_test_scene -- KIND SEED OUT.gltf`
+//! `cargo run -p restir-lab --example generate_test_scene -- KIND SEED OUT.gltf`
 //!
 //! KIND is one of `city`, `room`, `mixed`; SEED an unsigned integer.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use restir_scene::generate::{test_scene, TestSceneKind};
+use restir_lab::scenes::{test_scene, TestSceneKind};
 use restir_scene::lights::{LightSource, LightTable};
 use restir_scene::PunctualKind;
 

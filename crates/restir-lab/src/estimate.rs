@@ -1,8 +1,10 @@
 //! Per-pixel estimates with standard errors, and the test that two agree: the machinery of
 //! the unbiasedness tests (tests/unbiased.rs, tests/unbiased_paths.rs); and the same block by
 //! block (tests/blockwise.rs), where a region can be wrong while the image mean is right.
+//! The tests reach it as `common::estimate` (tests/common/mod.rs re-exports it). Its
+//! functions panic on a failed render: they are test machinery.
 
-use restir::compare::{
+use crate::compare::{
     blocks::{bonferroni_z, pixel_luminance},
     output_blocks, BlockComparison, BlockImage,
 };
