@@ -188,8 +188,16 @@ impl Mitsuba {
         let mut tmp_name = stem.file_name().expect("a key").to_owned();
         tmp_name.push(format!(".tmp-{}", std::process::id()));
         let tmp = stem.with_file_name(tmp_name);
-        let image = self.render(scene, s, &tmp)?;
         let (tmp_exr, tmp_err, tmp_json) = files(&tmp);
+        let image = match self.render(scene, s, &tmp) {
+            Ok(image) => image,
+            Err(e) => {
+                for f in [&tmp_exr, &tmp_err, &tmp_json] {
+                    let _ = std::fs::remove_file(f);
+                }
+                return Err(e);
+            }
+        };
         let mut moves = vec![(tmp_exr, exr)];
         if s.with_stderr() {
             moves.push((tmp_err, err));

@@ -9,13 +9,13 @@
 //!    conversion, Mitsuba's scene build (`mi.load_dict`, its BVH included) or the EXR write.
 //! 2. The converged reference: the same integrator at `--reference-spp` (4096) in
 //!    `--reference-passes` (16) independent passes, with another seed, cached under
-//!    `--cache` by the scene's contents, the script and the render settings ([`crate::mitsuba`]; a
-//!    rerun reads it back). Its
-//!    per-pixel standard error (the passes' spread) gives its noise floor: the relMSE its own
-//!    noise adds to every relMSE against it (`compare::reference_noise_floor`), printed beside
-//!    the table and subtracted in the JSON's `rel_mse_corrected`.
-//! 3. Each method (`restir render` arguments, `--method NAME='ARGS'`) renders in this process
-//!    with `--time-budget T`, after a warm-up that compiles its pipelines (lavapipe compiles at
+//!    `--cache` by the scene's contents, the script and the render settings
+//!    ([`crate::mitsuba`]; a rerun reads it back). Its per-pixel standard error (the passes'
+//!    spread) gives its noise floor: the relMSE its own noise adds to every relMSE against it
+//!    (`compare::reference_noise_floor`), printed beside the table and subtracted in the
+//!    JSON's `rel_mse_corrected`.
+//! 3. Each method (`restir render` arguments, `--method NAME='ARGS'`, made settings by the
+//!    caller's [`Prepare`]) renders in this process with `--time-budget T`, after a warm-up that compiles its pipelines (lavapipe compiles at
 //!    the first dispatch); like Mitsuba's T, its time excludes the scene load and the BVH
 //!    build.
 //!

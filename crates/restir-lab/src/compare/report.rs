@@ -270,7 +270,8 @@ mod tests {
     use std::time::Duration;
 
     use super::*;
-    use crate::compare::{BlockComparison, BlockImage, Budget};
+    use crate::compare::blocks::{BlockComparison, BlockImage};
+    use crate::compare::plan::Budget;
 
     fn row(config: Configuration, budget: Budget, rel_mse: f64) -> Row {
         Row {
