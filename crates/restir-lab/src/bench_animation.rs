@@ -255,19 +255,19 @@ pub fn bench(args: &AnimationBench, prepare: &Prepare) -> Result<AnimationReport
         .collect::<Result<_>>()?;
     let ctx = Arc::new(GpuContext::new()?);
     let mut scenes = Vec::new();
-    for path in args.scenes.iter().cloned() {
+    for path in &args.scenes {
         let name = path
             .file_stem()
             .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
         eprintln!("{name}: {}", path.display());
-        let mut renderers = SceneRenderers::load(ctx.clone(), &path)?;
+        let mut renderers = SceneRenderers::load(ctx.clone(), path)?;
         let base = renderers.scene().camera;
         let (_, radius) = renderers.scene().bounds().bounding_sphere();
         let distance = args.dolly * radius;
         let camera = |f| move_frame(&base, distance, args.degrees, f, args.frames);
         let references: Vec<Reference> = scored
             .iter()
-            .map(|&f| reference(args, prepare, &mut renderers, &path, camera(f), f))
+            .map(|&f| reference(args, prepare, &mut renderers, path, camera(f), f))
             .collect::<Result<_>>()?;
         if args.references_only {
             continue;
