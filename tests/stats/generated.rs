@@ -33,7 +33,8 @@ use std::{
 use crate::common::estimate::{blocks_agree, blocks_of};
 use restir_gpu::{LightSampler, Method, NeeStrategy, RenderSettings, Renderer};
 use restir_lab::compare::{blocks::bonferroni_z, BlockImage};
-use restir_lab::mitsuba::{Integrator, Mitsuba, MitsubaSettings};
+use restir_lab::references::{Committed, Manifest, REGENERATE_COMMAND};
+use restir_lab::mitsuba::{Integrator, MitsubaSettings};
 use restir_lab::scenes::{test_scene, TestSceneKind};
 use restir_scene::lights::LightTable;
 
@@ -92,15 +93,50 @@ fn mitsuba(scene: &Path, depth: u32) -> BlockImage {
         .clone()
 }
 
-/// Mitsuba's reference through the lab's runner (`restir_lab::mitsuba`), from its on-disk
-/// cache under the target directory when the same scene bytes, script and settings were
-/// rendered before.
+/// Mitsuba's reference through the lab's runner (`restir_lab::mitsuba`): for the CI's scenes
+/// the one committed under `tests/data/references/` (a stale one is a failure naming
+/// `scripts/regenerate-references.sh`), for other seeds the on-disk cache under the target
+/// directory, rendered when the same scene bytes, script and settings were not rendered before.
 fn render_mitsuba(scene: &Path, depth: u32) -> BlockImage {
-    let tool = Mitsuba {
-        python: "python3".into(),
-        script: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scripts/mitsuba_reference.py"),
+    let settings = mitsuba_settings(depth);
+    let ci = CI_SCENES
+        .iter()
+        .find(|&&(kind, seed)| write_scene(kind, seed) == scene);
+    let image = match ci {
+        Some(&(kind, seed)) => committed()
+            .image(
+                &reference_name(kind, seed, depth),
+                &made_by(kind, seed),
+                scene,
+                settings,
+            )
+            .unwrap_or_else(|e| panic!("{e:#}")),
+        None => {
+            let cache = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("mitsuba-cache");
+            let (image, _, _) = committed()
+                .mitsuba
+                .cached(scene, settings, &cache)
+                .unwrap_or_else(|e| {
+                    panic!(
+                        "the Mitsuba reference of {} failed: Mitsuba 3 and numpy must be \
+                         installed (scripts/ensure-mitsuba.sh): {e:#}",
+                        scene.display()
+                    )
+                });
+            image
+        }
     };
-    let settings = MitsubaSettings {
+    image.blocks(BLOCK)
+}
+
+/// The committed references of the repository.
+fn committed() -> Committed {
+    Committed::in_repository(Path::new(env!("CARGO_MANIFEST_DIR")))
+}
+
+/// Mitsuba's settings at max depth `depth` (1: `direct`, else `path`).
+fn mitsuba_settings(depth: u32) -> MitsubaSettings {
+    MitsubaSettings {
         integrator: if depth == 1 {
             Integrator::Direct
         } else {
@@ -108,16 +144,47 @@ fn render_mitsuba(scene: &Path, depth: u32) -> BlockImage {
         },
         max_depth: Some(depth),
         ..MitsubaSettings::direct(SIZE, SIZE, MITSUBA_SPP, MITSUBA_PASSES, 1)
-    };
-    let cache = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("mitsuba-cache");
-    let (image, _, _) = tool.cached(scene, settings, &cache).unwrap_or_else(|e| {
-        panic!(
-            "the Mitsuba reference of {} failed: Mitsuba 3 and numpy must be installed \
-                 (scripts/ensure-mitsuba.sh): {e:#}",
-            scene.display()
-        )
-    });
-    image.blocks(BLOCK)
+    }
+}
+
+/// How a CI scene is made, as the manifest says.
+fn made_by(kind: TestSceneKind, seed: u64) -> String {
+    format!("restir_lab::scenes::test_scene(TestSceneKind::{kind:?}, {seed}).to_gltf_embedded()")
+}
+
+/// The manifest's name of a CI scene's reference.
+fn reference_name(kind: TestSceneKind, seed: u64, depth: u32) -> String {
+    format!("generated/{kind}-{seed}/depth{depth}")
+}
+
+/// Every committed reference of the CI's scenes is current: the scenes the generator makes
+/// now, the converter and the settings are those the references were made from. (Fails
+/// fast, before any render, with the regeneration command.)
+#[test]
+fn the_committed_references_are_current() {
+    let mut stale = Vec::new();
+    for &(kind, seed) in &CI_SCENES {
+        let scene = write_scene(kind, seed);
+        for depth in [1, 3] {
+            let c = committed();
+            let now = c
+                .entry_now(&made_by(kind, seed), &scene, mitsuba_settings(depth))
+                .unwrap();
+            let manifest = Manifest::read(&c.dir).unwrap();
+            let name = reference_name(kind, seed, depth);
+            let mut why = manifest.stale_reasons(&name, &now);
+            if !c.dir.join(format!("{}.exr", now.key)).exists() {
+                why.push(format!("{}.exr is missing", now.key));
+            }
+            if !why.is_empty() {
+                stale.push(format!("{name}: {}", why.join("; ")));
+            }
+        }
+    }
+    assert!(
+        stale.is_empty(),
+        "stale committed references (render them again with `{REGENERATE_COMMAND}`): {stale:#?}"
+    );
 }
 
 fn settings(method: Method, nee_strategy: NeeStrategy, depth: u32) -> RenderSettings {

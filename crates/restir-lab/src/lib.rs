@@ -7,7 +7,8 @@
 //!   agree (the integration tests' machinery, as `common::estimate`);
 //! - [`scenes`]: the seeded, randomized test scenes (`restir generate-test-scene`);
 //! - [`mitsuba`]: the one runner of Mitsuba 3 (`scripts/mitsuba_reference.py`) and its
-//!   on-disk cache;
+//!   on-disk cache; [`references`]: the references committed under `tests/data/references/`,
+//!   their manifest and the check that they are current;
 //! - [`bench_equal_time`] and [`bench_animation`]: the cores of `restir bench-equal-time` and
 //!   `restir bench-animation`;
 //! - [`files`]: the caches' keys, atomic writes and the scenes the benches load.
@@ -22,4 +23,5 @@ pub mod compare;
 pub mod estimate;
 pub mod files;
 pub mod mitsuba;
+pub mod references;
 pub mod scenes;

@@ -261,7 +261,7 @@ fn files(stem: &Path) -> (PathBuf, PathBuf, PathBuf) {
 }
 
 /// Reads the images and seconds of a finished run.
-fn read(stem: &Path, with_stderr: bool) -> Result<MitsubaImage> {
+pub(crate) fn read(stem: &Path, with_stderr: bool) -> Result<MitsubaImage> {
     let (exr, err, json) = files(stem);
     let (width, height, mean) = read_rgba_exr(&exr)
         .with_context(|| format!("reading Mitsuba's image {}", exr.display()))?;
