@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use base64::Engine as _;
 use gltf::json;
 
+use super::labels::display_uri;
 use super::usage::Usage;
 use super::{Loader, SUPPORTED_EXTENSIONS};
 use crate::error::SceneError;
@@ -114,45 +115,6 @@ pub(super) fn check_extensions(root: &json::Root) -> Result<Vec<String>, SceneEr
         ));
     }
     Ok(warnings)
-}
-
-pub(super) fn validation_message(error: gltf::Error) -> SceneError {
-    match error {
-        gltf::Error::Validation(errors) => {
-            const SHOWN: usize = 8;
-            let mut text: Vec<String> = errors
-                .iter()
-                .take(SHOWN)
-                .map(|(path, error)| format!("{path}: {error}"))
-                .collect();
-            if errors.len() > SHOWN {
-                text.push(format!("and {} more", errors.len() - SHOWN));
-            }
-            SceneError::Invalid(text.join("; "))
-        }
-        other => SceneError::Invalid(other.to_string()),
-    }
-}
-
-pub(super) fn mesh_label(index: usize, name: Option<&str>) -> String {
-    match name {
-        Some(name) => format!("mesh {index} \"{name}\""),
-        None => format!("mesh {index}"),
-    }
-}
-
-/// A data: URI is shown by its first characters only.
-pub(super) fn display_uri(uri: &str) -> String {
-    const SHOWN: usize = 48;
-    if uri.len() > SHOWN && uri.starts_with("data:") {
-        let cut = (0..=SHOWN)
-            .rev()
-            .find(|&i| uri.is_char_boundary(i))
-            .unwrap_or(0);
-        format!("{}...", &uri[..cut])
-    } else {
-        uri.to_string()
-    }
 }
 
 /// The bytes of every buffer the scene uses (see [`Usage`]); unused buffers are left empty,

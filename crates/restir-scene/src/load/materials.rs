@@ -5,7 +5,8 @@ use std::borrow::Cow;
 use glam::{Vec2, Vec3, Vec4};
 use gltf::json;
 
-use super::container::{display_uri, read_uri};
+use super::container::read_uri;
+use super::labels::display_uri;
 use super::{sanitize, Loader};
 use crate::error::SceneError;
 use crate::scene::{AlphaMode, Material, Texture, TextureRef, TextureTransform};

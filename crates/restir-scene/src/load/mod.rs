@@ -30,6 +30,7 @@ mod accessors;
 mod animations;
 mod basisu;
 mod container;
+mod labels;
 mod materials;
 mod meshopt;
 mod nodes;

@@ -4,7 +4,7 @@ use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use gltf::accessor::Dimensions;
 use gltf::mesh::Mode;
 
-use super::container::mesh_label;
+use super::labels::mesh_label;
 use super::tangents::{mikktspace, uv_area};
 use super::Loader;
 use crate::error::SceneError;

@@ -16,7 +16,7 @@ use gltf::json;
 use gltf::json::validation::{Checked, Validate};
 use gltf::json::Path;
 
-use super::container::{mesh_label, validation_message};
+use super::labels::{mesh_label, validation_message};
 use crate::error::SceneError;
 
 /// Which objects of the file the scene uses; the loader reads only these.

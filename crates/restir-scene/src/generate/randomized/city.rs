@@ -5,26 +5,10 @@
 use glam::{Mat4, Quat, Vec2, Vec3};
 
 use super::density::{self, Density, PLANNED_LIT};
+use super::facade::Facade;
 use super::state::{yaw_to, Gen};
 use super::{CITY_EMISSIVE_BUDGET, FEATURES};
 use crate::generate::hue;
-
-/// A street-facing wall of a building: `origin` its bottom corner (on the ground), running
-/// `width` along `along` and `height` up, facing `normal` (both unit and horizontal).
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Facade {
-    pub(super) origin: Vec3,
-    pub(super) along: Vec3,
-    pub(super) normal: Vec3,
-    pub(super) width: f32,
-    pub(super) height: f32,
-}
-
-impl Facade {
-    fn at(&self, t: f32, y: f32, out: f32) -> Vec3 {
-        self.origin + self.along * t + Vec3::Y * y + self.normal * out
-    }
-}
 
 /// The city's windows stop at its emissive budget ([`CITY_EMISSIVE_BUDGET`], or a density
 /// city's guard) less [`WINDOW_RESERVE`] triangles, its shop fronts, uplights, signs and

@@ -9,7 +9,7 @@
 //! set so that the expected number of emissive quads is `N` (the lamps, shop fronts, uplights,
 //! signs and downlights by their expectation). The count lands within a few percent of `N`.
 
-use super::city::Facade;
+use super::facade::Facade;
 use super::state::Gen;
 
 /// The share of window slots the grid is planned to light; the exact share then lies in

@@ -4,7 +4,8 @@ use std::f32::consts::PI;
 
 use glam::{Mat4, Vec2, Vec3};
 
-use super::city::{windows, CityLights, Facade, WindowStyle};
+use super::city::{windows, CityLights, WindowStyle};
+use super::facade::Facade;
 use super::state::{yaw_to, Gen, Slot, Surface};
 use super::{CITY_EMISSIVE_BUDGET, FEATURES, SLAB};
 

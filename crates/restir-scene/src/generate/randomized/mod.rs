@@ -49,6 +49,7 @@ use state::Gen;
 
 mod city;
 mod density;
+mod facade;
 mod gadgets;
 mod mixed;
 mod room;
