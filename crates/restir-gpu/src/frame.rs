@@ -5,6 +5,7 @@
 //! `reservoirs_history` keeps the previous iteration's (or frame's) final reservoirs, and
 //! `temporal_out` temporal_reuse's motion vectors.
 
+use restir_scene::Camera;
 use wgpu::util::DeviceExt;
 
 use crate::{
@@ -14,12 +15,94 @@ use crate::{
         Accumulator, FrameUniforms, LightTileSample, PackedSurface, PassUniforms, PathState,
         Reservoir, ShadowRay, Status,
     },
+    ping_pong::{Parity, PingPong},
     pipeline::{Resource, ResourceKind},
+    scene_buffers::SceneBuffers,
     schedule::Res,
+    settings::RenderSettings,
+    temporal::{camera_vectors, frame_seed},
+    tiles::Region,
 };
 
 /// Most iterations recorded into one submission.
 pub const MAX_BATCH: u32 = 16;
+
+/// The cameras of a frame: this frame's, and the previous frame's where the render reuses
+/// that frame's history (temporal_reuse back-projects into it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameCameras {
+    pub current: Camera,
+    pub previous: Option<Camera>,
+}
+
+/// What the frame uniforms take from the scene.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SceneConstants {
+    pub light_count: u32,
+    /// Largest absolute coordinate of the geometry.
+    pub scene_scale: f32,
+    /// The light-table index of the environment light, `NO_LIGHT` for none.
+    pub environment_light: u32,
+}
+
+impl SceneConstants {
+    pub fn of(scene: &SceneBuffers) -> Self {
+        Self {
+            light_count: scene.light_count,
+            scene_scale: scene.scene_scale,
+            environment_light: scene.environment_light,
+        }
+    }
+}
+
+impl FrameUniforms {
+    /// The uniforms of iteration `iteration` of a render with settings `s` through
+    /// `cameras` of a scene with `scene`'s constants, in the tile whose buffers hold `outer`.
+    /// Without a previous camera, the previous camera's vectors are this frame's and
+    /// `temporal` is 0.
+    pub fn for_iteration(
+        s: &RenderSettings,
+        cameras: &FrameCameras,
+        scene: &SceneConstants,
+        outer: Region,
+        iteration: u32,
+    ) -> Self {
+        let aspect = s.width as f32 / s.height as f32;
+        let [camera_position, camera_right, camera_up, camera_forward] =
+            camera_vectors(&cameras.current, aspect);
+        let previous = cameras.previous.unwrap_or(cameras.current);
+        let [previous_camera_position, previous_camera_right, previous_camera_up, previous_camera_forward] =
+            camera_vectors(&previous, aspect);
+        let restir = s.method.restir_settings().copied().unwrap_or_default();
+        FrameUniforms {
+            camera_position,
+            camera_right,
+            camera_up,
+            camera_forward,
+            previous_camera_position,
+            previous_camera_right,
+            previous_camera_up,
+            previous_camera_forward,
+            temporal: cameras.previous.is_some() as u32,
+            width: outer.width(),
+            height: outer.height(),
+            iteration,
+            seed: frame_seed(s.seed, s.frame),
+            light_count: scene.light_count,
+            candidates: s.method.candidates().unwrap_or(restir.candidates),
+            neighbors: restir.neighbors,
+            bsdf_candidates: s.method.restir_settings().map_or(0, |r| r.bsdf_candidates),
+            radius: restir.radius,
+            m_cap: restir.m_cap,
+            scene_scale: scene.scene_scale,
+            image: [outer.x0, outer.y0, s.width, s.height],
+            max_depth: s.max_depth,
+            rr_start: s.rr_start,
+            environment_light: scene.environment_light,
+            ..Default::default()
+        }
+    }
+}
 
 struct Named {
     label: &'static str,
@@ -46,7 +129,8 @@ pub struct Frame {
     pub max_depth: u32,
     pub uniforms: wgpu::Buffer,
     pub uniform_stride: u32,
-    surfaces: [Named; 2],
+    /// The G-buffers: an iteration's surfaces and the previous iteration's.
+    surfaces: PingPong<Named>,
     radiance: Named,
     accumulators: Named,
     status: Named,
@@ -120,10 +204,10 @@ impl Frame {
         });
         let surface = std::mem::size_of::<PackedSurface>();
         let reservoir = std::mem::size_of::<Reservoir>();
-        let surfaces = [
+        let surfaces = PingPong::new(
             storage("surfaces_even", surface)?,
             storage("surfaces_odd", surface)?,
-        ];
+        );
         let radiance = storage("radiance", 16)?;
         let accumulators = storage("accumulators", std::mem::size_of::<Accumulator>())?;
         let reservoirs = [
@@ -213,7 +297,7 @@ impl Frame {
 
     /// The frame's buffer for `res` in an iteration of G-buffer parity `parity` (None for
     /// the scene's buffers).
-    pub fn resource(&self, res: Res, parity: usize) -> Option<Resource<'_>> {
+    pub fn resource(&self, res: Res, parity: Parity) -> Option<Resource<'_>> {
         Some(match res {
             Res::FrameUniforms => Resource {
                 label: "frame_uniforms",
@@ -222,8 +306,8 @@ impl Frame {
                 kind: ResourceKind::Uniform { dynamic: true },
                 element_size: std::mem::size_of::<FrameUniforms>() as u32,
             },
-            Res::Surfaces => self.surfaces[parity].storage(),
-            Res::PreviousSurfaces => self.surfaces[1 - parity].storage(),
+            Res::Surfaces => self.surfaces.current(parity).storage(),
+            Res::PreviousSurfaces => self.surfaces.previous(parity).storage(),
             Res::Radiance => self.radiance.storage(),
             Res::Accumulators => self.accumulators.storage(),
             Res::Status => self.status.storage(),
@@ -248,7 +332,7 @@ impl Frame {
         })
     }
 
-    pub fn buffer(&self, res: Res, parity: usize) -> Option<&wgpu::Buffer> {
+    pub fn buffer(&self, res: Res, parity: Parity) -> Option<&wgpu::Buffer> {
         self.resource(res, parity).map(|r| r.buffer)
     }
 
@@ -262,5 +346,74 @@ impl Frame {
 
     pub fn temporal_out(&self) -> &wgpu::Buffer {
         &self.temporal_out.buffer
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::settings::Method;
+
+    fn camera(x: f32) -> Camera {
+        Camera {
+            world_from_camera: glam::Mat4::from_translation(glam::Vec3::new(x, 1.0, 2.0)),
+            yfov: 0.8,
+        }
+    }
+
+    #[test]
+    fn the_uniforms_hold_the_tile_the_cameras_and_the_settings() {
+        let s = RenderSettings {
+            width: 64,
+            height: 32,
+            seed: 5,
+            frame: 3,
+            ..Default::default()
+        };
+        let scene = SceneConstants {
+            light_count: 7,
+            scene_scale: 9.0,
+            environment_light: 2,
+        };
+        let outer = Region {
+            x0: 8,
+            y0: 4,
+            x1: 24,
+            y1: 12,
+        };
+        let still = FrameCameras {
+            current: camera(0.0),
+            previous: None,
+        };
+        let u = FrameUniforms::for_iteration(&s, &still, &scene, outer, 6);
+        assert_eq!([u.width, u.height, u.iteration], [16, 8, 6]);
+        assert_eq!(u.image, [8, 4, 64, 32]);
+        assert_eq!(u.seed, frame_seed(5, 3));
+        assert_eq!([u.light_count, u.environment_light], [7, 2]);
+        assert_eq!(u.scene_scale, 9.0);
+        assert_eq!(u.camera_right[3], 2.0, "the aspect ratio");
+        // No history: temporal off, the previous camera is this one.
+        assert_eq!(u.temporal, 0);
+        assert_eq!(u.previous_camera_position, u.camera_position);
+        let moving = FrameCameras {
+            previous: Some(camera(1.0)),
+            ..still
+        };
+        let t = FrameUniforms::for_iteration(&s, &moving, &scene, outer, 6);
+        assert_eq!(t.temporal, 1);
+        assert_eq!(t.camera_position, u.camera_position);
+        assert_eq!(t.previous_camera_position, [1.0, 1.0, 2.0, (0.4f32).tan()]);
+        // restir's parameters; ris's candidates and no BSDF candidate.
+        let r = s.method.restir_settings().copied().unwrap();
+        assert_eq!(
+            [u.candidates, u.neighbors, u.bsdf_candidates],
+            [r.candidates, r.neighbors, r.bsdf_candidates]
+        );
+        let ris = RenderSettings {
+            method: Method::Ris { candidates: 3 },
+            ..s
+        };
+        let u = FrameUniforms::for_iteration(&ris, &still, &scene, outer, 0);
+        assert_eq!([u.candidates, u.bsdf_candidates], [3, 0]);
     }
 }

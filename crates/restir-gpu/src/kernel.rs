@@ -14,6 +14,7 @@ use crate::{
     context::{GpuContext, GpuError},
     frame::Frame,
     layout::{FrameUniforms, Status},
+    ping_pong::Parity,
     pipeline::{BindGroups, Pipeline, Resource, ResourceKind},
     scene_buffers::SceneBuffers,
     schedule::default_resource,
@@ -96,7 +97,7 @@ impl KernelHost {
             let res = default_resource(name)?;
             self.scene
                 .resource(res)
-                .or_else(|| self.frame.resource(res, 0))
+                .or_else(|| self.frame.resource(res, Parity::EVEN))
         })
     }
 

@@ -12,6 +12,7 @@ pub mod layout;
 pub mod light_bvh;
 pub mod output;
 pub mod passes;
+pub mod ping_pong;
 pub mod pipeline;
 pub mod pipeline_cache;
 pub mod pipelines;
@@ -22,6 +23,7 @@ pub mod scene_buffers;
 pub mod schedule;
 pub mod settings;
 pub mod shaders;
+pub mod specialization;
 pub mod temporal;
 #[cfg(feature = "testing")]
 pub mod testing;

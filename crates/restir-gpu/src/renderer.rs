@@ -2,27 +2,30 @@
 //! ([`crate::schedule`]) with their bind groups, records one or more iterations per submission
 //! and reads the accumulated image back.
 
-use std::{sync::Arc, time::Instant};
+use std::{
+    sync::Arc,
+    time::{Duration, Instant},
+};
 
 use restir_scene::{lights::LightTable, Camera, Scene};
 
 pub use crate::output::{RayCounts, RenderOutput};
 
 use crate::{
-    constants::{self, bias_code, BvhLayout, Specialization},
+    constants::{BvhLayout, Specialization},
     context::{GpuContext, GpuError},
-    frame::{Frame, MAX_BATCH},
+    frame::{Frame, FrameCameras, SceneConstants, MAX_BATCH},
     layout::{Accumulator, FrameUniforms, Status},
-    passes::{self, Dispatch, Pass},
+    passes::Dispatch,
+    ping_pong::{Parity, PingPong},
     pipeline::BindGroups,
     pipelines::Pipelines,
     scene_buffers::SceneBuffers,
     schedule::{self, Res, Step},
-    settings::{
-        next_iteration_fits, LightSampler, Method, NeeStrategy, RenderSettings, Shading, Visibility,
-    },
-    temporal::{self, History},
-    tiles::{Region, Tile, TilePlan},
+    settings::{next_iteration_fits, LightSampler, RenderSettings},
+    specialization::{self, SpecializedStep},
+    temporal::History,
+    tiles::{Tile, TilePlan},
     timing::GpuTimer,
 };
 
@@ -42,7 +45,7 @@ pub struct Progress {
 enum Recorded {
     Dispatch {
         key: (&'static str, Specialization),
-        groups: [BindGroups; 2],
+        groups: PingPong<BindGroups>,
         dispatch: Dispatch,
         indirect: Option<u64>,
     },
@@ -51,6 +54,39 @@ enum Recorded {
         to: Res,
     },
     Clear(Res),
+}
+
+/// The recorded steps of a render's iterations: the first iteration's and every later one's
+/// (whose schedules differ: iteration_reuse needs a previous iteration, temporal_reuse runs
+/// only in the first), prepared once before the clock of a time budget starts.
+struct IterationSteps {
+    first: Vec<Recorded>,
+    later: Vec<Recorded>,
+}
+
+impl IterationSteps {
+    /// The steps of iteration `iteration`.
+    fn of(&self, iteration: u32) -> &[Recorded] {
+        if iteration == 0 {
+            &self.first
+        } else {
+            &self.later
+        }
+    }
+}
+
+/// One tile's share of a render: what [`Renderer::render_tile`] renders.
+struct TileJob<'a> {
+    settings: &'a RenderSettings,
+    tile: &'a Tile,
+    /// The cameras of every iteration's frame uniforms.
+    cameras: FrameCameras,
+    /// The G-buffer parity of the tile's first iteration.
+    parity: Parity,
+    /// Iterations to render (fewer if `budget` is spent first, at least one).
+    iterations: u32,
+    budget: Option<Duration>,
+    steps: &'a IterationSteps,
 }
 
 /// The renderer of one scene.
@@ -62,9 +98,6 @@ pub struct Renderer {
     frame: Option<Frame>,
     /// What the last render kept for reuse across frames.
     history: History,
-    /// The previous frame's camera where the render under way reuses its history (its frame
-    /// uniforms' `temporal`).
-    reusing: Option<Camera>,
 }
 
 impl Renderer {
@@ -88,7 +121,6 @@ impl Renderer {
             camera: scene.camera,
             frame: None,
             history: History::default(),
-            reusing: None,
         })
     }
 
@@ -107,162 +139,17 @@ impl Renderer {
         self.history = History::default();
     }
 
-    /// Whether iteration `iteration`'s reuse passes write the selection-averaged estimate
-    /// that `shade` then uses ([`Shading::Inputs`]): only when a reuse pass runs and the
-    /// resampling target includes visibility.
-    fn shades_inputs(s: &RenderSettings, iteration: u32) -> bool {
-        let Method::Restir(r) = &s.method else {
-            return false;
-        };
-        let reuses = r.spatial_passes > 0
-            || (s.reuses_iterations() && iteration > 0)
-            || (s.temporal && iteration == 0);
-        reuses && r.shading == Shading::Inputs && r.shades_inputs()
-    }
-
-    /// What iteration `iteration`'s pipelines are compiled for (only whether it is the first
-    /// matters).
+    /// What iteration `iteration`'s pipelines are compiled for, before the scene's part
+    /// ([`specialization::specialization`]).
     pub fn specialization(s: &RenderSettings, iteration: u32) -> Specialization {
-        let mut flags = 0;
-        let restir = s.method.restir_settings().copied().unwrap_or_default();
-        #[cfg(feature = "testing")]
-        {
-            if restir.planted.uniform_weights {
-                flags |= constants::FLAG_PLANT_UNIFORM_WEIGHTS;
-            }
-            if restir.planted.no_weight_visibility {
-                flags |= constants::FLAG_PLANT_NO_WEIGHT_VISIBILITY;
-            }
-            if restir.planted.canonical_visible {
-                flags |= constants::FLAG_PLANT_CANONICAL_VISIBLE;
-            }
-            if restir.planted.no_temporal_rejection {
-                flags |= constants::FLAG_PLANT_NO_TEMPORAL_REJECTION;
-            }
-            if restir.planted.static_reprojection {
-                flags |= constants::FLAG_PLANT_STATIC_REPROJECTION;
-            }
-            if restir.planted.temporal_current_surfaces {
-                flags |= constants::FLAG_PLANT_TEMPORAL_CURRENT_SURFACES;
-            }
-        }
-        if s.pixel_centers {
-            flags |= constants::FLAG_PIXEL_CENTERS;
-        }
-        #[cfg(feature = "testing")]
-        if s.planted_rr_bias {
-            flags |= constants::FLAG_PLANT_RR_BIAS;
-        }
-        #[cfg(feature = "testing")]
-        if s.planted_short_shadow_rays {
-            flags |= constants::FLAG_PLANT_SHORT_SHADOW_RAYS;
-        }
-        flags |= match s.nee_strategy {
-            NeeStrategy::Mis => 0,
-            NeeStrategy::Light => constants::FLAG_NEE_LIGHT_ONLY,
-            NeeStrategy::Bsdf => constants::FLAG_NEE_BSDF_ONLY,
-        };
-        if Self::shades_inputs(s, iteration) {
-            flags |= constants::FLAG_SHADE_INPUTS;
-        }
-        if let Some(r) = s.method.restir_settings() {
-            if r.visibility == Visibility::Shade {
-                flags |= constants::FLAG_UNSHADOWED;
-            }
-            if r.bsdf_candidates > 0 {
-                flags |= constants::FLAG_BSDF_CANDIDATES;
-            }
-        }
-        if s.uses_light_tiles() {
-            flags |= constants::FLAG_LIGHT_TILES;
-        }
-        if s.light_sampler == LightSampler::Bvh {
-            flags |= constants::FLAG_LIGHT_BVH;
-        }
-        Specialization {
-            bias_mode: bias_code(restir.bias),
-            flags,
-            bvh: BvhLayout::default(),
-            scene: 0,
-        }
+        specialization::specialization(s, iteration)
     }
 
-    /// The uniforms of iteration `iteration` of the tile whose buffers hold `outer`.
-    fn frame_uniforms(&self, s: &RenderSettings, outer: Region, iteration: u32) -> FrameUniforms {
-        let aspect = s.width as f32 / s.height as f32;
-        let [camera_position, camera_right, camera_up, camera_forward] =
-            temporal::camera_vectors(&self.camera, aspect);
-        let previous = self.reusing.unwrap_or(self.camera);
-        let [previous_camera_position, previous_camera_right, previous_camera_up, previous_camera_forward] =
-            temporal::camera_vectors(&previous, aspect);
-        let restir = s.method.restir_settings().copied().unwrap_or_default();
-        FrameUniforms {
-            camera_position,
-            camera_right,
-            camera_up,
-            camera_forward,
-            previous_camera_position,
-            previous_camera_right,
-            previous_camera_up,
-            previous_camera_forward,
-            temporal: self.reusing.is_some() as u32,
-            width: outer.width(),
-            height: outer.height(),
-            iteration,
-            seed: temporal::frame_seed(s.seed, s.frame),
-            light_count: self.scene.light_count,
-            candidates: s.method.candidates().unwrap_or(restir.candidates),
-            neighbors: restir.neighbors,
-            bsdf_candidates: s.method.restir_settings().map_or(0, |r| r.bsdf_candidates),
-            radius: restir.radius,
-            m_cap: restir.m_cap,
-            scene_scale: self.scene.scene_scale,
-            image: [outer.x0, outer.y0, s.width, s.height],
-            max_depth: s.max_depth,
-            rr_start: s.rr_start,
-            environment_light: self.scene.environment_light,
-            ..Default::default()
-        }
-    }
-
-    /// The steps of iteration `iteration`, each dispatch with its pipeline's specialization.
-    fn specialized_steps(
-        &self,
-        s: &RenderSettings,
-        iteration: u32,
-    ) -> Vec<(Step, Option<(&'static Pass, Specialization)>)> {
-        let spec = Specialization {
-            bvh: self.scene.bvh.layout,
-            scene: self.scene.features,
-            ..Self::specialization(s, iteration)
-        };
-        let steps = schedule::schedule(s, iteration);
-        // Only the last reuse pass writes the estimate that Shading::Inputs shades.
-        let is_reuse = |st: &Step| {
-            st.pass().is_some_and(|p| {
-                p == &passes::SPATIAL_REUSE
-                    || p == &passes::ITERATION_REUSE
-                    || p == &passes::TEMPORAL_REUSE
-            })
-        };
-        let last_reuse = steps.iter().rposition(is_reuse);
-        steps
-            .into_iter()
-            .enumerate()
-            .map(|(i, step)| {
-                let key = match &step {
-                    Step::Dispatch { pass, .. } => {
-                        let mut spec = spec;
-                        if is_reuse(&step) && Some(i) != last_reuse {
-                            spec.flags &= !constants::FLAG_SHADE_INPUTS;
-                        }
-                        Some((*pass, spec))
-                    }
-                    _ => None,
-                };
-                (step, key)
-            })
-            .collect()
+    /// The steps of iteration `iteration`, each dispatch with its pipeline's specialization
+    /// for this scene.
+    fn specialized_steps(&self, s: &RenderSettings, iteration: u32) -> Vec<SpecializedStep> {
+        let bvh = self.scene.bvh.layout;
+        specialization::specialized_steps(s, iteration, bvh, self.scene.features)
     }
 
     /// The steps of iteration `iteration` with their pipelines and bind groups.
@@ -276,15 +163,15 @@ impl Renderer {
             .map(|(step, key)| match (step, key) {
                 (Step::Dispatch { indirect, .. }, Some((pass, spec))) => {
                     let pipeline = self.pipelines.get_or_create(&self.ctx, pass, *spec)?;
-                    let groups = |parity: usize| {
+                    let groups = PingPong::try_from_fn(|parity| {
                         pipeline.bind_groups(device, &|name| {
                             let res = step.resource(name)?;
                             scene.resource(res).or_else(|| frame.resource(res, parity))
                         })
-                    };
+                    })?;
                     Ok(Recorded::Dispatch {
                         key: (pass.name, *spec),
-                        groups: [groups(0)?, groups(1)?],
+                        groups,
                         dispatch: pass.dispatch,
                         indirect: *indirect,
                     })
@@ -302,21 +189,21 @@ impl Renderer {
     /// Dispatches every pipeline of `steps` once over no workgroups: a driver may compile a
     /// pipeline only at its first dispatch (lavapipe's LLVM does: seconds for a pass, which
     /// would otherwise be spent inside the time budget), and writes nothing here.
-    fn compile_in_driver(&self, steps: &[&[Recorded]]) -> Result<(), GpuError> {
+    fn compile_in_driver(&self, steps: &IterationSteps) -> Result<(), GpuError> {
         let mut enc = self
             .ctx
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("compile"),
             });
-        for step in steps.iter().flat_map(|s| s.iter()) {
+        for step in steps.first.iter().chain(&steps.later) {
             if let Recorded::Dispatch { key, groups, .. } = step {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some(key.0),
                     timestamp_writes: None,
                 });
                 pass.set_pipeline(&self.pipelines.get(key).pipeline);
-                groups[0].set(&mut pass, 0);
+                groups.current(Parity::EVEN).set(&mut pass, 0);
                 pass.dispatch_workgroups(0, 0, 0);
             }
         }
@@ -331,7 +218,7 @@ impl Renderer {
         timer: &mut GpuTimer,
         steps: &[Recorded],
         [width, height]: [u32; 2],
-        parity: usize,
+        parity: Parity,
         uniform_offset: u32,
     ) {
         let frame = self.frame.as_ref().expect("frame built first");
@@ -350,7 +237,7 @@ impl Renderer {
                         timestamp_writes: timer.span(name),
                     });
                     pass.set_pipeline(&pipeline.pipeline);
-                    groups[parity].set(&mut pass, uniform_offset);
+                    groups.current(parity).set(&mut pass, uniform_offset);
                     let [wx, wy, wz] = pipeline.entry.workgroup_size;
                     if let Some(offset) = *indirect {
                         let args = frame
@@ -428,12 +315,11 @@ impl Renderer {
         }
         // The previous render's history is this one's where both reuse across frames and
         // the buffers are the same.
-        self.reusing = self.history.camera.filter(|_| s.temporal && !rebuild);
-        let parity = if self.reusing.is_some() {
-            self.history.parity
-        } else {
-            0
+        let cameras = FrameCameras {
+            current: self.camera,
+            previous: self.history.camera.filter(|_| s.temporal && !rebuild),
         };
+        let parity = self.history.first_parity(cameras.previous.is_some());
         self.history = History::default();
         if rebuild {
             // Drop the old buffers before making the new ones.
@@ -459,10 +345,12 @@ impl Renderer {
             .filter_map(|(_, key)| key)
             .collect();
         self.pipelines.create_all(&self.ctx, &keys)?;
-        let first = self.prepare(s, 0)?;
-        let later = self.prepare(s, 1)?;
+        let steps = IterationSteps {
+            first: self.prepare(s, 0)?,
+            later: self.prepare(s, 1)?,
+        };
         if self.pipelines.len() > compiled {
-            self.compile_in_driver(&[&first, &later])?;
+            self.compile_in_driver(&steps)?;
             self.ctx.save_pipeline_cache();
         }
         let compile_seconds = compile_start.elapsed().as_secs_f64();
@@ -475,25 +363,23 @@ impl Renderer {
                 .time_budget
                 .filter(|_| index == 0)
                 .map(|b| b.mul_f64(tile.inner.pixels() as f64 / region.pixels() as f64));
-            let done = self.render_tile(
-                s,
+            let job = TileJob {
+                settings: s,
                 tile,
+                cameras,
                 parity,
                 iterations,
                 budget,
-                &first,
-                &later,
-                &mut timer,
-                &mut out,
-                &mut |n| {
-                    progress(Progress {
-                        tile: index,
-                        tiles: plan.count,
-                        iterations: n,
-                        iterations_per_tile: if budget.is_some() { s.spp } else { iterations },
-                    })
-                },
-            )?;
+                steps: &steps,
+            };
+            let done = self.render_tile(&job, &mut timer, &mut out, &mut |n| {
+                progress(Progress {
+                    tile: index,
+                    tiles: plan.count,
+                    iterations: n,
+                    iterations_per_tile: if budget.is_some() { s.spp } else { iterations },
+                })
+            })?;
             iterations = done;
             out.pixel_iterations += tile.outer.pixels() * done as u64;
         }
@@ -510,26 +396,27 @@ impl Renderer {
         Ok(out)
     }
 
-    /// Renders `iterations` iterations of `tile` (fewer if `budget` is spent first, at least
-    /// one), the first at G-buffer parity `parity`, stores its pixels in `out` and returns
-    /// the iterations done.
-    #[allow(clippy::too_many_arguments)]
+    /// Renders `job.iterations` iterations of `job.tile` (fewer if the budget is spent
+    /// first, at least one), the first at G-buffer parity `job.parity`, stores its pixels in
+    /// `out` and returns the iterations done.
     fn render_tile(
         &self,
-        s: &RenderSettings,
-        tile: &Tile,
-        parity: usize,
-        iterations: u32,
-        budget: Option<std::time::Duration>,
-        first: &[Recorded],
-        later: &[Recorded],
+        job: &TileJob,
         timer: &mut GpuTimer,
         out: &mut RenderOutput,
         progress: &mut dyn FnMut(u32),
     ) -> Result<u32, GpuError> {
+        let &TileJob {
+            settings: s,
+            tile,
+            iterations,
+            budget,
+            ..
+        } = job;
         let frame = self.frame.as_ref().expect("frame built first");
         let ctx = &self.ctx;
         let outer = tile.outer;
+        let scene = SceneConstants::of(&self.scene);
         ctx.queue
             .write_buffer(frame.status(), 0, bytemuck::bytes_of(&Status::default()));
         let start = Instant::now();
@@ -562,11 +449,17 @@ impl Renderer {
                 ctx.queue.write_buffer(
                     &frame.uniforms,
                     offset as u64,
-                    bytemuck::bytes_of(&self.frame_uniforms(s, outer, it)),
+                    bytemuck::bytes_of(&FrameUniforms::for_iteration(
+                        s,
+                        &job.cameras,
+                        &scene,
+                        outer,
+                        it,
+                    )),
                 );
-                let steps = if it == 0 { first } else { later };
+                let steps = job.steps.of(it);
                 let size = [outer.width(), outer.height()];
-                let parity = (parity + it as usize) % 2;
+                let parity = job.parity.after(it);
                 self.record_iteration(&mut enc, timer, steps, size, parity, offset);
             }
             timer.resolve(&mut enc);

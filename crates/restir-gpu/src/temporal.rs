@@ -4,6 +4,8 @@
 
 use restir_scene::Camera;
 
+use crate::ping_pong::Parity;
+
 /// The previous render's history, as temporal reuse needs it.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct History {
@@ -12,19 +14,30 @@ pub(crate) struct History {
     pub camera: Option<Camera>,
     /// The G-buffer parity of the next render's first iteration: its `previous_surfaces`
     /// is then the buffer the previous render's last iteration wrote.
-    pub parity: usize,
+    pub parity: Parity,
 }
 
 impl History {
     /// The history after a render of `iterations` iterations that began at `parity`, with
     /// `camera`; none unless that render kept one.
-    pub fn after(keep: bool, camera: Camera, parity: usize, iterations: u32) -> History {
+    pub fn after(keep: bool, camera: Camera, parity: Parity, iterations: u32) -> History {
         if !keep {
             return History::default();
         }
         History {
             camera: Some(camera),
-            parity: (parity + iterations as usize) % 2,
+            parity: parity.after(iterations),
+        }
+    }
+
+    /// The G-buffer parity of the first iteration of a render that does (`reuses`) or does
+    /// not reuse this history: where it does, the one after the previous render's last
+    /// iteration, so that its previous surfaces are that iteration's; else even.
+    pub fn first_parity(&self, reuses: bool) -> Parity {
+        if reuses {
+            self.parity
+        } else {
+            Parity::EVEN
         }
     }
 }
@@ -61,6 +74,25 @@ pub(crate) fn camera_vectors(c: &Camera, aspect: f32) -> [[f32; 4]; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_next_render_goes_on_from_the_last_iterations_parity() {
+        let camera = Camera {
+            world_from_camera: glam::Mat4::IDENTITY,
+            yfov: 1.0,
+        };
+        let h = History::after(true, camera, Parity::ODD, 3);
+        assert_eq!(h.camera, Some(camera));
+        assert_eq!(h.parity, Parity::EVEN);
+        assert_eq!(h.first_parity(true), Parity::EVEN);
+        let h = History::after(true, camera, Parity::EVEN, 5);
+        assert_eq!(h.first_parity(true), Parity::ODD);
+        assert_eq!(h.first_parity(false), Parity::EVEN);
+        assert_eq!(
+            History::after(false, camera, Parity::ODD, 4),
+            History::default()
+        );
+    }
 
     #[test]
     fn frame_seeds_keep_stills_and_separate_frames() {
