@@ -1,6 +1,8 @@
 //! The frame loop: compiles every pass once, builds the iteration's steps from the settings
-//! ([`crate::schedule`]) with their bind groups, records one or more iterations per submission
-//! and reads the accumulated image back.
+//! ([`crate::schedule`], each pipeline specialized by [`crate::specialization`]) with their bind
+//! groups for both G-buffer parities ([`crate::ping_pong`]), cuts the region into tiles and
+//! spends a time budget on them, records one or more iterations per submission (each with
+//! [`FrameUniforms::for_iteration`]) and reads the accumulated image back.
 
 use std::{
     sync::Arc,
