@@ -1,6 +1,7 @@
 //! The shape of the source tree, checked on every run: no source file over 700 lines, no
-//! import cycle between the modules of a crate, and nothing that points outside the
-//! repository (it must stand alone for whoever clones it).
+//! import cycle between the modules of a crate (top-level ones, or sibling modules inside a
+//! directory, whether named by `crate::`, `super::` or `self::` paths), and nothing that
+//! points outside the repository (it must stand alone for whoever clones it).
 
 use std::{
     collections::{BTreeMap, BTreeSet},
