@@ -33,7 +33,7 @@ use std::{
 use crate::common::estimate::{blocks_agree, blocks_of};
 use restir_gpu::{LightSampler, Method, NeeStrategy, RenderSettings, Renderer};
 use restir_lab::compare::{blocks::bonferroni_z, BlockImage};
-use restir_lab::references::{Committed, Manifest, REGENERATE_COMMAND};
+use restir_lab::references::{Committed, Manifest, REGENERATE_COMMAND, REGENERATE_VAR};
 use restir_lab::mitsuba::{Integrator, MitsubaSettings};
 use restir_lab::scenes::{test_scene, TestSceneKind};
 use restir_scene::lights::LightTable;
@@ -70,7 +70,7 @@ fn work_dir(name: &str) -> PathBuf {
 /// Writes the scene of `kind` and `seed` to glTF (once per test binary); returns its path.
 fn write_scene(kind: TestSceneKind, seed: u64) -> PathBuf {
     static WRITTEN: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
-    let path = work_dir(&format!("{kind}-{seed}")).join("scene.gltf");
+    let path = work_dir(&format!("{kind}-{seed}")).join(format!("{kind}-{seed}.gltf"));
     let mut written = WRITTEN.lock().unwrap_or_else(|e| e.into_inner());
     if !written.contains(&path) {
         std::fs::write(&path, test_scene(kind, seed).to_gltf_embedded()).unwrap();
@@ -157,22 +157,27 @@ fn reference_name(kind: TestSceneKind, seed: u64, depth: u32) -> String {
     format!("generated/{kind}-{seed}/depth{depth}")
 }
 
-/// Every committed reference of the CI's scenes is current: the scenes the generator makes
-/// now, the converter and the settings are those the references were made from. (Fails
-/// fast, before any render, with the regeneration command.)
+/// Every committed reference is current: the scenes the generator makes now, the converter
+/// and the settings are those the CI scenes' references were made from, and the scene files
+/// of `tests/data/scenes/` are those their references were made from. Fails fast, before any
+/// render, with the regeneration command. Under `RESTIR_REGENERATE_REFERENCES=1`
+/// (`scripts/regenerate-references.sh`) it renders the CI scenes' missing references instead.
 #[test]
 fn the_committed_references_are_current() {
+    let c = committed();
+    let regenerate = std::env::var_os(REGENERATE_VAR).is_some_and(|v| v == "1");
     let mut stale = Vec::new();
     for &(kind, seed) in &CI_SCENES {
         let scene = write_scene(kind, seed);
         for depth in [1, 3] {
-            let c = committed();
-            let now = c
-                .entry_now(&made_by(kind, seed), &scene, mitsuba_settings(depth))
-                .unwrap();
-            let manifest = Manifest::read(&c.dir).unwrap();
             let name = reference_name(kind, seed, depth);
-            let mut why = manifest.stale_reasons(&name, &now);
+            let s = mitsuba_settings(depth);
+            if regenerate {
+                c.image(&name, &made_by(kind, seed), &scene, s).unwrap();
+                continue;
+            }
+            let now = c.entry_now(&made_by(kind, seed), &scene, s).unwrap();
+            let mut why = Manifest::read(&c.dir).unwrap().stale_reasons(&name, &now);
             if !c.dir.join(format!("{}.exr", now.key)).exists() {
                 why.push(format!("{}.exr is missing", now.key));
             }
@@ -181,6 +186,8 @@ fn the_committed_references_are_current() {
             }
         }
     }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    stale.extend(Manifest::read(&c.dir).unwrap().stale_scene_files(root));
     assert!(
         stale.is_empty(),
         "stale committed references (render them again with `{REGENERATE_COMMAND}`): {stale:#?}"

@@ -170,7 +170,9 @@ impl Committed {
         let manifest = Manifest::read(&self.dir).unwrap_or_default();
         let exists = self.dir.join(format!("{}.json", now.key)).exists();
         if exists && manifest.references.get(name) == Some(&now) {
-            return crate::mitsuba::read(&self.dir.join(&now.key), s.with_stderr());
+            return crate::mitsuba::read(&self.dir.join(&now.key), s.with_stderr()).with_context(
+                || format!("the committed reference {name} is damaged: `{REGENERATE_COMMAND}`"),
+            );
         }
         if std::env::var_os(REGENERATE_VAR).is_some_and(|v| v == "1") {
             let (image, _, _) = self.mitsuba.cached(scene, s, &self.dir)?;
@@ -195,3 +197,112 @@ impl Committed {
 }
 
 static MANIFEST_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A folder with a scene, a converter script and a committed entry for them at `s`,
+    /// its files a 1 x 1 image (no Mitsuba needed).
+    fn fixture(s: MitsubaSettings) -> (PathBuf, Committed, PathBuf) {
+        let dir = std::env::temp_dir().join(format!(
+            "restir-references-{}-{}",
+            std::process::id(),
+            FIXTURES.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+        ));
+        std::fs::create_dir_all(&dir).unwrap();
+        let scene = dir.join("scene.gltf");
+        std::fs::write(&scene, "{\"asset\": {\"version\": \"2.0\"}}").unwrap();
+        let script = dir.join("script.py");
+        std::fs::write(&script, "VARIANT = \"scalar_rgb\"\n").unwrap();
+        let c = Committed {
+            dir: dir.join("references"),
+            mitsuba: Mitsuba {
+                python: "python3".into(),
+                script,
+            },
+        };
+        std::fs::create_dir_all(&c.dir).unwrap();
+        let entry = c.entry_now("a test scene", &scene, s).unwrap();
+        crate::files::write_rgba_exr(
+            &c.dir.join(format!("{}.exr", entry.key)),
+            1,
+            1,
+            &[[0.5; 4]],
+        )
+        .unwrap();
+        let stats = "{\"seconds\": {\"render\": 1.0, \"convert\": 0.1}}";
+        write_text(&c.dir.join(format!("{}.json", entry.key)), stats).unwrap();
+        let mut manifest = Manifest::default();
+        manifest.references.insert("a".into(), entry);
+        manifest.write(&c.dir).unwrap();
+        (dir, c, scene)
+    }
+
+    static FIXTURES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+    const S: MitsubaSettings = MitsubaSettings::direct(1, 1, 4, 1, 1);
+
+    fn error(c: &Committed, scene: &Path, s: MitsubaSettings) -> String {
+        let e = c.image("a", "a test scene", scene, s).unwrap_err();
+        format!("{e:#}")
+    }
+
+    #[test]
+    fn a_current_entry_is_read() {
+        let (dir, c, scene) = fixture(S);
+        let image = c.image("a", "a test scene", &scene, S).unwrap();
+        assert_eq!((image.width, image.height, image.mean[0][0]), (1, 1, 0.5));
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn planted_stale_entries_fail_naming_what_changed_and_the_command() {
+        let (dir, c, scene) = fixture(S);
+        // The scene changed.
+        std::fs::write(&scene, "{\"asset\": {\"version\": \"2.0\"}, \"x\": 1}").unwrap();
+        let e = error(&c, &scene, S);
+        assert!(e.contains("the scene changed"), "{e}");
+        assert!(e.contains(REGENERATE_COMMAND), "{e}");
+        // The converter changed.
+        let (dir2, c, scene) = fixture(S);
+        std::fs::write(&c.mitsuba.script, "VARIANT = \"scalar_rgb\"\n# edited\n").unwrap();
+        let e = error(&c, &scene, S);
+        assert!(e.contains("the converter"), "{e}");
+        assert!(e.contains(REGENERATE_COMMAND), "{e}");
+        // A setting changed.
+        let (dir3, c, scene) = fixture(S);
+        let e = error(&c, &scene, MitsubaSettings { spp: 8, ..S });
+        assert!(e.contains("the settings changed"), "{e}");
+        // The files are gone.
+        let (dir4, c, scene) = fixture(S);
+        let key = c.entry_now("a test scene", &scene, S).unwrap().key;
+        std::fs::remove_file(c.dir.join(format!("{key}.json"))).unwrap();
+        let e = error(&c, &scene, S);
+        assert!(e.contains("missing") && e.contains(REGENERATE_COMMAND), "{e}");
+        for d in [dir, dir2, dir3, dir4] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
+    }
+
+    #[test]
+    fn an_edited_scene_file_of_the_repository_is_stale() {
+        let (dir, _, scene) = fixture(S);
+        let sha = file_sha256(&scene).unwrap();
+        let entry = |sha: &str| Entry {
+            scene: "file scene.gltf".into(),
+            scene_sha256: sha.into(),
+            script_sha256: None,
+            args: vec![],
+            key: "scene.mitsuba".into(),
+        };
+        let mut m = Manifest::default();
+        m.references.insert("ok".into(), entry(&sha));
+        assert!(m.stale_scene_files(&dir).is_empty());
+        m.references.insert("planted".into(), entry(&"0".repeat(64)));
+        let stale = m.stale_scene_files(&dir);
+        assert_eq!(stale.len(), 1, "{stale:?}");
+        assert!(stale[0].starts_with("planted: scene.gltf changed"), "{stale:?}");
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+}
