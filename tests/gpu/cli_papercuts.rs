@@ -2,7 +2,6 @@
 //! (`-o out.png` is an error naming `--png`, before any rendering), and an option the chosen
 //! method never reads is a warning that names it (defaults never warn).
 
-
 use std::path::Path;
 
 use crate::common::cli::{files_in, restir, scratch};

@@ -33,8 +33,8 @@ use std::{
 use crate::common::estimate::{blocks_agree, blocks_of};
 use restir_gpu::{LightSampler, Method, NeeStrategy, RenderSettings, Renderer};
 use restir_lab::compare::{blocks::bonferroni_z, BlockImage};
-use restir_lab::references::{Committed, Manifest, REGENERATE_COMMAND, REGENERATE_VAR};
 use restir_lab::mitsuba::{Integrator, MitsubaSettings};
+use restir_lab::references::{Committed, Manifest, REGENERATE_COMMAND, REGENERATE_VAR};
 use restir_lab::scenes::{test_scene, TestSceneKind};
 use restir_scene::lights::LightTable;
 

@@ -58,8 +58,8 @@ pub struct Manifest {
 impl Manifest {
     pub fn read(dir: &Path) -> Result<Self> {
         let path = dir.join("manifest.json");
-        let text =
-            std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("reading {}", path.display()))?;
         serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
     }
 
@@ -94,7 +94,10 @@ impl Manifest {
             ));
         }
         if why.is_empty() && old.key != now.key {
-            why.push(format!("the key changed ({} then, {} now)", old.key, now.key));
+            why.push(format!(
+                "the key changed ({} then, {} now)",
+                old.key, now.key
+            ));
         }
         why
     }
@@ -224,13 +227,8 @@ mod tests {
         };
         std::fs::create_dir_all(&c.dir).unwrap();
         let entry = c.entry_now("a test scene", &scene, s).unwrap();
-        crate::files::write_rgba_exr(
-            &c.dir.join(format!("{}.exr", entry.key)),
-            1,
-            1,
-            &[[0.5; 4]],
-        )
-        .unwrap();
+        crate::files::write_rgba_exr(&c.dir.join(format!("{}.exr", entry.key)), 1, 1, &[[0.5; 4]])
+            .unwrap();
         let stats = "{\"seconds\": {\"render\": 1.0, \"convert\": 0.1}}";
         write_text(&c.dir.join(format!("{}.json", entry.key)), stats).unwrap();
         let mut manifest = Manifest::default();
@@ -279,7 +277,10 @@ mod tests {
         let key = c.entry_now("a test scene", &scene, S).unwrap().key;
         std::fs::remove_file(c.dir.join(format!("{key}.json"))).unwrap();
         let e = error(&c, &scene, S);
-        assert!(e.contains("missing") && e.contains(REGENERATE_COMMAND), "{e}");
+        assert!(
+            e.contains("missing") && e.contains(REGENERATE_COMMAND),
+            "{e}"
+        );
         for d in [dir, dir2, dir3, dir4] {
             std::fs::remove_dir_all(d).unwrap();
         }
@@ -299,10 +300,14 @@ mod tests {
         let mut m = Manifest::default();
         m.references.insert("ok".into(), entry(&sha));
         assert!(m.stale_scene_files(&dir).is_empty());
-        m.references.insert("planted".into(), entry(&"0".repeat(64)));
+        m.references
+            .insert("planted".into(), entry(&"0".repeat(64)));
         let stale = m.stale_scene_files(&dir);
         assert_eq!(stale.len(), 1, "{stale:?}");
-        assert!(stale[0].starts_with("planted: scene.gltf changed"), "{stale:?}");
+        assert!(
+            stale[0].starts_with("planted: scene.gltf changed"),
+            "{stale:?}"
+        );
         std::fs::remove_dir_all(dir).unwrap();
     }
 }
