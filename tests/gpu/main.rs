@@ -1,6 +1,6 @@
-//! The functional GPU tests, one module per topic, sharing one device (`common::gpu()`) and one
-//! in-process pipeline cache: closed forms, the BVH traversals, the kernels, materials, the CLI
-//! end to end, tiles, hardware ray queries, the benches at tiny sizes. A machine without a
+//! The functional GPU tests, one module per topic, sharing one device (`common::gpu()`):
+//! closed forms, the BVH traversals, the kernels, materials, the CLI end to end, tiles,
+//! hardware ray queries, the benches at tiny sizes. A machine without a
 //! Vulkan adapter fails them loudly; none is skipped.
 
 #[path = "../common/mod.rs"]
