@@ -34,7 +34,7 @@ use crate::common::estimate::{blocks_agree, blocks_of};
 use restir_gpu::{LightSampler, Method, NeeStrategy, RenderSettings, Renderer};
 use restir_lab::compare::{blocks::bonferroni_z, BlockImage};
 use restir_lab::mitsuba::{Integrator, MitsubaSettings};
-use restir_lab::references::{Committed, Manifest, REGENERATE_COMMAND, REGENERATE_VAR};
+use restir_lab::references::{Committed, Manifest, REGENERATE_COMMAND};
 use restir_lab::scenes::{test_scene, TestSceneKind};
 use restir_scene::lights::LightTable;
 
@@ -165,24 +165,14 @@ fn reference_name(kind: TestSceneKind, seed: u64, depth: u32) -> String {
 #[test]
 fn the_committed_references_are_current() {
     let c = committed();
-    let regenerate = std::env::var_os(REGENERATE_VAR).is_some_and(|v| v == "1");
     let mut stale = Vec::new();
     for &(kind, seed) in &CI_SCENES {
         let scene = write_scene(kind, seed);
         for depth in [1, 3] {
             let name = reference_name(kind, seed, depth);
-            let s = mitsuba_settings(depth);
-            if regenerate {
-                c.image(&name, &made_by(kind, seed), &scene, s).unwrap();
-                continue;
-            }
-            let now = c.entry_now(&made_by(kind, seed), &scene, s).unwrap();
-            let mut why = Manifest::read(&c.dir).unwrap().stale_reasons(&name, &now);
-            if !c.dir.join(format!("{}.exr", now.key)).exists() {
-                why.push(format!("{}.exr is missing", now.key));
-            }
-            if !why.is_empty() {
-                stale.push(format!("{name}: {}", why.join("; ")));
+            // Under REGENERATE_VAR this renders what is missing; else it reads, or says why not.
+            if let Err(e) = c.image(&name, &made_by(kind, seed), &scene, mitsuba_settings(depth)) {
+                stale.push(format!("{e:#}"));
             }
         }
     }
