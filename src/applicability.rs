@@ -49,8 +49,6 @@ pub enum Needs {
     RestirReuse,
     /// restir that reuses a history: across iterations or frames (the cap on its M).
     RestirHistory,
-    /// restir whose candidates come from the power pmf that light tiles presample.
-    RestirPowerSampler,
     /// restir with a bias mode that can shade the inputs (not none or post-mis, which always
     /// shade the selected sample).
     RestirShading,
@@ -82,7 +80,7 @@ pub const CONDITIONAL: &[(&str, Needs)] = &[
     ("nee_strategy", Needs::NeeOrPaths),
     ("candidates", Needs::Candidates),
     ("bsdf_candidates", Needs::Restir),
-    ("light_tiles", Needs::RestirPowerSampler),
+    ("light_tiles", Needs::Restir),
     ("spatial_passes", Needs::Restir),
     ("neighbors", Needs::RestirReuse),
     ("radius", Needs::RestirReuse),
@@ -147,14 +145,6 @@ impl Needs {
                      or --frames with temporal reuse)"
                         .into(),
                 ),
-                Some(_) => None,
-            },
-            Needs::RestirPowerSampler => match restir {
-                None => restir_only(),
-                Some(_) if !s.uses_light_tiles() => Some(format!(
-                    "with --light-sampler {} (light tiles presample the power pmf)",
-                    s.light_sampler.name()
-                )),
                 Some(_) => None,
             },
             Needs::RestirShading => match restir {

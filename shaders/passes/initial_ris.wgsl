@@ -9,8 +9,10 @@
 //
 // With FLAG_LIGHT_TILES the light candidates of an 8 x 8 block come from one presampled tile
 // (light_tiles), each drawn uniformly from it (one uniform instead of four, no scene lookup).
-// Tiles are drawn from the power pmf: the light BVH, whose pmf depends on the pixel's
-// surface, takes its candidates per pixel.
+// With the power pmf, the block takes one of the iteration's shared tiles (light_tiles.wgsl);
+// with the light BVH too (FLAG_LIGHT_BVH), its own tile, drawn from the BVH at the block's
+// representative mixed with the power pmf (light_block_tiles.wgsl, block_tiles.wgsl), whose
+// pmf p_block is then also the light pdf in the BSDF candidates' MIS weights.
 //
 // Reads: the scene, surfaces, light_tiles. Writes: reservoirs_out[pixel] (a pixel without a surface gets an
 // empty reservoir with M = 0). Dispatch: one invocation per pixel (WORKGROUP_X x WORKGROUP_Y).
@@ -25,6 +27,7 @@
 #import math
 #import bsdf_sampling
 #import brdf
+#import block_tiles
 
 const STREAM_INITIAL_RIS: u32 = 2u;
 
@@ -50,6 +53,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let q = image_pixel(p);
     let block = (q.y / WORKGROUP_Y) * blocks_x + q.x / WORKGROUP_X;
     let tile = pcg_hash(block ^ pcg_hash(frame.iteration ^ frame.seed)) % LIGHT_TILE_COUNT;
+    let block_tiles = (SPEC_FLAGS & FLAG_LIGHT_TILES) != 0u && light_sampler_uses_bvh();
+    let block_tile = block_tile_of_pixel(p);
     let ctx = LightContext(s.position, s.geometric_normal);
     for (var c = 0u; c < frame.candidates; c++) {
         var light: u32;
@@ -57,7 +62,15 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         var v: f32;
         var lp: LightPoint;
         var pdf: f32;
-        if (SPEC_FLAGS & FLAG_LIGHT_TILES) != 0u {
+        if block_tiles {
+            let k = min(u32(rng_next_f32(&rng) * f32(BLOCK_TILE_ENTRIES)), BLOCK_TILE_ENTRIES - 1u);
+            let t = light_tiles[block_tile + 1u + k];
+            light = t.light;
+            u = t.u;
+            v = t.v;
+            lp = tile_light_point(t);
+            pdf = t.pdf;
+        } else if (SPEC_FLAGS & FLAG_LIGHT_TILES) != 0u {
             let k = min(u32(rng_next_f32(&rng) * f32(LIGHT_TILE_SIZE)), LIGHT_TILE_SIZE - 1u);
             let t = light_tiles[tile * LIGHT_TILE_SIZE + k];
             light = t.light;
@@ -111,7 +124,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             let contribution = contribution_at(s, e.light, lp);
             p_hat = luminance(contribution.value);
             let p_b = bsdf_pdf_of_light_point(s, lp, contribution.wi, contribution.distance);
-            let den = m_l * light_source_pdf(e.light_pmf, lp) + m_b * p_b;
+            var light_pmf = e.light_pmf;
+            if block_tiles && (SPEC_FLAGS & FLAG_PLANT_BLOCK_TILES_PIXEL_PMF) == 0u {
+                light_pmf = block_tile_pmf(block_tile_header(block_tile), e.light);
+            }
+            let den = m_l * light_source_pdf(light_pmf, lp) + m_b * p_b;
             w = select(0.0, p_hat / den, den > 0.0);
         }
         if reservoir_update(&r, e.light, e.u, e.v, w, rng_next_f32(&rng)) {

@@ -26,6 +26,37 @@ pub fn gpu() -> Arc<GpuContext> {
     .clone()
 }
 
+/// The committed estimate `name` of the repository file `scene` made as `recipe` says
+/// (`restir_lab::committed_estimates`: stale when the scene or the recipe changed), rendered
+/// by `render` under `RESTIR_REGENERATE_REFERENCES=1` (`scripts/regenerate-references.sh`).
+pub fn committed_estimate(
+    name: &str,
+    scene: &str,
+    recipe: &str,
+    render: impl FnOnce() -> estimate::Estimate,
+) -> estimate::Estimate {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = root.join("tests/data/references");
+    restir_lab::committed_estimates::committed(root, &dir, name, scene, recipe, render)
+        .unwrap_or_else(|e| panic!("{e:#}"))
+}
+
+/// The recipe of a committed estimate rendered at `s` (what decides its expectation and its
+/// noise), with `more` (the camera, edits of the scene in code).
+pub fn estimate_recipe(s: &restir_gpu::RenderSettings, more: &str) -> String {
+    format!(
+        "{} {} x {}, {} spp, seed {}, max depth {}, roulette from {}, pixel centers {}; {more}",
+        s.method.name(),
+        s.width,
+        s.height,
+        s.spp,
+        s.seed,
+        s.max_depth,
+        s.rr_start,
+        s.pixel_centers
+    )
+}
+
 /// `settings` rendered on `scene` by a renderer of its own (the scene's light table built).
 pub fn render(scene: &Scene, settings: &restir_gpu::RenderSettings) -> restir_gpu::RenderOutput {
     let table = restir_scene::lights::LightTable::build(scene);

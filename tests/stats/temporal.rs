@@ -281,6 +281,9 @@ fn a_disoccluded_pixel_reuses_no_history_of_the_surface_that_hid_it() {
 
 const BOX_SIZE: u32 = 32;
 const RUNS: u32 = 64;
+/// Runs of the sequences that must FAIL the check (fewer runs weaken the check: a bias caught
+/// with these is caught a fortiori with [`RUNS`]).
+const PLANT_RUNS: u32 = 16;
 const FRAMES: u32 = 4;
 const SPP_PER_FRAME: u32 = 8;
 const REFERENCE_SPP: u32 = 16384;
@@ -328,7 +331,19 @@ fn box_test() -> &'static std::sync::Mutex<BoxTest> {
             method: Method::Nee,
             ..Default::default()
         };
-        let reference = estimate::single(&mut renderer, &s);
+        let reference = common::committed_estimate(
+            "temporal/last-frame",
+            "assets/cornell-box-4.gltf",
+            &common::estimate_recipe(
+                &s,
+                &format!(
+                    "box_camera(frame {}): the bundled camera moved 1.5% of its distance to the \
+                     centre sideways and turned 1.5 degrees about y per frame",
+                    FRAMES - 1
+                ),
+            ),
+            || estimate::single(&mut renderer, &s),
+        );
         std::sync::Mutex::new(BoxTest {
             scene,
             renderer,
@@ -337,16 +352,16 @@ fn box_test() -> &'static std::sync::Mutex<BoxTest> {
     })
 }
 
-/// Whether the last frame of the move, rendered by `RUNS` independent runs of the sequence
+/// Whether the last frame of the move, rendered by `runs` independent runs of the sequence
 /// with `restir` and reuse across frames, agrees with the reference.
-fn last_frame_agrees(name: &str, restir: RestirSettings) -> bool {
+fn last_frame_agrees(name: &str, restir: RestirSettings, runs: u32) -> bool {
     let mut t = box_test().lock().unwrap();
     let BoxTest {
         scene,
         renderer,
         reference,
     } = &mut *t;
-    let test = estimate::runs_with(BOX_SIZE, BOX_SIZE, RUNS, |run| {
+    let test = estimate::runs_with(BOX_SIZE, BOX_SIZE, runs, |run| {
         let mut last = None;
         for f in 0..FRAMES {
             renderer.set_camera(box_camera(scene, f));
@@ -376,10 +391,24 @@ fn last_frame_agrees(name: &str, restir: RestirSettings) -> bool {
 }
 
 #[test]
+fn the_reference_is_sharp_enough() {
+    let t = box_test().lock().unwrap();
+    let r = &t.reference;
+    let se: f64 = r.se.iter().map(|e| e[1]).sum();
+    let mean: f64 = r.mean.iter().map(|m| m[1]).sum();
+    assert!(
+        se / mean < 0.05,
+        "mean relative SE of the reference {}",
+        se / mean
+    );
+}
+
+#[test]
 fn the_default_restir_with_reuse_across_frames_is_unbiased_per_frame() {
     assert!(last_frame_agrees(
         "restir (defaults) + frames",
-        RestirSettings::default()
+        RestirSettings::default(),
+        RUNS
     ));
 }
 
@@ -391,7 +420,8 @@ fn restir_mis_with_reuse_across_frames_and_iterations_is_unbiased_per_frame() {
     };
     assert!(last_frame_agrees(
         "restir mis + iterations + frames",
-        classic
+        classic,
+        RUNS
     ));
 }
 
@@ -402,7 +432,11 @@ fn the_biased_mode_fails_the_per_frame_test() {
         radius: 8.0,
         ..common::classic_restir()
     };
-    assert!(!last_frame_agrees("restir none + frames (biased)", biased));
+    assert!(!last_frame_agrees(
+        "restir none + frames (biased)",
+        biased,
+        PLANT_RUNS
+    ));
 }
 
 #[test]
@@ -417,6 +451,7 @@ fn history_weighed_on_this_frames_surfaces_fails_the_per_frame_test() {
     };
     assert!(!last_frame_agrees(
         "restir mis + frames, planted current surfaces",
-        planted
+        planted,
+        PLANT_RUNS
     ));
 }

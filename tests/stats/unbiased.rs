@@ -22,7 +22,8 @@ use std::sync::{Mutex, OnceLock};
 
 use crate::common::estimate::{self, Estimate};
 use restir_gpu::{
-    BiasMode, Method, PlantedBias, RenderSettings, Renderer, RestirSettings, Shading, Visibility,
+    BiasMode, LightSampler, Method, PlantedBias, RenderSettings, Renderer, RestirSettings, Shading,
+    Visibility,
 };
 use restir_scene::lights::LightTable;
 
@@ -32,6 +33,10 @@ const SIZE: u32 = 32;
 const RUNS: u32 = 64;
 const SPP_PER_RUN: u32 = 4;
 const REFERENCE_SPP: u32 = 16384;
+/// Independent runs of a configuration that must FAIL the check (a biased mode, a planted
+/// bias). Fewer runs make the check weaker (larger standard errors, a noisier mean), so a
+/// bias caught with these is caught a fortiori with [`RUNS`].
+const PLANT_RUNS: u32 = 16;
 
 fn settings(method: Method) -> RenderSettings {
     RenderSettings {
@@ -104,15 +109,28 @@ fn reference(which: TestScene) -> &'static Estimate {
             seed: 1_000_003,
             ..settings(Method::Nee)
         };
-        estimate::single(&mut renderer(which).lock().unwrap(), &s)
+        // The recipe names load()'s edit of the materials: change it with them.
+        let (name, edit) = match which {
+            TestScene::Lambert => ("unbiased/lambert", "materials as bundled"),
+            TestScene::Glossy => (
+                "unbiased/glossy",
+                "white 0/0.4, red 0/0.2, green 1/0.5 (metallic/roughness), specular 1",
+            ),
+        };
+        common::committed_estimate(
+            name,
+            "assets/cornell-box-4.gltf",
+            &common::estimate_recipe(&s, &format!("the bundled camera; {edit}")),
+            || estimate::single(&mut renderer(which).lock().unwrap(), &s),
+        )
     })
 }
 
-fn estimate(which: TestScene, base: &RenderSettings) -> Estimate {
+fn estimate(which: TestScene, base: &RenderSettings, runs: u32) -> Estimate {
     estimate::runs(
         &mut renderer(which).lock().unwrap(),
         base,
-        RUNS,
+        runs,
         SPP_PER_RUN,
     )
 }
@@ -123,7 +141,16 @@ fn passes(name: &str, s: &RenderSettings) -> bool {
 }
 
 fn passes_in(which: TestScene, name: &str, s: &RenderSettings) -> bool {
-    estimate::agrees(name, &estimate(which, s), reference(which))
+    estimate::agrees(name, &estimate(which, s, RUNS), reference(which))
+}
+
+/// Whether `s`, which must be biased, fails the check (with [`PLANT_RUNS`] runs).
+fn fails_in(which: TestScene, name: &str, s: &RenderSettings) -> bool {
+    !estimate::agrees(name, &estimate(which, s, PLANT_RUNS), reference(which))
+}
+
+fn fails(name: &str, s: &RenderSettings) -> bool {
+    fails_in(TestScene::Lambert, name, s)
 }
 
 fn restir(bias: BiasMode, reuse_iterations: bool) -> RenderSettings {
@@ -290,7 +317,7 @@ fn restir_pairwise_is_unbiased() {
 
 #[test]
 fn restir_none_is_biased() {
-    assert!(!passes("restir none", &restir(BiasMode::None, false)));
+    assert!(fails("restir none", &restir(BiasMode::None, false)));
 }
 
 #[test]
@@ -303,7 +330,7 @@ fn planted_uniform_weights_are_caught() {
         },
         ..restir_settings()
     }));
-    assert!(!passes("planted 1/M weights", &s));
+    assert!(fails("planted 1/M weights", &s));
 }
 
 #[test]
@@ -319,7 +346,7 @@ fn planted_canonical_visibility_with_unshadowed_targets_is_caught() {
         },
         ..restir_settings()
     }));
-    assert!(!passes("planted visible canonical, unshadowed targets", &s));
+    assert!(fails("planted visible canonical, unshadowed targets", &s));
 }
 
 #[test]
@@ -332,7 +359,7 @@ fn planted_weights_without_visibility_are_caught() {
         },
         ..restir_settings()
     }));
-    assert!(!passes("planted weights without visibility", &s));
+    assert!(fails("planted weights without visibility", &s));
 }
 
 /// Light candidates from presampled light tiles (dependent within a block, each drawn from
@@ -355,6 +382,36 @@ fn restir_with_light_tiles_is_unbiased() {
     assert!(passes(
         "restir pairwise, light tiles and BSDF candidates",
         &tiled(1, false)
+    ));
+}
+
+/// Light candidates from a tile per image block drawn from the light BVH at the block's
+/// representative surface mixed with the power pmf (shaders/lib/block_tiles.wgsl): alone,
+/// with BSDF candidates (whose MIS weights take the block's pmf) and with reuse across
+/// iterations.
+#[test]
+fn restir_with_block_tiles_from_the_light_bvh_is_unbiased() {
+    let tiled = |bsdf_candidates, reuse_iterations| RenderSettings {
+        light_sampler: LightSampler::Bvh,
+        ..settings(Method::Restir(RestirSettings {
+            bias: BiasMode::Pairwise,
+            light_tiles: true,
+            bsdf_candidates,
+            reuse_iterations,
+            ..restir_settings()
+        }))
+    };
+    assert!(passes("restir pairwise, BVH block tiles", &tiled(0, false)));
+    assert!(passes(
+        "restir pairwise + iterations, BVH block tiles and BSDF candidates",
+        &tiled(1, true)
+    ));
+    // Planted: the BSDF candidates' MIS weights with the pixel's own BVH pmf.
+    let mut planted = tiled(1, false);
+    planted.restir_mut().unwrap().planted.block_tiles_pixel_pmf = true;
+    assert!(fails(
+        "restir pairwise, BVH block tiles, planted pixel pmf in the BSDF weights",
+        &planted
     ));
 }
 
@@ -385,7 +442,8 @@ fn glossy_ris_and_restir_are_unbiased() {
         &s
     ));
     // The test still sees a bias on this scene.
-    assert!(!glossy(
+    assert!(fails_in(
+        TestScene::Glossy,
         "glossy restir none",
         &restir(BiasMode::None, false)
     ));

@@ -23,6 +23,9 @@ const MAX_DEPTH: u32 = 3;
 const RUNS: u32 = 64;
 const SPP_PER_RUN: u32 = 4;
 const REFERENCE_SPP: u32 = 8192;
+/// Runs of a configuration that must FAIL (fewer runs weaken the check: a bias caught with
+/// these is caught a fortiori with [`RUNS`]).
+const PLANT_RUNS: u32 = 16;
 
 fn settings(method: Method) -> RenderSettings {
     RenderSettings {
@@ -55,12 +58,21 @@ fn reference() -> &'static Estimate {
             seed: 1_000_003,
             ..settings(Method::Nee)
         };
-        estimate::single(&mut renderer().lock().unwrap(), &s)
+        common::committed_estimate(
+            "unbiased_paths/lambert",
+            "assets/cornell-box-4.gltf",
+            &common::estimate_recipe(&s, "the bundled camera; materials as bundled"),
+            || estimate::single(&mut renderer().lock().unwrap(), &s),
+        )
     })
 }
 
 fn passes(name: &str, s: &RenderSettings) -> bool {
-    let test = estimate::runs(&mut renderer().lock().unwrap(), s, RUNS, SPP_PER_RUN);
+    passes_with(name, s, RUNS)
+}
+
+fn passes_with(name: &str, s: &RenderSettings, runs: u32) -> bool {
+    let test = estimate::runs(&mut renderer().lock().unwrap(), s, runs, SPP_PER_RUN);
     estimate::agrees_within(name, &test, reference(), 0.97)
 }
 
@@ -122,7 +134,11 @@ fn a_planted_roulette_bias_is_caught() {
         planted_rr_bias: true,
         ..settings(Method::Restir(RestirSettings::default()))
     };
-    assert!(!passes("restir, planted roulette bias", &s));
+    assert!(!passes_with(
+        "restir, planted roulette bias",
+        &s,
+        PLANT_RUNS
+    ));
 }
 
 #[test]
@@ -131,7 +147,7 @@ fn restir_none_with_indirect_light_is_biased() {
         bias: BiasMode::None,
         ..common::classic_restir()
     }));
-    assert!(!passes("restir none, max depth 3", &s));
+    assert!(!passes_with("restir none, max depth 3", &s, PLANT_RUNS));
 }
 
 #[test]

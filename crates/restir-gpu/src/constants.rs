@@ -24,6 +24,14 @@ pub const CWBVH_STACK_SIZE: u32 = restir_bvh::GPU_CWBVH_STACK_SIZE as u32;
 /// Presampled light tiles (Wyman and Panteleev 2021): tiles per iteration, samples per tile.
 pub const LIGHT_TILE_COUNT: u32 = 128;
 pub const LIGHT_TILE_SIZE: u32 = 512;
+/// Light tiles per screen block from the light BVH (crate::block_tiles): the block's side in
+/// pixels (the per-pixel passes' workgroup, so that light_block_tiles runs a workgroup per
+/// block) and the samples of each block's tile.
+pub const BLOCK_SIDE: u32 = WORKGROUP[0];
+/// 32 samples (and a header) per 64 pixels keep the tiles within the per-pixel buffers' size
+/// (33 records of 64 bytes per 64 pixels), so block tiles never cut a render into more tiles.
+pub const BLOCK_TILE_ENTRIES: u32 = 32;
+const _: () = assert!(WORKGROUP[0] == WORKGROUP[1] && WORKGROUP[2] == 1);
 
 /// `Reservoir.light` of an empty reservoir.
 pub const NO_LIGHT: u32 = u32::MAX;
@@ -116,6 +124,9 @@ pub const FLAG_PLANT_NO_TEMPORAL_REJECTION: u32 = 8192;
 pub const FLAG_PLANT_STATIC_REPROJECTION: u32 = 16384;
 /// Test only: the history's MIS weights on this frame's surfaces at the back-projected pixels.
 pub const FLAG_PLANT_TEMPORAL_CURRENT_SURFACES: u32 = 32768;
+/// Test only: with block light tiles, the BSDF candidates' light pdf from the pixel's own
+/// light BVH pmf instead of the block's mixture.
+pub const FLAG_PLANT_BLOCK_TILES_PIXEL_PMF: u32 = 65536;
 /// A light BVH child reference with this bit set is a light (the rest its index), else an
 /// interior node's index.
 pub const LIGHT_BVH_LEAF: u32 = 1 << 31;
@@ -223,10 +234,16 @@ pub fn shared() -> Vec<(String, Value)> {
             "FLAG_PLANT_TEMPORAL_CURRENT_SURFACES",
             FLAG_PLANT_TEMPORAL_CURRENT_SURFACES,
         ),
+        (
+            "FLAG_PLANT_BLOCK_TILES_PIXEL_PMF",
+            FLAG_PLANT_BLOCK_TILES_PIXEL_PMF,
+        ),
         ("LIGHT_BVH_LEAF", LIGHT_BVH_LEAF),
         ("LIGHT_BVH_NONE", LIGHT_BVH_NONE),
         ("LIGHT_TILE_COUNT", LIGHT_TILE_COUNT),
         ("LIGHT_TILE_SIZE", LIGHT_TILE_SIZE),
+        ("BLOCK_SIDE", BLOCK_SIDE),
+        ("BLOCK_TILE_ENTRIES", BLOCK_TILE_ENTRIES),
     ]
     .into_iter()
     .map(|(n, v)| (n.to_string(), Value::U32(v)))

@@ -103,6 +103,16 @@ pub fn covering_settings() -> Vec<RenderSettings> {
         method,
         ..Default::default()
     })
+    // Block light tiles from the light BVH, with a BSDF candidate.
+    .chain([RenderSettings {
+        method: Method::Restir(RestirSettings {
+            light_tiles: true,
+            bsdf_candidates: 1,
+            ..Default::default()
+        }),
+        light_sampler: crate::LightSampler::Bvh,
+        ..Default::default()
+    }])
     // The path tracer's steps, after nee and after restir.
     .chain(
         [Method::Nee, Method::Restir(RestirSettings::default())].map(|method| RenderSettings {

@@ -216,9 +216,13 @@ impl Frame {
             storage("reservoirs_history", reservoir)?,
         ];
         let temporal_out = storage("temporal_out", 16)?;
-        let tile_bytes = (crate::constants::LIGHT_TILE_COUNT * crate::constants::LIGHT_TILE_SIZE)
-            as u64
-            * std::mem::size_of::<LightTileSample>() as u64;
+        // The iteration's shared tiles (power pmf) or the block tiles (light BVH), whichever
+        // is larger: one binding serves both.
+        let shared_tiles =
+            (crate::constants::LIGHT_TILE_COUNT * crate::constants::LIGHT_TILE_SIZE) as u64;
+        let records = shared_tiles.max(crate::block_tiles::records(width, height));
+        let tile_bytes = records * std::mem::size_of::<LightTileSample>() as u64;
+        ctx.check_storage_size("light_tiles", tile_bytes)?;
         let light_tiles = Named {
             label: "light_tiles",
             buffer: device.create_buffer(&wgpu::BufferDescriptor {

@@ -3,6 +3,7 @@
 //! frame loop that records them. docs/DESIGN.md, "Architecture", has the picture.
 
 pub mod accel;
+pub mod block_tiles;
 pub mod constants;
 pub mod context;
 pub mod contract;

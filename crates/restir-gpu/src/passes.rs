@@ -24,6 +24,9 @@ pub enum Dispatch {
     /// This many, in 1-D rows of workgroups (the shader indexes them by workgroup and
     /// local invocation index).
     Threads(u32),
+    /// One workgroup per image block that the frame's buffers touch
+    /// ([`crate::block_tiles::BlockGrid`]).
+    PerBlock,
 }
 
 /// The entry point of every pass.
@@ -123,11 +126,19 @@ pub const LIGHT_TILES: Pass = Pass {
     ),
 };
 
+pub const LIGHT_BLOCK_TILES: Pass = Pass {
+    name: "light_block_tiles",
+    source: crate::pass_source!("light_block_tiles"),
+    summary: "a tile of light samples per image block, from the light BVH at the block's representative surface mixed with the power pmf",
+    dispatch: Dispatch::PerBlock,
+};
+
 /// Every pass, in the order restir records them.
 pub const ALL: &[&Pass] = &[
     &PRIMARY_RAYS,
     &NEE,
     &LIGHT_TILES,
+    &LIGHT_BLOCK_TILES,
     &INITIAL_RIS,
     &VISIBILITY,
     &TEMPORAL_REUSE,

@@ -219,10 +219,11 @@ impl Renderer {
         enc: &mut wgpu::CommandEncoder,
         timer: &mut GpuTimer,
         steps: &[Recorded],
-        [width, height]: [u32; 2],
+        outer: crate::tiles::Region,
         parity: Parity,
         uniform_offset: u32,
     ) {
+        let [width, height] = [outer.width(), outer.height()];
         let frame = self.frame.as_ref().expect("frame built first");
         for step in steps {
             match step {
@@ -254,6 +255,10 @@ impl Renderer {
                         }
                         Dispatch::Threads(n) => {
                             pass.dispatch_workgroups(n.div_ceil(wx * wy * wz), 1, 1)
+                        }
+                        Dispatch::PerBlock => {
+                            let grid = crate::block_tiles::BlockGrid::of(outer);
+                            pass.dispatch_workgroups(grid.size[0], grid.size[1], 1)
                         }
                     }
                 }
@@ -315,11 +320,15 @@ impl Renderer {
         if s.temporal && plan.count > 1 {
             return Err(GpuError::TemporalTiles(plan.count));
         }
-        // The previous render's history is this one's where both reuse across frames and
-        // the buffers are the same.
+        // The previous render's history is this one's where both reuse across frames, the
+        // buffers are the same and this is not a sequence's first frame (frame 0 starts
+        // afresh: independent sequences on one renderer stay independent).
         let cameras = FrameCameras {
             current: self.camera,
-            previous: self.history.camera.filter(|_| s.temporal && !rebuild),
+            previous: self
+                .history
+                .camera
+                .filter(|_| s.temporal && s.frame > 0 && !rebuild),
         };
         let parity = self.history.first_parity(cameras.previous.is_some());
         self.history = History::default();
@@ -460,9 +469,8 @@ impl Renderer {
                     )),
                 );
                 let steps = job.steps.of(it);
-                let size = [outer.width(), outer.height()];
                 let parity = job.parity.after(it);
-                self.record_iteration(&mut enc, timer, steps, size, parity, offset);
+                self.record_iteration(&mut enc, timer, steps, outer, parity, offset);
             }
             timer.resolve(&mut enc);
             ctx.queue.submit([enc.finish()]);

@@ -241,7 +241,9 @@ pub fn schedule(s: &RenderSettings, iteration: u32) -> Vec<Step> {
     match &s.method {
         Method::Nee => steps.push(Step::dispatch(&passes::NEE, &[])),
         Method::Ris { .. } | Method::Restir(_) => {
-            if s.uses_light_tiles() {
+            if s.uses_block_tiles() {
+                steps.push(Step::dispatch(&passes::LIGHT_BLOCK_TILES, &[]));
+            } else if s.uses_light_tiles() {
                 steps.push(Step::dispatch(&passes::LIGHT_TILES, &[]));
             }
             steps.push(Step::dispatch(

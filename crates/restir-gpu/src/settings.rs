@@ -253,6 +253,9 @@ pub struct PlantedBias {
     /// The history's MIS weights evaluated on this frame's surfaces at the back-projected
     /// pixels instead of the previous frame's.
     pub temporal_current_surfaces: bool,
+    /// With block light tiles, the BSDF candidates' light pdf in the MIS weights from the
+    /// pixel's own light BVH pmf instead of the block's mixture that drew the tile.
+    pub block_tiles_pixel_pmf: bool,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -290,7 +293,9 @@ pub struct RenderSettings {
     /// the light pdf in the MIS weights of BSDF samples).
     pub light_sampler: LightSampler,
     /// The animation frame this render is (0 for a still image): mixed into every random
-    /// sequence, so that the frames of a sequence are independent.
+    /// sequence, so that the frames of a sequence are independent. With `temporal`, frame 0
+    /// starts a sequence (it reuses no history of an earlier render) and a later frame goes
+    /// on from the previous render's history.
     pub frame: u32,
     /// Reuse across frames (restir): the first iteration reuses the previous `render`
     /// call's final reservoirs, back-projected into this render's camera, with the previous
@@ -537,11 +542,17 @@ impl RenderSettings {
         })
     }
 
-    /// Whether restir's light candidates come from light tiles: asked for, and drawn from the
-    /// power pmf that the tiles presample.
+    /// Whether restir's light candidates come from light tiles (asked for): shared tiles of
+    /// the power pmf (shaders/passes/light_tiles.wgsl) or, with the light BVH, a tile per
+    /// image block ([`Self::uses_block_tiles`]).
     pub fn uses_light_tiles(&self) -> bool {
-        self.light_sampler == LightSampler::Power
-            && self.method.restir_settings().is_some_and(|r| r.light_tiles)
+        self.method.restir_settings().is_some_and(|r| r.light_tiles)
+    }
+
+    /// Whether restir's light candidates come from a tile per image block drawn from the
+    /// light BVH (crate::block_tiles).
+    pub fn uses_block_tiles(&self) -> bool {
+        self.uses_light_tiles() && self.light_sampler == LightSampler::Bvh
     }
 
     /// Whether restir's iterations after the first reuse the previous one's final reservoirs:

@@ -24,7 +24,7 @@ pub const LIBRARY: &[(&str, &str)] = wgsl_table!("lib":
     "types", "math", "rng", "bindings_scene", "bindings_frame", "bindings_reservoirs", "ray",
     "bvh2", "cwbvh", "hw", "bvh",
     "texture", "material", "brdf", "light_bvh", "light_sampler", "lights", "shading", "bsdf_sampling", "camera", "reservoir", "mis", "resampling", "history",
-    "hit_surface", "bindings_path", "path", "environment",
+    "hit_surface", "bindings_path", "path", "environment", "block_tiles",
 );
 
 /// Test kernels, `shaders/tests/*.wgsl`: the GPU side of the GPU-vs-CPU kernel tests.

@@ -52,6 +52,10 @@ fn planted_flags(s: &RenderSettings) -> u32 {
             p.temporal_current_surfaces,
             constants::FLAG_PLANT_TEMPORAL_CURRENT_SURFACES,
         ),
+        (
+            p.block_tiles_pixel_pmf,
+            constants::FLAG_PLANT_BLOCK_TILES_PIXEL_PMF,
+        ),
         (s.planted_rr_bias, constants::FLAG_PLANT_RR_BIAS),
         (
             s.planted_short_shadow_rays,
@@ -268,7 +272,7 @@ mod tests {
         for (r, flag) in cases {
             assert_eq!(flags(&restir(r), 0), flag, "{r:?}");
         }
-        // Light tiles presample the power pmf: none with the light BVH.
+        // With the light BVH, light tiles are the block tiles: both flags.
         let s = RenderSettings {
             light_sampler: LightSampler::Bvh,
             ..restir(RestirSettings {
@@ -276,7 +280,7 @@ mod tests {
                 ..plain
             })
         };
-        assert_eq!(flags(&s, 0), FLAG_LIGHT_BVH);
+        assert_eq!(flags(&s, 0), FLAG_LIGHT_BVH | FLAG_LIGHT_TILES);
         let s = restir(RestirSettings {
             bias: BiasMode::Naive,
             ..plain

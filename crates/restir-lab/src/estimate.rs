@@ -12,6 +12,7 @@ use restir_gpu::{RenderSettings, Renderer};
 use restir_scene::lights::luminance;
 
 /// Per-pixel mean and standard error (RGB), and the image size.
+#[derive(Debug)]
 pub struct Estimate {
     pub width: u32,
     pub height: u32,

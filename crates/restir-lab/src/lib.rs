@@ -8,7 +8,8 @@
 //! - [`scenes`]: the seeded, randomized test scenes (`restir generate-test-scene`);
 //! - [`mitsuba`]: the one runner of Mitsuba 3 (`scripts/mitsuba_reference.py`) and its
 //!   on-disk cache; [`references`]: the references committed under `tests/data/references/`,
-//!   their manifest and the check that they are current;
+//!   their manifest and the check that they are current; [`committed_estimates`]: restir's
+//!   own high-spp `nee` references committed beside them;
 //! - [`bench_equal_time`] and [`bench_animation`]: the cores of `restir bench-equal-time` and
 //!   `restir bench-animation`;
 //! - [`files`]: the caches' keys, atomic writes and the scenes the benches load.
@@ -19,6 +20,7 @@
 
 pub mod bench_animation;
 pub mod bench_equal_time;
+pub mod committed_estimates;
 pub mod compare;
 pub mod estimate;
 pub mod files;

@@ -179,11 +179,7 @@ impl Committed {
         }
         if std::env::var_os(REGENERATE_VAR).is_some_and(|v| v == "1") {
             let (image, _, _) = self.mitsuba.cached(scene, s, &self.dir)?;
-            // Several tests may record at once: read the manifest again just before writing.
-            let _lock = MANIFEST_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-            let mut manifest = Manifest::read(&self.dir).unwrap_or_default();
-            manifest.references.insert(name.to_string(), now);
-            manifest.write(&self.dir)?;
+            record(&self.dir, name, now)?;
             return Ok(image);
         }
         let mut why = manifest.stale_reasons(name, &now);
@@ -197,6 +193,15 @@ impl Committed {
             why.join("; ")
         )
     }
+}
+
+/// Records `entry` as `name` in the manifest of `dir` (under a lock, reading the manifest
+/// again just before writing it: several tests may record at once).
+pub fn record(dir: &Path, name: &str, entry: Entry) -> Result<()> {
+    let _lock = MANIFEST_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let mut manifest = Manifest::read(dir).unwrap_or_default();
+    manifest.references.insert(name.to_string(), entry);
+    manifest.write(dir)
 }
 
 static MANIFEST_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
