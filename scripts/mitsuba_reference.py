@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Independent reference renderer: a glTF 2.0 scene rendered by Mitsuba 3 (scalar_rgb).
+"""Independent reference renderer: a glTF 2.0 scene rendered by Mitsuba 3 (scalar_rgb, or
+the variant --variant names).
 
 The glTF file is read here, with json/base64/struct/numpy only (not with the project's Rust
 loader, so that the two are independent), converted to a Mitsuba scene under the project's
@@ -10,11 +11,12 @@ the per-pixel standard error of the mean are written as linear RGB float32 EXRs.
     python3 scripts/mitsuba_reference.py SCENE.gltf|SCENE.glb -o OUT.exr
         [--stderr OUT.stderr.exr] [--width 256] [--height 256] [--spp 256] [--passes 8]
         [--seed 1] [--integrator direct|path] [--max-depth N] [--json STATS.json]
-        [--lenient]
+        [--lenient] [--variant scalar_rgb|llvm_ad_rgb|...]
 
 Requirements: `pip install mitsuba numpy`. Exit codes: 0 success; 1 invalid input or
 settings (malformed file, no camera, ...); 2 bad command line (argparse); 3 the scene uses
-something that cannot be converted exactly (see --lenient).
+something that cannot be converted exactly (see --lenient). A variant that Mitsuba cannot
+select or whose JIT backend does not load (llvm_ad_rgb without a suitable libLLVM) is exit 1.
 """
 
 import argparse
@@ -32,6 +34,7 @@ import numpy as np
 EXIT_INPUT = 1
 EXIT_UNSUPPORTED = 3
 
+# The default variant (--variant overrides it; the project's cache keys read this line).
 VARIANT = "scalar_rgb"
 
 # Extensions whose presence in extensionsRequired the converter accepts (it reads them).
@@ -349,20 +352,45 @@ class GltfFile:
 
 
 # ---------------------------------------------------------------------------------------
-# Mitsuba plugins written in Python (scalar variant).
+# Mitsuba plugins written in Python (GltfSpot: scalar variants only).
 # ---------------------------------------------------------------------------------------
 
 _MI = None
+# The variants whose plugins are registered (Mitsuba keeps plugins per variant).
+_REGISTERED = set()
 
 
-def mitsuba():
-    """Imports Mitsuba, selects the variant and registers this file's plugins, once."""
+def mitsuba(variant=None):
+    """Imports Mitsuba and selects `variant` (None: the one selected, else VARIANT), and
+    registers this file's plugins for it, once per variant. A variant Mitsuba cannot select,
+    or whose JIT backend does not load (llvm_* without a usable libLLVM), is an InputError."""
     global _MI
-    if _MI is not None:
-        return _MI
-    import mitsuba as mi
-    mi.set_variant(VARIANT)
-    mi.set_log_level(mi.LogLevel.Warn)
+    if _MI is None:
+        import mitsuba as mi
+        _MI = mi
+    mi = _MI
+    want = variant or mi.variant() or VARIANT
+    if mi.variant() != want:
+        try:
+            mi.set_variant(want)
+        except Exception as e:
+            raise InputError(f"Mitsuba cannot select the variant {want}: {e}")
+        if not want.startswith("scalar"):
+            try:  # Dr.Jit starts its backend (and finds libLLVM) at the first array.
+                import drjit as dr
+                dr.eval(mi.Float([1.0, 2.0]) + 1.0)
+            except Exception as e:
+                raise InputError(f"the variant {want} does not load: {e}")
+    if want not in _REGISTERED:
+        mi.set_log_level(mi.LogLevel.Warn)
+        _register_plugins(mi)
+        _REGISTERED.add(want)
+    return mi
+
+
+def _register_plugins(mi):
+    """Registers the plugins below for the selected variant. GltfSpot is written for the
+    scalar variants (the converter refuses spot lights under another one)."""
 
     class GltfSpot(mi.Emitter):
         """A KHR_lights_punctual spot light: radiant intensity I [W/sr] times the glTF
@@ -522,8 +550,6 @@ def mitsuba():
     mi.register_emitter("restir_gltf_spot", lambda props: GltfSpot(props))
     mi.register_texture("restir_shape_sampled", lambda props: ShapeSampledTexture(props))
     mi.register_texture("restir_product", lambda props: ProductTexture(props))
-    _MI = mi
-    return mi
 
 
 def decode_image(data, label):
@@ -1113,7 +1139,7 @@ def write_exrs(images):
 
 def parse_args(argv):
     p = argparse.ArgumentParser(
-        description="Render a glTF 2.0 scene with Mitsuba 3 (scalar_rgb) under the "
+        description="Render a glTF 2.0 scene with Mitsuba 3 (scalar_rgb by default) under the "
                     "project's scene conventions: the independent reference of the tests.")
     p.add_argument("scene", help="SCENE.gltf or SCENE.glb")
     p.add_argument("-o", "--output", required=True, help="mean image (RGB float32 EXR)")
@@ -1131,6 +1157,10 @@ def parse_args(argv):
     p.add_argument("--json", help="write statistics and settings to this JSON file")
     p.add_argument("--lenient", action="store_true",
                    help="convert unsupported features approximately, with warnings")
+    p.add_argument("--variant", default=VARIANT,
+                   help=f"the Mitsuba variant (default {VARIANT}; e.g. llvm_ad_rgb, which "
+                        "needs libLLVM: Dr.Jit loads the newest it finds, "
+                        "DRJIT_LIBLLVM_PATH forces one)")
     return p.parse_args(argv)
 
 
@@ -1156,9 +1186,12 @@ def check_settings(args):
 def run(args):
     t0 = time.perf_counter()
     check_settings(args)
-    mi = mitsuba()
+    mi = mitsuba(args.variant)
     gltf = GltfFile(args.scene)
     conv = Converter(gltf, args.width, args.height, lenient=args.lenient).convert()
+    if conv.counts["spot_lights"] and not args.variant.startswith("scalar"):
+        raise InputError(f"spot lights (the restir_gltf_spot plugin) need a scalar variant, "
+                         f"not {args.variant}")
     spp_pass = args.spp // args.passes
     scene_dict = {"type": "scene", "sensor": conv.sensor(spp_pass),
                   "integrator": integrator_dict(args.integrator, args.max_depth)}
@@ -1199,7 +1232,7 @@ def run(args):
         stats = {
             "renderer": "mitsuba",
             "mitsuba_version": mi.__version__,
-            "variant": VARIANT,
+            "variant": args.variant,
             "scene": args.scene,
             "exact": not conv.problems,
             "settings": {

@@ -7,7 +7,8 @@ compares the EXRs it wrote with closed forms, computed here independently of the
 the camera model (pixel (0, 0) top-left, yfov vertical, box filter: each pixel is the mean
 over its square, integrated here on a sub-pixel grid), Lambertian reflection under point,
 spot, directional and polygonal area lights, one-sided emitters, textures (sRGB decoded per
-texel, bilinear, REPEAT).
+texel, bilinear, REPEAT); the --variant option (llvm_ad_rgb's image is scalar_rgb's, where it
+loads).
 """
 
 import base64
@@ -768,6 +769,51 @@ class ReferenceTest(unittest.TestCase):
                            capture_output=True, text=True)
         self.assertEqual(p.returncode, mr.EXIT_UNSUPPORTED)
         self.assertIn("Gold", p.stderr)
+
+    # --- 9. variants -------------------------------------------------------------------------
+
+    def test_a_variant_mitsuba_lacks_is_an_input_error(self):
+        rc, err, written = self.convert_rc(self.simple_scene(),
+                                           ["--variant", "no_such_variant"], name="novariant")
+        self.assertEqual(rc, mr.EXIT_INPUT, err)
+        self.assertIn("cannot select the variant no_such_variant", err)
+        self.assertFalse(written)
+
+    def test_llvm_variant_renders_the_scalar_image_and_refuses_spot_lights(self):
+        """llvm_ad_rgb, in processes of their own (LLVM 15 aborts it): the point-lit plane
+        of scalar_rgb's image up to noise, the variant recorded, and a spot light refused
+        (its plugin is scalar-only). Skipped where llvm_ad_rgb does not load: it is optional
+        (scripts/ensure-mitsuba.sh), scalar_rgb is the tests' variant."""
+        g = Gltf()
+        g.camera(math.radians(60), [0, 2, 0], LOOK_DOWN)
+        self.lit_floor(g, [0.6, 0.5, 0.3])
+        g.light({"type": "point", "intensity": 4.0}, [0, 1, 0])
+        scene = g.write(self.path("llvm.gltf"))
+
+        def run(variant, scene, name):
+            out, se, js = (self.path(name + e) for e in (".exr", ".se.exr", ".json"))
+            p = subprocess.run([sys.executable, SCRIPT, scene, "-o", out, "--stderr", se,
+                                "--json", js, "--width", "9", "--height", "9", "--spp",
+                                "64", "--passes", "8", "--seed", str(SEED),
+                                "--variant", variant], capture_output=True, text=True)
+            return p, out, se, js
+
+        p, out, se, js = run("llvm_ad_rgb", scene, "llvm")
+        if p.returncode != 0:
+            self.skipTest(f"llvm_ad_rgb does not render here: {p.stderr.strip()[-300:]}")
+        mi = mr.mitsuba()
+        mean, stderr = (np.array(mi.Bitmap(f), dtype=np.float64) for f in (out, se))
+        with open(js) as f:
+            self.assertEqual(json.load(f)["variant"], "llvm_ad_rgb")
+        p, out, se, js = run("scalar_rgb", scene, "scalar")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        ref, ref_se = (np.array(mi.Bitmap(f), dtype=np.float64) for f in (out, se))
+        self.assertMatches(mean, np.hypot(stderr, ref_se), ref, what="llvm_ad_rgb vs scalar")
+        g.light({"type": "spot", "intensity": 4.0}, [0, 1, 0], LOOK_DOWN)
+        p, out, _, _ = run("llvm_ad_rgb", g.write(self.path("llvm-spot.gltf")), "spot")
+        self.assertEqual(p.returncode, mr.EXIT_INPUT, p.stderr)
+        self.assertIn("need a scalar variant", p.stderr)
+        self.assertFalse(os.path.exists(out))
 
     def test_other_unsupported_inputs(self):
         cases = {

@@ -72,6 +72,12 @@ pub struct BenchEqualTimeArgs {
     /// The glTF -> Mitsuba converter and renderer.
     #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/mitsuba_reference.py"))]
     pub mitsuba_script: PathBuf,
+    /// A Mitsuba variant to time (repeatable; replaces the default list): T is the fastest
+    /// time of those that render, and one that fails (llvm_ad_rgb without a usable libLLVM)
+    /// is reported and left out. The reference renders in the script's variant (scalar_rgb).
+    #[arg(long = "mitsuba-variant", value_name = "VARIANT",
+          default_values_t = lab::DEFAULT_VARIANTS.map(String::from))]
+    pub mitsuba_variants: Vec<String>,
 }
 
 impl SceneSet {
@@ -95,6 +101,19 @@ impl BenchEqualTimeArgs {
             "--reference-passes must be at least 2 and divide --reference-spp"
         );
         anyhow::ensure!(self.max_spp >= 1, "--max-spp must be at least 1");
+        anyhow::ensure!(
+            !self.mitsuba_variants.is_empty()
+                && self
+                    .mitsuba_variants
+                    .iter()
+                    .all(|v| !v.is_empty() && !v.contains(char::is_whitespace)),
+            "--mitsuba-variant must name a variant (one word)"
+        );
+        let mut variants: Vec<&str> = self.mitsuba_variants.iter().map(String::as_str).collect();
+        variants.sort_unstable();
+        if let Some(w) = variants.windows(2).find(|w| w[0] == w[1]) {
+            anyhow::bail!("--mitsuba-variant {} is given twice", w[0]);
+        }
         let mut names: Vec<&str> = self.methods.iter().map(|m| m.name.as_str()).collect();
         names.sort_unstable();
         if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
@@ -125,10 +144,8 @@ impl BenchEqualTimeArgs {
             max_spp: self.max_spp,
             seed: self.seed,
             references_only: self.references_only,
-            mitsuba: Mitsuba {
-                python: self.python.clone(),
-                script: self.mitsuba_script.clone(),
-            },
+            mitsuba: Mitsuba::new(self.python.clone(), self.mitsuba_script.clone()),
+            mitsuba_variants: self.mitsuba_variants.clone(),
         })
     }
 }

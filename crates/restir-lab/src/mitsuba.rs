@@ -6,9 +6,10 @@
 //! [`Mitsuba::cached`] gives the image of a cache folder when a complete earlier run of the
 //! same request is there, else renders it into it. A cached run is named by
 //! [`Mitsuba::cache_key`]: readable settings, then the first 16 hex digits of a SHA-256 over
-//! the script's bytes, its Mitsuba variant, the scene file's bytes and every render argument
-//! (integrator, max depth, size, spp, passes, seed), so that a changed scene, script or
-//! setting is never answered from the cache.
+//! the script's bytes, its Mitsuba variant (the one [`Mitsuba::variant`] selects, else the
+//! script's `VARIANT` line), the scene file's bytes and every render argument (integrator,
+//! max depth, size, spp, passes, seed), so that a changed scene, script, variant or setting is
+//! never answered from the cache.
 
 use std::{
     ffi::OsString,
@@ -28,6 +29,9 @@ use crate::files::{file_sha256, sha256_hex, stem};
 pub struct Mitsuba {
     pub python: String,
     pub script: PathBuf,
+    /// The Mitsuba variant (the script's `--variant`, e.g. `llvm_ad_rgb`); None: the script's
+    /// default, its `VARIANT` line (`scalar_rgb`).
+    pub variant: Option<String>,
 }
 
 /// One run of the converter: its mean image and, with several passes, the per-pixel
@@ -43,6 +47,8 @@ pub struct MitsubaImage {
     pub render_s: f64,
     /// The script's `seconds.convert`: reading the glTF and building the Mitsuba scene.
     pub convert_s: f64,
+    /// The variant that rendered it (the script's `variant`).
+    pub variant: String,
 }
 
 /// Mitsuba's integrator: `direct` (one emitter and one BSDF sample, MIS; depth 1) or `path`.
@@ -121,6 +127,33 @@ impl MitsubaSettings {
 }
 
 impl Mitsuba {
+    /// The script run by `python`, in its default variant.
+    pub fn new(python: impl Into<String>, script: impl Into<PathBuf>) -> Self {
+        Self {
+            python: python.into(),
+            script: script.into(),
+            variant: None,
+        }
+    }
+
+    /// This runner in `variant`.
+    pub fn with_variant(&self, variant: &str) -> Self {
+        Self {
+            variant: Some(variant.to_string()),
+            ..self.clone()
+        }
+    }
+
+    /// The variant it renders in: [`Self::variant`], else the script's `VARIANT` line.
+    pub fn variant_name(&self) -> Result<String> {
+        if let Some(v) = &self.variant {
+            return Ok(v.clone());
+        }
+        let script = std::fs::read(&self.script)
+            .with_context(|| format!("reading {}", self.script.display()))?;
+        Ok(script_variant(&String::from_utf8_lossy(&script)).unwrap_or_default())
+    }
+
     /// Renders `scene` at `s` (uncached), writing `stem.exr`,
     /// `stem.stderr.exr` (with 2 passes or more) and `stem.json` (last), and reads them back.
     pub fn render(&self, scene: &Path, s: MitsubaSettings, stem: &Path) -> Result<MitsubaImage> {
@@ -161,6 +194,9 @@ impl Mitsuba {
         ];
         args.extend(s.args().into_iter().map(OsString::from));
         args.extend(["--json".into(), json.into()]);
+        if let Some(v) = &self.variant {
+            args.extend(["--variant".into(), v.into()]);
+        }
         if s.with_stderr() {
             args.extend(["--stderr".into(), err.into()]);
         }
@@ -211,12 +247,12 @@ impl Mitsuba {
     }
 
     /// The name of `scene` at `s` in a cache: the scene's file stem, the settings, and the
-    /// first 16 hex digits of the SHA-256 of (the script's SHA-256, its Mitsuba variant, the
-    /// scene file's SHA-256, the render arguments).
+    /// first 16 hex digits of the SHA-256 of (the script's SHA-256, the Mitsuba variant it
+    /// renders in ([`Self::variant_name`]), the scene file's SHA-256, the render arguments).
     pub fn cache_key(&self, scene: &Path, s: MitsubaSettings) -> Result<String> {
         let script = std::fs::read(&self.script)
             .with_context(|| format!("reading {}", self.script.display()))?;
-        let variant = script_variant(&String::from_utf8_lossy(&script)).unwrap_or_default();
+        let variant = self.variant_name()?;
         let request = format!(
             "restir-lab mitsuba cache 1\nscript {}\nvariant {variant}\nscene {}\nargs {}\n",
             sha256_hex(&script),
@@ -293,6 +329,7 @@ pub(crate) fn read(stem: &Path, with_stderr: bool) -> Result<MitsubaImage> {
         stderr,
         render_s: seconds("render")?,
         convert_s: seconds("convert")?,
+        variant: stats["variant"].as_str().unwrap_or_default().to_string(),
     })
 }
 
@@ -328,10 +365,7 @@ mod tests {
         let (scene, script) = (dir.join("a.gltf"), dir.join("script.py"));
         std::fs::write(&scene, "{}").unwrap();
         std::fs::write(&script, "VARIANT = \"scalar_rgb\"\n").unwrap();
-        let m = Mitsuba {
-            python: "python3".into(),
-            script: script.clone(),
-        };
+        let m = Mitsuba::new("python3", script.clone());
         let s = MitsubaSettings::direct(32, 32, 64, 4, 1);
         let key = m.cache_key(&scene, s).unwrap();
         assert!(
@@ -361,8 +395,23 @@ mod tests {
         std::fs::write(&scene, "{ }").unwrap();
         let scene_changed = m.cache_key(&scene, s).unwrap();
         assert_ne!(scene_changed, key);
+        // The variant selected, else the script's: naming the script's own changes nothing.
+        let llvm = m.with_variant("llvm_ad_rgb");
+        assert_ne!(llvm.cache_key(&scene, s).unwrap(), scene_changed);
+        let scalar = m.with_variant("scalar_rgb");
+        assert_eq!(scalar.cache_key(&scene, s).unwrap(), scene_changed);
+        let args = |m: &Mitsuba| {
+            let a = m.command_args(&scene, s, &dir.join("x"));
+            a.iter()
+                .map(|a| a.to_string_lossy().into_owned())
+                .collect::<Vec<_>>()
+        };
+        assert!(!args(&m).contains(&"--variant".to_string()));
+        assert!(args(&llvm).join(" ").contains("--variant llvm_ad_rgb"));
         std::fs::write(&script, "VARIANT = \"scalar_spectral\"\n").unwrap();
         assert_ne!(m.cache_key(&scene, s).unwrap(), scene_changed);
+        assert_eq!(m.variant_name().unwrap(), "scalar_spectral");
+        assert_eq!(llvm.variant_name().unwrap(), "llvm_ad_rgb");
         assert_eq!(
             script_variant("x = 1\nVARIANT = \"scalar_rgb\"\n").as_deref(),
             Some("scalar_rgb")

@@ -139,10 +139,7 @@ impl Committed {
     pub fn in_repository(root: &Path) -> Self {
         Self {
             dir: root.join("tests/data/references"),
-            mitsuba: Mitsuba {
-                python: "python3".into(),
-                script: root.join("scripts/mitsuba_reference.py"),
-            },
+            mitsuba: Mitsuba::new("python3", root.join("scripts/mitsuba_reference.py")),
         }
     }
 
@@ -220,10 +217,7 @@ mod tests {
         std::fs::write(&script, "VARIANT = \"scalar_rgb\"\n").unwrap();
         let c = Committed {
             dir: dir.join("references"),
-            mitsuba: Mitsuba {
-                python: "python3".into(),
-                script,
-            },
+            mitsuba: Mitsuba::new("python3", script),
         };
         std::fs::create_dir_all(&c.dir).unwrap();
         let entry = c.entry_now("a test scene", &scene, s).unwrap();

@@ -4,9 +4,14 @@
 //! For each scene of a set:
 //! 1. Mitsuba 3's `direct` integrator (one emitter and one BSDF sample per sample, MIS) renders
 //!    `--mitsuba-spp` (256) samples per pixel through `scripts/mitsuba_reference.py`, the
-//!    converter of the correctness tests, in one pass. Its wall time T is the script's
+//!    converter of the correctness tests, in one pass, once in each of its variants
+//!    `--mitsuba-variant` (`llvm_ad_rgb`, then `scalar_rgb`). Each one's time is the script's
 //!    `seconds.render`: the `mi.render` call alone, without Python's start, the glTF
-//!    conversion, Mitsuba's scene build (`mi.load_dict`, its BVH included) or the EXR write.
+//!    conversion, Mitsuba's scene build (`mi.load_dict`, its BVH included) or the EXR write;
+//!    for `llvm_ad_rgb` it includes Dr.Jit's tracing and, unless its kernel cache (~/.drjit)
+//!    has the kernel, its compile. T is the fastest time of those that rendered
+//!    ([`variants::choose_variant`]), and that variant's image is the Mitsuba row; a variant
+//!    that failed (llvm_ad_rgb without a usable libLLVM) is reported, not fatal.
 //! 2. The converged reference: the same integrator at `--reference-spp` (4096) in
 //!    `--reference-passes` (16) independent passes, with another seed, cached under
 //!    `--cache` by the scene's contents, the script and the render settings
@@ -15,14 +20,17 @@
 //!    (`compare::reference_noise_floor`), printed beside the table and subtracted in the
 //!    JSON's `rel_mse_corrected`.
 //! 3. Each method (`restir render` arguments, `--method NAME='ARGS'`, made settings by the
-//!    caller's [`Prepare`]) renders in this process with `--time-budget T`, after a warm-up that compiles its pipelines (lavapipe compiles at
-//!    the first dispatch); like Mitsuba's T, its time excludes the scene load and the BVH
-//!    build.
+//!    caller's [`Prepare`]) renders in this process with `--time-budget T`, after a warm-up
+//!    that compiles its pipelines (lavapipe compiles at the first dispatch); like Mitsuba's T,
+//!    its time excludes the scene load and the BVH build. Its GPU milliseconds per pass
+//!    (timestamp queries, `RenderOutput::gpu_ms`, as `restir render --stats-json` reports
+//!    them) are reported per iteration beside its relMSE.
 //!
 //! relMSE is `compare::rel_mse`, the mean over pixels and RGB of (a - b)^2 / (b^2 + 0.01).
 
 pub mod methods;
 mod report;
+pub mod variants;
 
 use std::{path::PathBuf, sync::Arc, time::Duration};
 
@@ -30,10 +38,11 @@ use anyhow::{Context, Result};
 use restir_gpu::GpuContext;
 
 pub use methods::{default_methods, Common, MethodArg, Prepare, Prepared, SceneRenderers};
-pub use report::{MethodResult, ReferenceInfo, Report, SceneResult};
+pub use report::{MethodResult, ReferenceInfo, Report, SceneResult, VariantTiming};
+pub use variants::{choose_variant, failure_summary, VariantOutcome, DEFAULT_VARIANTS};
 
 use crate::compare::metrics::{luminance_ratio, rel_mse};
-use crate::mitsuba::{Mitsuba, MitsubaSettings};
+use crate::mitsuba::{Mitsuba, MitsubaImage, MitsubaSettings};
 
 /// Seeds of the generated cities of the scene sets: (seed, emitters). `--set tuning` is what
 /// the estimators' defaults may be tuned on. `--set held-out` is for reporting only: its
@@ -90,7 +99,10 @@ pub struct EqualTimeBench {
     pub seed: u32,
     /// Only render (and cache) the references, then stop.
     pub references_only: bool,
+    /// The converter; its variant renders the reference (None: the script's, scalar_rgb).
     pub mitsuba: Mitsuba,
+    /// The variants whose fastest time is T; empty: [`DEFAULT_VARIANTS`].
+    pub mitsuba_variants: Vec<String>,
 }
 
 /// A scene of the bench: its column name and file.
@@ -210,16 +222,8 @@ pub fn bench(args: &EqualTimeBench, prepare: &Prepare) -> Result<Report> {
     for (scene, reference, reference_path, cached) in references {
         eprintln!("{}: {}", scene.name, scene.path.display());
         let floor = reference.noise_floor().unwrap_or(f64::NAN);
-        let stem = args.cache.join("runs").join(format!(
-            "{}-mitsuba-{}spp-{}x{}",
-            scene.name, args.mitsuba_spp, args.width, args.height
-        ));
-        let m = tool.render(&scene.path, timed, &stem)?;
+        let (m, timings) = time_variants(args, &scene, timed, &reference)?;
         let t = m.render_s;
-        eprintln!(
-            "  mitsuba direct {} spp: {t:.3} s (conversion and scene build {:.2} s)",
-            args.mitsuba_spp, m.convert_s
-        );
         let budget = Duration::from_secs_f64(t);
         let prepared: Vec<Prepared> = methods
             .iter()
@@ -229,21 +233,20 @@ pub fn bench(args: &EqualTimeBench, prepare: &Prepare) -> Result<Report> {
         renderers.warm_up(&prepared)?;
         let mut rows = vec![MethodResult {
             name: format!("mitsuba-direct-{}spp", args.mitsuba_spp),
-            args: format!("mitsuba direct, {} spp", args.mitsuba_spp),
+            args: format!("mitsuba direct, {} spp, {}", args.mitsuba_spp, m.variant),
             iterations: args.mitsuba_spp,
             wall_s: t,
             rel_mse: rel_mse(&m.mean, &reference.mean),
             rel_mse_corrected: rel_mse(&m.mean, &reference.mean) - floor,
             luminance_ratio: luminance_ratio(&m.mean, &reference.mean),
+            gpu_ms_per_iteration: None,
+            gpu_ms_per_pass_per_iteration: Default::default(),
+            gpu_ms_per_pass_total: Default::default(),
         }];
         for p in &prepared {
             let out = renderers.render(p)?;
             let e = rel_mse(&out.mean, &reference.mean);
-            eprintln!(
-                "  {}: {} iterations in {:.3} s, relMSE {e:.4e}",
-                p.method.name, out.iterations, out.render_seconds
-            );
-            rows.push(MethodResult {
+            let row = MethodResult {
                 name: p.method.name.clone(),
                 args: p.method.args.join(" "),
                 iterations: out.iterations,
@@ -251,12 +254,27 @@ pub fn bench(args: &EqualTimeBench, prepare: &Prepare) -> Result<Report> {
                 rel_mse: e,
                 rel_mse_corrected: e - floor,
                 luminance_ratio: luminance_ratio(&out.mean, &reference.mean),
-            });
+                gpu_ms_per_iteration: None,
+                gpu_ms_per_pass_per_iteration: Default::default(),
+                gpu_ms_per_pass_total: Default::default(),
+            }
+            .with_gpu_ms(&out.gpu_ms, out.iterations);
+            eprintln!(
+                "  {}: {} iterations in {:.3} s ({} GPU ms/iteration), relMSE {e:.4e}",
+                p.method.name,
+                out.iterations,
+                out.render_seconds,
+                row.gpu_ms_per_iteration
+                    .map_or("no".into(), |ms| format!("{ms:.2}")),
+            );
+            rows.push(row);
         }
         scenes.push(SceneResult {
             name: scene.name,
             path: scene.path.display().to_string(),
             mitsuba_seconds: t,
+            mitsuba_variant: m.variant.clone(),
+            mitsuba_variants: timings,
             mitsuba_convert_seconds: m.convert_s,
             reference: ReferenceInfo {
                 settings: reference_settings,
@@ -275,4 +293,86 @@ pub fn bench(args: &EqualTimeBench, prepare: &Prepare) -> Result<Report> {
         adapter: ctx.adapter_description(),
         scenes,
     })
+}
+
+/// Mitsuba's timed render of `scene` at `timed` in each of the bench's variants, in order:
+/// the image of the fastest that rendered (T's), and every variant's timing. A variant that
+/// fails is said in the log and the timings; only none rendering is an error.
+fn time_variants(
+    args: &EqualTimeBench,
+    scene: &BenchScene,
+    timed: MitsubaSettings,
+    reference: &MitsubaImage,
+) -> Result<(MitsubaImage, Vec<VariantTiming>)> {
+    let variants: Vec<String> = if args.mitsuba_variants.is_empty() {
+        DEFAULT_VARIANTS.iter().map(|v| v.to_string()).collect()
+    } else {
+        args.mitsuba_variants.clone()
+    };
+    let mut images = Vec::new();
+    let mut outcomes = Vec::new();
+    for v in &variants {
+        let stem = args.cache.join("runs").join(format!(
+            "{}-mitsuba-{v}-{}spp-{}x{}",
+            scene.name, args.mitsuba_spp, args.width, args.height
+        ));
+        let result = args
+            .mitsuba
+            .with_variant(v)
+            .render(&scene.path, timed, &stem);
+        let render_s = match &result {
+            Ok(m) => {
+                eprintln!(
+                    "  mitsuba direct {} spp, {v}: {:.3} s (conversion and scene build {:.2} s)",
+                    args.mitsuba_spp, m.render_s, m.convert_s
+                );
+                Ok(m.render_s)
+            }
+            Err(e) => {
+                let why = failure_summary(&format!("{e:#}"));
+                eprintln!(
+                    "  mitsuba direct {} spp, {v}: FAILED: {why}",
+                    args.mitsuba_spp
+                );
+                Err(why)
+            }
+        };
+        outcomes.push(VariantOutcome {
+            variant: v.clone(),
+            render_s,
+        });
+        images.push(result.ok());
+    }
+    let chosen = choose_variant(&outcomes).map_err(|e| anyhow::anyhow!("{}: {e}", scene.name))?;
+    let timings = outcomes
+        .iter()
+        .zip(&images)
+        .enumerate()
+        .map(|(i, (o, image))| VariantTiming {
+            variant: o.variant.clone(),
+            render_s: o.time(),
+            convert_s: image.as_ref().map(|m| m.convert_s),
+            rel_mse: image.as_ref().map(|m| rel_mse(&m.mean, &reference.mean)),
+            error: o.failure(),
+            used: i == chosen,
+        })
+        .collect();
+    for o in outcomes.iter().filter(|o| o.failure().is_some()) {
+        eprintln!(
+            "  {}: Mitsuba's {} failed, so T is {}'s time",
+            scene.name, o.variant, variants[chosen]
+        );
+    }
+    let image = images
+        .swap_remove(chosen)
+        .expect("the chosen variant rendered");
+    anyhow::ensure!(
+        image.variant == variants[chosen],
+        "{}: Mitsuba was asked for {} but rendered in {:?}",
+        scene.name,
+        variants[chosen],
+        image.variant
+    );
+    eprintln!("  T = {:.3} s ({})", image.render_s, variants[chosen]);
+    Ok((image, timings))
 }

@@ -60,19 +60,30 @@ pub struct Row {
 impl Row {
     /// GPU milliseconds per iteration, all passes.
     pub fn gpu_ms_per_iteration(&self) -> f64 {
-        self.gpu_ms.values().sum::<f64>() / self.spp.max(1) as f64
+        gpu_ms_per_iteration(&self.gpu_ms, self.spp)
     }
 
     /// The passes by GPU time, biggest first, in ms per iteration.
     pub fn passes_by_time(&self) -> Vec<(&str, f64)> {
-        let mut passes: Vec<(&str, f64)> = self
-            .gpu_ms
-            .iter()
-            .map(|(k, v)| (k.as_str(), v / self.spp.max(1) as f64))
-            .collect();
-        passes.sort_by(|a, b| b.1.total_cmp(&a.1));
-        passes
+        passes_by_time(&self.gpu_ms, self.spp)
     }
+}
+
+/// GPU milliseconds per iteration, all passes, of a render's per-pass totals
+/// ([`RenderOutput::gpu_ms`]) over its `iterations`.
+pub fn gpu_ms_per_iteration(gpu_ms: &BTreeMap<String, f64>, iterations: u32) -> f64 {
+    gpu_ms.values().sum::<f64>() / iterations.max(1) as f64
+}
+
+/// A render's passes by GPU time ([`RenderOutput::gpu_ms`] over its `iterations`), biggest
+/// first, in ms per iteration.
+pub fn passes_by_time(gpu_ms: &BTreeMap<String, f64>, iterations: u32) -> Vec<(&str, f64)> {
+    let mut passes: Vec<(&str, f64)> = gpu_ms
+        .iter()
+        .map(|(k, v)| (k.as_str(), v / iterations.max(1) as f64))
+        .collect();
+    passes.sort_by(|a, b| b.1.total_cmp(&a.1));
+    passes
 }
 
 /// Renders `config` under `budget` and scores it against `reference`, block by block in
