@@ -21,7 +21,7 @@ import json, pathlib
 d = pathlib.Path("tests/data/references")
 keys = {e["key"] for e in json.loads((d / "manifest.json").read_text())["references"].values()}
 for f in d.iterdir():
-    if f.name != "manifest.json" and not any(f.name.startswith(k + ".") for k in keys):
+    if f.name not in ("manifest.json", "README.md") and not any(f.name.startswith(k + ".") for k in keys):
         print("removing", f)
         f.unlink()
 PY

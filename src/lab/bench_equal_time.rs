@@ -264,4 +264,34 @@ mod tests {
         let bvh2: MethodArg = "b=--method nee --bvh bvh2".parse().unwrap();
         assert!(prepare(&bvh2, common, t).unwrap().bvh.is_some());
     }
+
+    #[test]
+    fn the_mitsuba_variants_default_to_llvm_and_scalar_and_a_repeated_one_is_an_error() {
+        let parse = |extra: &[&str]| {
+            let argv = ["restir", "bench-equal-time"].iter().chain(extra);
+            match crate::cli::Cli::try_parse_from(argv).unwrap().command {
+                crate::cli::Command::BenchEqualTime(a) => a.bench(),
+                _ => unreachable!("parsed as bench-equal-time"),
+            }
+        };
+        assert_eq!(
+            parse(&[]).unwrap().mitsuba_variants,
+            ["llvm_ad_rgb", "scalar_rgb"]
+        );
+        let one = parse(&["--mitsuba-variant", "scalar_rgb"]).unwrap();
+        assert_eq!(one.mitsuba_variants, ["scalar_rgb"]);
+        assert_eq!(
+            one.mitsuba.variant, None,
+            "the reference keeps the script's variant"
+        );
+        let twice = [
+            "--mitsuba-variant",
+            "scalar_rgb",
+            "--mitsuba-variant",
+            "scalar_rgb",
+        ];
+        let err = parse(&twice).err().unwrap();
+        assert!(format!("{err:#}").contains("given twice"), "{err:#}");
+        assert!(parse(&["--mitsuba-variant", "a b"]).is_err());
+    }
 }
