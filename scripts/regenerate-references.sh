@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Renders again the Mitsuba 3 references committed under tests/data/references/ that are
 # missing or stale (the scene, the converter scripts/mitsuba_reference.py or a setting changed
-# since they were made), records them in tests/data/references/manifest.json and removes the
+# since they were made) and restir's own nee references there (stale when their scene file or
+# the recipe their test gives changed), records them in tests/data/references/manifest.json and removes the
 # files no entry names any more. Commit tests/data/references afterwards.
 #
 # The references of tests/data/scenes/ (the block-wise test's third-party scenes, 4096 spp at
@@ -15,6 +16,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/ensure-mitsuba.sh
 RESTIR_REGENERATE_REFERENCES=1 cargo test --locked --test stats generated::the_committed_references_are_current -- --exact
+# restir's own nee references of the unbiasedness tests (crates/restir-lab/src/committed_estimates.rs),
+# rendered by the tests that first ask for them.
+RESTIR_REGENERATE_REFERENCES=1 cargo test --locked --test stats -- --exact \
+    unbiased::the_reference_is_sharp_enough \
+    unbiased_paths::the_path_traced_reference_is_sharp_and_has_indirect_light \
+    temporal::the_reference_is_sharp_enough
 # Files that no manifest entry names any more.
 python3 - <<'PY'
 import json, pathlib
