@@ -285,7 +285,7 @@ pub struct RenderCommand {
     pub args: RenderArgs,
 }
 
-#[derive(Args, Debug)]
+#[derive(Args, Debug, Clone)]
 pub struct RenderArgs {
     /// The scene (.gltf or .glb). Without one, the bundled Cornell box.
     pub scene: Option<PathBuf>,

@@ -19,7 +19,7 @@ use crate::{
 
 /// What moves the camera: `--camera-path`, else `--orbit`, else the scene's animation, else
 /// nothing (the scene's camera stands still).
-fn camera_track(
+pub fn camera_track(
     args: &RenderArgs,
     scene: &Scene,
     path: Option<CameraPath>,
@@ -47,7 +47,7 @@ fn camera_track(
 
 /// The settings of every frame (the frame number apart), with temporal reuse as asked and
 /// checked.
-fn frame_settings(args: &RenderArgs) -> Result<RenderSettings> {
+pub fn frame_settings(args: &RenderArgs) -> Result<RenderSettings> {
     let base = args.settings()?;
     let restir = matches!(base.method, Method::Restir(_));
     let temporal = args.animation.temporal(restir, base.region.is_none());
@@ -57,8 +57,21 @@ fn frame_settings(args: &RenderArgs) -> Result<RenderSettings> {
     Ok(settings)
 }
 
+/// The camera path of `--camera-path`, read, with `--orbit` checked (before the scene loads).
+pub fn camera_path(args: &RenderArgs) -> Result<Option<CameraPath>> {
+    let path = match &args.animation.camera_path {
+        Some(file) => Some(CameraPath::load(file)?),
+        None => None,
+    };
+    if let Some(seconds) = args.animation.orbit {
+        Orbit::new(Bounds::EMPTY, seconds, args.animation.orbit_elevation)
+            .map_err(anyhow::Error::msg)?;
+    }
+    Ok(path)
+}
+
 /// A camera as the per-frame report shows it.
-fn camera_json(c: &Camera) -> serde_json::Value {
+pub fn camera_json(c: &Camera) -> serde_json::Value {
     json!({
         "position": c.position().to_array(),
         "forward": c.forward().to_array(),
@@ -81,14 +94,7 @@ pub fn run(args: &RenderArgs, frames: FrameRange, given: &Given) -> Result<()> {
         .transpose()?;
     let mut settings = frame_settings(args)?;
     applicability::warn(given, &applicability::Render::of(args, &settings));
-    let path = match &args.animation.camera_path {
-        Some(file) => Some(CameraPath::load(file)?),
-        None => None,
-    };
-    if let Some(seconds) = args.animation.orbit {
-        Orbit::new(Bounds::EMPTY, seconds, args.animation.orbit_elevation)
-            .map_err(anyhow::Error::msg)?;
-    }
+    let path = camera_path(args)?;
 
     let mut p = render::prepare(args)?;
     let track = camera_track(args, &p.scene, path)?;

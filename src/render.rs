@@ -16,7 +16,7 @@ use crate::{
 
 /// What `--stats-json` writes (for `--frames`, one per frame: [`crate::frames`]).
 #[derive(Serialize)]
-pub(crate) struct Stats<'a> {
+pub struct Stats<'a> {
     iterations: u32,
     seconds: Seconds,
     /// The parts of `seconds.load`.
@@ -123,7 +123,7 @@ const DEFAULT_LIGHT_IRRADIANCE: f32 = 3.0;
 /// `restir.settings`): every setting but the region and the tile size, the scene (by file
 /// name, and its triangle and light counts: parts rendered on machines that see the file at
 /// different paths still merge), the BVH layout and the default light.
-pub(crate) fn part_settings(
+pub fn part_settings(
     settings: &RenderSettings,
     args: &RenderArgs,
     renderer: &Renderer,
@@ -155,8 +155,8 @@ pub(crate) fn part_settings(
 }
 
 /// What a render needs before its first image: the scene, its lights and the renderer, with
-/// the times they took (shared by a still and the frames of `--frames`).
-pub(crate) struct Prepared {
+/// the times they took (shared by a still, the frames of `--frames` and the Python module).
+pub struct Prepared {
     pub scene: restir_scene::Scene,
     pub ctx: Arc<GpuContext>,
     pub renderer: Renderer,
@@ -169,9 +169,20 @@ pub(crate) struct Prepared {
 
 /// Loads the scene (with the environment and the default light the arguments ask for) and
 /// sets up the GPU renderer.
-pub(crate) fn prepare(args: &RenderArgs) -> Result<Prepared> {
+pub fn prepare(args: &RenderArgs) -> Result<Prepared> {
     let t0 = Instant::now();
-    let (mut scene, times) = scene::load_scene_timed(args.scene.as_deref())?;
+    let loaded = scene::load_scene_timed(args.scene.as_deref())?;
+    prepare_loaded(args, loaded, t0, || Ok(Arc::new(GpuContext::new()?)))
+}
+
+/// [`prepare`] of a scene already loaded (`loaded`, since `t0`), on the device `context`
+/// gives (called once the scene, its environment and its lights are ready).
+pub fn prepare_loaded(
+    args: &RenderArgs,
+    (mut scene, times): (restir_scene::Scene, restir_scene::LoadTimes),
+    t0: Instant,
+    context: impl FnOnce() -> Result<Arc<GpuContext>>,
+) -> Result<Prepared> {
     scene.environment = args.transport.environment()?;
     let t_lights = Instant::now();
     let mut lights = LightTable::build(&scene);
@@ -221,7 +232,7 @@ pub(crate) fn prepare(args: &RenderArgs) -> Result<Prepared> {
         lights.len()
     );
 
-    let ctx = Arc::new(GpuContext::new()?);
+    let ctx = context()?;
     let (layout, why) = args.bvh.resolve(&ctx);
     eprintln!("traversal: {layout} ({why})");
     let t1 = Instant::now();
@@ -240,7 +251,7 @@ pub(crate) fn prepare(args: &RenderArgs) -> Result<Prepared> {
 
 /// Renders one image with `settings`, reporting its iterations to `progress` (and saying when
 /// it takes several tiles).
-pub(crate) fn render_image(
+pub fn render_image(
     renderer: &mut Renderer,
     settings: &RenderSettings,
     progress: &mut dyn FnMut(restir_gpu::renderer::Progress),
@@ -279,7 +290,7 @@ pub(crate) fn write_image(
 }
 
 /// The `--stats-json` report of the image `out` written to `exr`.
-pub(crate) fn stats<'a>(
+pub fn stats<'a>(
     p: &Prepared,
     args: &RenderArgs,
     settings: &'a RenderSettings,

@@ -71,6 +71,10 @@ pub enum GpuError {
     },
     #[error("wgpu validation error in {context}: {message}")]
     Validation { context: String, message: String },
+    #[error("the render was stopped after {iterations} iterations")]
+    Stopped { iterations: u32 },
+    #[error("{0}")]
+    Continuation(&'static str),
 }
 
 /// The environment variable that, set to `off` (or `0`), keeps hardware ray queries off even

@@ -31,7 +31,7 @@ pub mod tiles;
 pub mod timing;
 
 pub use context::{GpuContext, GpuError};
-pub use renderer::{RayCounts, RenderOutput, Renderer};
+pub use renderer::{RayCounts, RenderControl, RenderOutput, Renderer};
 pub use restir_math::gris::BiasMode;
 #[cfg(feature = "testing")]
 pub use settings::PlantedBias;

@@ -5,6 +5,7 @@
 //! [`FrameUniforms::for_iteration`]) and reads the accumulated image back.
 
 use std::{
+    ops::ControlFlow,
     sync::Arc,
     time::{Duration, Instant},
 };
@@ -41,6 +42,28 @@ pub struct Progress {
     /// share of a time budget).
     pub iterations: u32,
     pub iterations_per_tile: u32,
+}
+
+/// How [`Renderer::render_with`] runs a render, beyond its settings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderControl {
+    /// The first iteration to render: 0 starts a new image; N > 0 goes on with the
+    /// accumulation of the last render of the same settings, which rendered iterations 0 to
+    /// N - 1 (one tile, no reuse across frames, the buffers unchanged): iterations N to
+    /// `spp` - 1 then follow, and the image is what a render of `spp` iterations gives.
+    pub first_iteration: u32,
+    /// The most iterations recorded into one submission (at least 1): 1 lets the progress
+    /// callback stop the render after any iteration.
+    pub max_batch: u32,
+}
+
+impl Default for RenderControl {
+    fn default() -> Self {
+        Self {
+            first_iteration: 0,
+            max_batch: MAX_BATCH,
+        }
+    }
 }
 
 /// A step ready to record: its pipeline and bind groups for both G-buffer parities.
@@ -89,6 +112,7 @@ struct TileJob<'a> {
     iterations: u32,
     budget: Option<Duration>,
     steps: &'a IterationSteps,
+    control: RenderControl,
 }
 
 /// The renderer of one scene.
@@ -299,6 +323,23 @@ impl Renderer {
         settings: &RenderSettings,
         progress: &mut dyn FnMut(Progress),
     ) -> Result<RenderOutput, GpuError> {
+        let mut go_on = |p| {
+            progress(p);
+            ControlFlow::Continue(())
+        };
+        self.render_with(settings, RenderControl::default(), &mut go_on)
+    }
+
+    /// [`Self::render`] as `control` says: from its first iteration, in submissions of at
+    /// most its batch. `progress` may stop the render after any submission
+    /// ([`GpuError::Stopped`]); an image that goes on from an earlier render must then start
+    /// again from iteration 0.
+    pub fn render_with(
+        &mut self,
+        settings: &RenderSettings,
+        control: RenderControl,
+        progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
+    ) -> Result<RenderOutput, GpuError> {
         let s = settings;
         let region = s.region();
         let plan = self.tile_plan(s);
@@ -314,6 +355,22 @@ impl Renderer {
         };
         if s.temporal && plan.count > 1 {
             return Err(GpuError::TemporalTiles(plan.count));
+        }
+        if control.first_iteration > 0 {
+            let why = if plan.count > 1 {
+                Some("an image rendered in several tiles cannot go on from an earlier render")
+            } else if s.temporal {
+                Some("a render with reuse across frames cannot go on from an earlier render")
+            } else if rebuild {
+                Some("the image to go on with has other buffers: start it again")
+            } else if control.first_iteration >= s.spp {
+                Some("the first iteration to go on from is past the last")
+            } else {
+                None
+            };
+            if let Some(why) = why {
+                return Err(GpuError::Continuation(why));
+            }
         }
         // The previous render's history is this one's where both reuse across frames and
         // the buffers are the same.
@@ -373,6 +430,7 @@ impl Renderer {
                 iterations,
                 budget,
                 steps: &steps,
+                control,
             };
             let done = self.render_tile(&job, &mut timer, &mut out, &mut |n| {
                 progress(Progress {
@@ -383,7 +441,8 @@ impl Renderer {
                 })
             })?;
             iterations = done;
-            out.pixel_iterations += tile.outer.pixels() * done as u64;
+            // Rays are counted over this render's iterations only.
+            out.pixel_iterations += tile.outer.pixels() * (done - control.first_iteration) as u64;
         }
         out.iterations = iterations;
         self.history = History::after(s.temporal, self.camera, parity, iterations);
@@ -406,13 +465,14 @@ impl Renderer {
         job: &TileJob,
         timer: &mut GpuTimer,
         out: &mut RenderOutput,
-        progress: &mut dyn FnMut(u32),
+        progress: &mut dyn FnMut(u32) -> ControlFlow<()>,
     ) -> Result<u32, GpuError> {
         let &TileJob {
             settings: s,
             tile,
             iterations,
             budget,
+            control,
             ..
         } = job;
         let frame = self.frame.as_ref().expect("frame built first");
@@ -422,12 +482,14 @@ impl Renderer {
         ctx.queue
             .write_buffer(frame.status(), 0, bytemuck::bytes_of(&Status::default()));
         let start = Instant::now();
-        let mut done = 0;
+        let mut done = control.first_iteration;
         while done < iterations {
             // Stop before an iteration that, at the pace so far, would end past the budget: a
             // method then spends at most its budget (the first iteration apart), however long
             // its iterations, and methods compare at equal time.
-            if budget.is_some_and(|b| !next_iteration_fits(start.elapsed(), done, b)) {
+            if budget.is_some_and(|b| {
+                !next_iteration_fits(start.elapsed(), done - control.first_iteration, b)
+            }) {
                 break;
             }
             // Several iterations per submission (each with its uniforms at its own dynamic
@@ -437,7 +499,7 @@ impl Renderer {
                 1
             } else {
                 (iterations - done)
-                    .min(MAX_BATCH)
+                    .min(control.max_batch.clamp(1, MAX_BATCH))
                     .min(timer.iterations_per_submission(schedule::dispatches_per_iteration(s)))
             };
             let mut enc = ctx
@@ -477,7 +539,9 @@ impl Renderer {
             ctx.queue
                 .write_buffer(frame.status(), 0, bytemuck::bytes_of(&Status::default()));
             done += batch;
-            progress(done);
+            if progress(done).is_break() {
+                return Err(GpuError::Stopped { iterations: done });
+            }
         }
         let acc: Vec<Accumulator> =
             ctx.read_buffer_prefix(frame.accumulators(), outer.pixels() as usize)?;
