@@ -38,9 +38,9 @@ def curve(scene, size, max_spp, **options):
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--scene", default="many-lights")
-    p.add_argument("--size", type=int, default=96)
+    p.add_argument("--size", type=int, default=64)
     p.add_argument("--max-spp", type=int, default=32)
-    p.add_argument("--reference-spp", type=int, default=1024)
+    p.add_argument("--reference-spp", type=int, default=512)
     p.add_argument("--out", default="relmse.png")
     a = p.parse_args()
     scene = restir.load(a.scene)

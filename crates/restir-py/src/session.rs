@@ -310,13 +310,14 @@ impl PyRenderer {
         let up = up.map_or(c.up(), Vec3::from);
         let yfov = yfov.map_or(c.yfov, f32::to_radians);
         let forward = target - position;
-        if !(forward.length() > 0.0) || forward.cross(up).length() <= 1e-6 * forward.length() {
+        let length = forward.length();
+        if !length.is_finite() || length <= 0.0 || forward.cross(up).length() <= 1e-6 * length {
             return Err(SettingsError::new_err(
                 "the camera needs a target away from its position and an up not along the \
                  view direction",
             ));
         }
-        if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
+        if !yfov.is_finite() || yfov <= 0.0 || yfov >= std::f32::consts::PI {
             return Err(SettingsError::new_err(
                 "yfov is the vertical field of view in degrees, between 0 and 180",
             ));

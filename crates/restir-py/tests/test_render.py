@@ -65,10 +65,15 @@ def test_the_python_render_is_the_cli_render(tmp_path, cli, method, args):
     for name in ("radiance", "albedo", "normal", "depth"):
         assert_same_bits(getattr(image, name), getattr(theirs, name), f"{method} {name}")
     assert image.stats["settings"] == json.load(open(stats))["settings"]
-    # The EXR that restir.write_exr writes is the CLI's, byte for byte.
+    # The EXR that restir.write_exr writes is the CLI's: the same channels and pixels, the
+    # same restir.settings and restir.iterations attributes (the byte order of the header's
+    # attributes is a hash map's, which differs between any two runs).
     ours = tmp_path / "py.exr"
     restir.write_exr(ours, image)
-    assert ours.read_bytes() == exr.read_bytes()
+    back = restir.read_exr(ours)
+    assert back.exr_settings == theirs.exr_settings and back.iterations == theirs.iterations
+    for name in ("radiance", "albedo", "normal", "depth"):
+        assert_same_bits(getattr(back, name), getattr(theirs, name), f"written {name}")
 
 
 def test_a_generated_scene_with_an_environment_matches_the_cli(tmp_path, cli):
