@@ -17,6 +17,8 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
     'maturin>=1.16,<2' pytest numpy
+# The build backend runs the venv's `maturin`.
+export PATH="$PWD/$venv/bin:$PATH"
 # The CLI the tests compare with: built by `cargo test` (with its features: a plain `cargo
 # build` here would build restir-gpu again without them), else built here.
 if [ ! -x target/debug/restir ]; then

@@ -30,7 +30,7 @@ fn array<'py>(
     Ok(a.into_pyarray(py).into_any())
 }
 
-/// The arrays of `out`: radiance (H, W, 3), and with `aovs` albedo and normal (H, W, 3),
+/// The arrays of `out`: radiance (H, W, 3, a view of the RGBA pixels), and with `aovs` albedo and normal (H, W, 3),
 /// depth (H, W) and, where the render reused the previous frame, motion (H, W, 2); the
 /// others None. Consumes `out`'s buffers.
 pub fn image_dict<'py>(
@@ -40,12 +40,11 @@ pub fn image_dict<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (h, w) = (out.height as usize, out.width as usize);
     let d = PyDict::new(py);
-    // RGBA to RGB: the one copy (about 3 ms for 1080p).
-    let mut rgb = Vec::with_capacity(h * w * 3);
-    for p in &out.mean {
-        rgb.extend_from_slice(&p[..3]);
-    }
-    d.set_item("radiance", array(py, rgb, (h, w, 3))?)?;
+    // RGB as a view of the RGBA buffer (strides 16 W, 16, 4 bytes): no copy, so no fresh
+    // pages to fault in (a copy of a 1080p image took about 20 ms on a loaded machine).
+    let rgba = array(py, flatten(out.mean), (h, w, 4))?;
+    let rgb = pyo3::types::PySlice::new(py, 0, 3, 1);
+    d.set_item("radiance", rgba.get_item((py.Ellipsis(), rgb))?)?;
     d.set_item("variance", array(py, flatten(out.variance), (h, w, 3))?)?;
     if aovs {
         d.set_item("albedo", array(py, flatten(out.albedo), (h, w, 3))?)?;
