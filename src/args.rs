@@ -129,10 +129,8 @@ pub struct ResamplingArgs {
     /// with them by MIS; one closest-hit ray each.
     #[arg(long, default_value_t = restir_defaults().bsdf_candidates)]
     pub bsdf_candidates: u32,
-    /// Draw restir's light candidates from presampled light tiles, one per 8 x 8 block: with
-    /// the power pmf, tiles shared by the blocks; with the light BVH, a tile per block drawn
-    /// at a surface of the block, mixed with the power pmf (`--light-tiles false` draws
-    /// every candidate from the light sampler directly).
+    /// Draw restir's light candidates from presampled light tiles: with the power pmf, shared
+    /// tiles; with the light BVH, one per 8 x 8 block (`false`: from the sampler directly).
     #[arg(long, default_value_t = restir_defaults().light_tiles, action = clap::ArgAction::Set)]
     pub light_tiles: bool,
     /// Spatial reuse passes (restir).
@@ -220,8 +218,7 @@ pub struct EstimatorArgs {
     pub nee_strategy: NeeStrategy,
     /// How a shading point picks its lights, for every method and the path tracer: power (an
     /// alias table over emitted power, the same everywhere), bvh (a light BVH over the
-    /// emitters, by what each part of it can send to the point; restir's light tiles then
-    /// come from it per block) or
+    /// emitters, by what each part of it can send to the point) or
     /// auto (what measured best at equal time: bvh for nee, power for ris and restir).
     #[arg(long, default_value = "auto")]
     pub light_sampler: OrAuto<LightSampler>,

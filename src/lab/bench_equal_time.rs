@@ -267,12 +267,17 @@ mod tests {
 
     #[test]
     fn the_mitsuba_variants_default_to_llvm_and_scalar_and_a_repeated_one_is_an_error() {
+        #[derive(clap::Parser)]
+        struct Command {
+            #[command(flatten)]
+            args: BenchEqualTimeArgs,
+        }
         let parse = |extra: &[&str]| {
-            let argv = ["restir", "bench-equal-time"].iter().chain(extra);
-            match crate::cli::Cli::try_parse_from(argv).unwrap().command {
-                crate::cli::Command::BenchEqualTime(a) => a.bench(),
-                _ => unreachable!("parsed as bench-equal-time"),
-            }
+            let argv = ["bench-equal-time"].iter().chain(extra);
+            <Command as clap::Parser>::try_parse_from(argv)
+                .unwrap()
+                .args
+                .bench()
         };
         assert_eq!(
             parse(&[]).unwrap().mitsuba_variants,
