@@ -310,6 +310,8 @@ mod tests {
         assert_eq!(warned(&["--nee-strategy=light", "--max-depth=2"]), none);
         assert_eq!(warned(&["--max-depth=4", "--rr-start=4"]), none);
         assert_eq!(warned(&["--reuse-iterations", "--m-cap=5"]), none);
+        // Light tiles apply with either sampler (the BVH's are block tiles).
+        assert_eq!(warned(&["--light-tiles=false", "--light-sampler=bvh"]), none);
         assert_eq!(warned(&["--shading=inputs", "--bias=mis"]), none);
         assert_eq!(warned(&["--env-color=1,1,1", "--env-scale=2"]), none);
         assert_eq!(warned(&["--frames=0", "--fps=24", "--no-temporal"]), none);
@@ -330,9 +332,6 @@ mod tests {
         assert!(one(&["--rr-start=5", "--max-depth=4"]).contains("--max-depth 4"));
         assert!(one(&["--m-cap=5"]).contains("without reuse across iterations or frames"));
         assert!(one(&["--spatial-passes=0", "--radius=5"]).contains("without reuse"));
-        assert!(
-            one(&["--light-tiles=false", "--light-sampler=bvh"]).contains("--light-sampler bvh")
-        );
         assert!(one(&["--shading=inputs", "--bias=none"]).contains("--bias none"));
         assert_eq!(
             one(&["--env-scale=2", "--env-rotation=90"]),
