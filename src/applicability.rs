@@ -311,7 +311,10 @@ mod tests {
         assert_eq!(warned(&["--max-depth=4", "--rr-start=4"]), none);
         assert_eq!(warned(&["--reuse-iterations", "--m-cap=5"]), none);
         // Light tiles apply with either sampler (the BVH's are block tiles).
-        assert_eq!(warned(&["--light-tiles=false", "--light-sampler=bvh"]), none);
+        assert_eq!(
+            warned(&["--light-tiles=false", "--light-sampler=bvh"]),
+            none
+        );
         assert_eq!(warned(&["--shading=inputs", "--bias=mis"]), none);
         assert_eq!(warned(&["--env-color=1,1,1", "--env-scale=2"]), none);
         assert_eq!(warned(&["--frames=0", "--fps=24", "--no-temporal"]), none);
