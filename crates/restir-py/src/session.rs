@@ -142,6 +142,25 @@ impl Session {
         })
     }
 
+    /// A whole render of `settings` from its first iteration, one iteration a submission (so
+    /// that Ctrl-C stops it within one); any progressive image is dropped.
+    fn render_afresh(
+        &mut self,
+        py: Python<'_>,
+        settings: &RenderSettings,
+    ) -> PyResult<RenderOutput> {
+        self.accumulated = 0;
+        self.last = None;
+        self.render(
+            py,
+            settings,
+            RenderControl {
+                max_batch: 1,
+                ..Default::default()
+            },
+        )
+    }
+
     /// The image of `out` as a dict (arrays, stats, the EXR's settings attribute).
     fn finish<'py>(
         &self,
@@ -229,16 +248,7 @@ impl PyRenderer {
             }
             _ => (s.args.clone(), s.still.clone()),
         };
-        s.accumulated = 0;
-        s.last = None;
-        let out = s.render(
-            py,
-            &settings,
-            RenderControl {
-                max_batch: 1,
-                ..Default::default()
-            },
-        )?;
+        let out = s.render_afresh(py, &settings)?;
         s.finish(py, &args, &settings, out, None)
     }
 
@@ -361,16 +371,7 @@ impl PyRenderer {
         let camera = track.camera_at(time);
         s.prepared.renderer.set_camera(camera);
         settings.frame = frame;
-        s.accumulated = 0;
-        s.last = None;
-        let out = s.render(
-            py,
-            &settings,
-            RenderControl {
-                max_batch: 1,
-                ..Default::default()
-            },
-        )?;
+        let out = s.render_afresh(py, &settings)?;
         let extra = serde_json::json!({
             "frame": frame,
             "time": time,
